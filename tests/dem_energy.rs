@@ -22,6 +22,7 @@ fn config(stressing: Stressing, viscosity: Option<f64>) -> FractureConfig {
         bond_factor: 1.001,
         stressing,
         viscosity_pa_s: viscosity,
+        drag: Default::default(),
         dt_fraction: 0.2,
         samples: 100,
     }

@@ -30,10 +30,7 @@ fn sim(centres: &[Vector3<f64>], flow: Flow) -> Simulation<ParallelBond> {
         1.0,
     );
     s.disable_bonded_contact = true;
-    s.fluid = Some(Fluid {
-        viscosity_pa_s: MU,
-        flow,
-    });
+    s.fluid = Some(Fluid::free_draining(MU, flow));
     s
 }
 

@@ -40,6 +40,7 @@ fn config() -> FractureConfig {
             max_closure: 0.3,
         },
         viscosity_pa_s: None,
+        drag: Default::default(),
         dt_fraction: 0.2,
         samples: 100,
     }
@@ -121,6 +122,17 @@ fn export_refuses_what_liggghts_cannot_run() {
         (
             vec!["--mode", "plates", "--bond-law", "liggghts", "--sigma=-1"],
             "--sigma",
+        ),
+        (
+            vec![
+                "--mode",
+                "plates",
+                "--bond-law",
+                "liggghts",
+                "--viscosity",
+                "1e-3",
+            ],
+            "--viscosity",
         ),
     ] {
         let out = tmp.path().join("ex");

@@ -41,6 +41,15 @@ pub enum Law {
     Liggghts,
 }
 
+/// Drag on the primaries in a fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
+pub enum DragArg {
+    /// Every primary as if alone, `6 pi mu a (u - v)`.
+    FreeDraining,
+    /// Shielded within each fragment by the Rotne-Prager-Yamakawa rigid-body solve.
+    Rpy,
+}
+
 /// Arguments of `comminute fracture` (SI units throughout).
 #[derive(Debug, Args)]
 pub struct FractureArgs {
@@ -116,6 +125,10 @@ pub struct FractureArgs {
     /// Fluid viscosity for Stokes drag on the primaries (Pa s); dry if absent.
     #[arg(long)]
     pub viscosity: Option<f64>,
+    /// Drag on the primaries in a fluid: free-draining, or shielded within each fragment by the
+    /// RPY rigid-body solve (recomputed when a bond breaks).
+    #[arg(long, value_enum, default_value_t = DragArg::FreeDraining)]
+    pub drag: DragArg,
     /// Time step as a fraction of the critical one, in (0, 1].
     #[arg(long, default_value_t = 0.2)]
     pub dt_fraction: f64,
@@ -242,6 +255,10 @@ pub(crate) fn config(a: &FractureArgs) -> Result<FractureConfig> {
         bond_factor: a.bond_factor,
         stressing,
         viscosity_pa_s: a.viscosity,
+        drag: match a.drag {
+            DragArg::FreeDraining => crate::fracture::DragModel::FreeDraining,
+            DragArg::Rpy => crate::fracture::DragModel::RpyShielded,
+        },
         dt_fraction: a.dt_fraction,
         samples: 400,
     };

@@ -123,6 +123,11 @@ fn export_one(a: ExportArgs, out: Output) -> Result<()> {
              with --bond-law liggghts",
         ));
     };
+    if let Some(mu) = a.scene.viscosity {
+        return Err(Error::input(format!(
+            "--viscosity {mu}: the exported script is dry (the LIGGGHTS bonded cases have no              Stokes drag on the primaries); export without --viscosity"
+        )));
+    }
     let (pos, r) = crate::io::particles_csv::read_spheres(&a.scene.aggregate)?;
     let q = crate::cli::fracture::orientation(a.scene.seed, a.run);
     let ex = crate::liggghts::export::export_plates(

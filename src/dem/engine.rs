@@ -308,15 +308,18 @@ impl<B: BondLaw> Simulation<B> {
             })
             .fold(f64::INFINITY, f64::min);
         let drag_s = match &self.fluid {
-            Some(f) => (0..n)
-                .map(|i| {
-                    // Rotation relaxes faster than translation, at I / (8 pi mu r^3) =
-                    // 0.3 m / (6 pi mu r); explicit integration is stable below twice that.
-                    let rot = 0.3 * p.mass[i]
-                        / (6.0 * std::f64::consts::PI * f.viscosity_pa_s * p.radius[i]);
-                    2.0 * rot
-                })
-                .fold(f64::INFINITY, f64::min),
+            Some(f) => {
+                // Rotation relaxes at I / (8 pi mu r^3) = 0.3 m / (6 pi mu r), translation at
+                // m / (6 pi mu r c) with c the largest resistance eigenvalue (1 free-draining);
+                // explicit integration is stable below twice the faster.
+                let fastest = 0.3f64.min(1.0 / f.largest_resistance());
+                (0..n)
+                    .map(|i| {
+                        2.0 * fastest * p.mass[i]
+                            / (6.0 * std::f64::consts::PI * f.viscosity_pa_s * p.radius[i])
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            }
             None => f64::INFINITY,
         };
         CriticalStep {
@@ -599,7 +602,7 @@ impl<B: BondLaw> Simulation<B> {
         }
         if let Some(fluid) = &self.fluid {
             for k in 0..p.len() {
-                let (f, t) = fluid.drag(&p.pos[k], p.radius[k], &p.vel[k], &p.omega[k]);
+                let (f, t) = fluid.drag(k, &p.pos[k], p.radius[k], &p.vel[k], &p.omega[k]);
                 p.force[k] += f;
                 p.torque[k] += t;
                 // Energy the fluid takes from the spheres (negative where the flow drives them).

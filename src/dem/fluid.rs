@@ -1,9 +1,9 @@
 //! A fluid around the spheres without CFD: free-draining Stokes drag `6 pi mu r (u - v)` and
 //! rotational drag `8 pi mu r^3 (Omega - omega)` toward a prescribed linear flow (at rest, simple
 //! shear, uniaxial extension). Hydrodynamic interaction between the spheres is neglected
-//! (free-draining); the drag issue's results correct this for whole aggregates.
+//! (free-draining) unless per-sphere resistances from [`super::shielding`] are given.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 /// A prescribed linear flow.
@@ -46,19 +46,35 @@ impl Flow {
 }
 
 /// Viscosity and flow of the fluid around the spheres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Fluid {
     /// Dynamic viscosity (Pa s).
     pub viscosity_pa_s: f64,
     /// The flow.
     pub flow: Flow,
+    /// Translational resistance of each sphere in units of `6 pi mu r` (dimensionless,
+    /// symmetric positive definite; [`super::shielding::rpy_resistances`]); empty = free-draining
+    /// (identity for every sphere).
+    #[serde(skip)]
+    pub resistance: Vec<Matrix3<f64>>,
 }
 
 impl Fluid {
-    /// Drag force (N) and torque (N m) on a sphere of radius `r` at `x` moving at `v`, `omega`.
+    /// Free-draining drag in `flow` at viscosity `viscosity_pa_s` (Pa s).
+    pub fn free_draining(viscosity_pa_s: f64, flow: Flow) -> Self {
+        Fluid {
+            viscosity_pa_s,
+            flow,
+            resistance: Vec::new(),
+        }
+    }
+
+    /// Drag force (N) and torque (N m) on sphere `k` of radius `r` at `x` moving at `v`,
+    /// `omega`.
     #[inline]
     pub fn drag(
         &self,
+        k: usize,
         x: &Vector3<f64>,
         r: f64,
         v: &Vector3<f64>,
@@ -67,9 +83,17 @@ impl Fluid {
         let pi = std::f64::consts::PI;
         let ct = 6.0 * pi * self.viscosity_pa_s * r;
         let cr = 8.0 * pi * self.viscosity_pa_s * r * r * r;
-        (
-            ct * (self.flow.velocity(x) - v),
-            cr * (self.flow.angular_velocity() - omega),
-        )
+        let slip = self.flow.velocity(x) - v;
+        let f = match self.resistance.get(k) {
+            Some(res) => ct * (res * slip),
+            None => ct * slip,
+        };
+        (f, cr * (self.flow.angular_velocity() - omega))
+    }
+
+    /// Largest translational resistance over the spheres, in units of `6 pi mu r` (1 when
+    /// free-draining): the critical step's drag bound scales with its inverse.
+    pub fn largest_resistance(&self) -> f64 {
+        super::shielding::largest_eigenvalue(&self.resistance)
     }
 }

@@ -13,6 +13,7 @@ pub mod mesh;
 pub mod mesh_grid;
 pub mod neighbor;
 pub mod particles;
+pub mod shielding;
 pub mod wall;
 
 pub use engine::{BreakEvent, CriticalStep, EnergyBudget, Simulation, Timing};

@@ -68,6 +68,17 @@ pub enum BondChoice {
     Parallel(ParallelBond),
 }
 
+/// Drag of the fluid on the primaries.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub enum DragModel {
+    /// Every primary as if alone: `6 pi mu a (u - v)` (over-predicts an aggregate's drag).
+    #[default]
+    FreeDraining,
+    /// Primaries shielded within their fragment by the RPY rigid-body solve
+    /// ([`crate::dem::shielding`]), recomputed whenever a bond breaks.
+    RpyShielded,
+}
+
 /// Everything a fracture run needs besides the aggregate.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct FractureConfig {
@@ -81,6 +92,8 @@ pub struct FractureConfig {
     pub stressing: Stressing,
     /// Fluid viscosity (Pa s) for Stokes drag on the primaries; `None` = dry.
     pub viscosity_pa_s: Option<f64>,
+    /// Drag model of the primaries when there is a fluid.
+    pub drag: DragModel,
     /// Time step as a fraction of the critical step (at most 1).
     pub dt_fraction: f64,
     /// Time-series samples per run (about).
@@ -170,6 +183,39 @@ pub fn run(
     }
 }
 
+/// Sets the RPY resistances of the primaries from the fragments of the intact bonds (a no-op
+/// without a fluid or with free-draining drag).
+fn shield<B: BondLaw>(sim: &mut Simulation<B>, drag: DragModel) -> Result<()> {
+    if drag != DragModel::RpyShielded || sim.fluid.is_none() {
+        return Ok(());
+    }
+    let (_, label) = fragments(sim.particles.len(), &sim.bonds);
+    let res =
+        crate::dem::shielding::rpy_resistances(&sim.particles.pos, &sim.particles.radius, &label)?;
+    if let Some(f) = sim.fluid.as_mut() {
+        f.resistance = res;
+    }
+    Ok(())
+}
+
+/// After a step: if bonds broke since `seen`, the fragments changed, so the shielding is
+/// recomputed on the current positions.
+fn reshield_on_break<B: BondLaw>(
+    sim: &mut Simulation<B>,
+    drag: DragModel,
+    seen: &mut usize,
+) -> Result<()> {
+    if sim.breaks.len() != *seen {
+        *seen = sim.breaks.len();
+        if drag == DragModel::RpyShielded && sim.fluid.is_some() {
+            shield(sim, drag)?;
+            // A split fragment's primaries are less shielded and relax faster.
+            sim.check_time_step()?;
+        }
+    }
+    Ok(())
+}
+
 fn bonded_aggregate<B: BondLaw>(
     law: B,
     pos: &[Vector3<f64>],
@@ -215,11 +261,11 @@ fn bonded_aggregate<B: BondLaw>(
     let n = p.len();
     let contact = HertzMindlin::new(m.youngs_pa, m.poisson, m.restitution, m.friction);
     let mut sim = Simulation::new(p, law, contact, (m.youngs_pa, m.poisson), 1.0);
-    sim.fluid = cfg.viscosity_pa_s.map(|mu| crate::dem::fluid::Fluid {
-        viscosity_pa_s: mu,
-        flow: crate::dem::fluid::Flow::Rest,
-    });
+    sim.fluid = cfg
+        .viscosity_pa_s
+        .map(|mu| crate::dem::fluid::Fluid::free_draining(mu, crate::dem::fluid::Flow::Rest));
     let bonds_initial = sim.bond_touching(cfg.bond_factor);
+    shield(&mut sim, cfg.drag)?;
     Ok(Bonded {
         sim,
         bonds_initial,
@@ -384,10 +430,8 @@ fn run_with<B: BondLaw>(
                 "--duration {duration_s}: must be positive (s)"
             )));
         }
-        sim.fluid = Some(crate::dem::fluid::Fluid {
-            viscosity_pa_s: mu,
-            flow,
-        });
+        sim.fluid = Some(crate::dem::fluid::Fluid::free_draining(mu, flow));
+        shield(&mut sim, cfg.drag)?;
         let crit = sim.critical_time_step();
         sim.dt = cfg.dt_fraction * crit.dt_s;
         sim.check_time_step()?;
@@ -395,8 +439,10 @@ fn run_with<B: BondLaw>(
         let every = (steps / cfg.samples.max(1) as u64).max(1);
         let mut series = Vec::with_capacity(cfg.samples + 2);
         let t0 = std::time::Instant::now();
+        let mut breaks_seen = sim.breaks.len();
         while sim.step < steps {
             sim.step();
+            reshield_on_break(&mut sim, cfg.drag, &mut breaks_seen)?;
             if sim.step % every == 0 {
                 series.push(Sample {
                     t_s: sim.time,
@@ -441,8 +487,10 @@ fn run_with<B: BondLaw>(
     let closing = |sim: &Simulation<B>| sim.walls[0].velocity.z - sim.walls[1].velocity.z;
     let closure =
         |sim: &Simulation<B>| sim.walls[0].displacement.z - sim.walls[1].displacement.z - 2.0 * gap;
+    let mut breaks_seen = sim.breaks.len();
     while sim.step < steps_max {
         sim.step();
+        reshield_on_break(&mut sim, cfg.drag, &mut breaks_seen)?;
         if sim.step % every == 0 {
             series.push(Sample {
                 t_s: sim.time,

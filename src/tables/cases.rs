@@ -330,6 +330,7 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                     velocity_m_s: velocity,
                 },
                 viscosity_pa_s: f.viscosity_pa_s,
+                drag: Default::default(),
                 dt_fraction: f.dt_fraction,
                 samples: 0,
             };
