@@ -84,6 +84,14 @@ fn compare(case: &str) {
         (closure_break / c.first_break.0 - 1.0).abs() < 0.02,
         "{case}: closure at first break"
     );
+    // With LIGGGHTS's contact lever arm R - delta/2 the first break comes at the reference's
+    // step (c3 71058, c1 344036, measured); 2 steps of slack for summation-order rounding.
+    assert!(
+        (brk.step as i64 + 1 - c.first_break.1 as i64).abs() <= 2,
+        "{case}: first break at step {} (reference {})",
+        brk.step + 1,
+        c.first_break.1
+    );
     // Force against closure up to the first break: the largest difference, at the reference's
     // sampled closures, within 2 % of the largest reference force in that range.
     let f_max = c.force.iter().map(|p| p.1.abs()).fold(0.0, f64::max);

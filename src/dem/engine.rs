@@ -89,7 +89,9 @@ pub struct Timing {
 struct PairOut {
     /// Force on i (N).
     force: Vector3<f64>,
-    /// `n x Ft` (N): torques are `-r_i` and `-r_j` times it.
+    /// Half the overlap (m): the lever arms are `r - delta/2`.
+    half_delta: f64,
+    /// `n x Ft` (N): torques are `-(r_i - delta/2)` and `-(r_j - delta/2)` times it.
     n_cross_ft: Vector3<f64>,
     elastic: f64,
     dissipated: f64,
@@ -473,11 +475,14 @@ impl<B: BondLaw> Simulation<B> {
                     r_eff: p.radius[i] * p.radius[j] / rs,
                     m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
                     v_rel: p.vel[i] - p.vel[j],
-                    w_lever: p.radius[i] * p.omega[i] + p.radius[j] * p.omega[j],
+                    // Lever arms to the contact: R - delta/2 (LIGGGHTS surface_model_default).
+                    w_lever: (p.radius[i] - 0.5 * (rs - r)) * p.omega[i]
+                        + (p.radius[j] - 0.5 * (rs - r)) * p.omega[j],
                 };
                 let c = contact.force(&g, h, dt);
                 *out = PairOut {
                     force: c.force,
+                    half_delta: 0.5 * (rs - r),
                     n_cross_ft: g.n.cross(&c.tangential),
                     elastic: c.elastic_energy,
                     dissipated: c.dissipated,
@@ -494,8 +499,8 @@ impl<B: BondLaw> Simulation<B> {
             let (i, j) = (i as usize, j as usize);
             p.force[i] += out.force;
             p.force[j] -= out.force;
-            p.torque[i] -= p.radius[i] * out.n_cross_ft;
-            p.torque[j] -= p.radius[j] * out.n_cross_ft;
+            p.torque[i] -= (p.radius[i] - out.half_delta) * out.n_cross_ft;
+            p.torque[j] -= (p.radius[j] - out.half_delta) * out.n_cross_ft;
             self.contact_energy += out.elastic;
             self.energy.contact_dissipated_j += out.dissipated;
         }
@@ -523,11 +528,12 @@ impl<B: BondLaw> Simulation<B> {
                     r_eff,
                     m_eff: p.mass[i],
                     v_rel: p.vel[i] - w.velocity,
-                    w_lever: p.radius[i] * p.omega[i],
+                    // LIGGGHTS's wall lever arm is R - delta/2 too (surface_model_default).
+                    w_lever: (p.radius[i] - 0.5 * delta) * p.omega[i],
                 };
                 let c = self.contact.force(&g, &mut w.history[i], dt);
                 p.force[i] += c.force;
-                p.torque[i] -= p.radius[i] * n.cross(&c.tangential);
+                p.torque[i] -= (p.radius[i] - 0.5 * delta) * n.cross(&c.tangential);
                 w.force -= c.force;
                 self.contact_energy += c.elastic_energy;
                 self.energy.contact_dissipated_j += c.dissipated;
