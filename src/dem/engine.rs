@@ -97,28 +97,145 @@ struct PairOut {
     touching: bool,
 }
 
-/// Items at which the force phases run in parallel: below, one thread is faster (measured with
-/// `comminute bench dem-fcc`: 2430 bonds ran at 0.6x on two threads, 10 800 at 1.3x).
-const PARALLEL_FROM: usize = 4096;
+/// Items (pairs or bonds) from which a force phase runs on several threads, when rayon has
+/// more than one: below, the serial loop (one pass, forces added as they are computed) is
+/// faster than the two passes of the parallel one.
+const PARALLEL_FROM: usize = 1024;
 
-/// Runs `f(k, a[k], b[k])` for every k, on all threads when there are many items. The results
-/// do not depend on it: each call touches only its own items.
-fn for_each_pair<T: Send, U: Send>(
-    a: &mut [T],
-    b: &mut [U],
-    f: impl Fn(usize, &mut T, &mut U) + Sync + Send,
-) {
-    if a.len() >= PARALLEL_FROM {
-        use rayon::prelude::*;
-        a.par_iter_mut()
-            .zip(b.par_iter_mut())
-            .enumerate()
-            .for_each(|(k, (x, y))| f(k, x, y));
-    } else {
-        for (k, (x, y)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
-            f(k, x, y);
+/// Items per task of a parallel force phase.
+const CHUNK: usize = 256;
+
+/// True when a phase of `items` items runs on several threads.
+fn run_parallel(items: usize) -> bool {
+    items >= PARALLEL_FROM && rayon::current_num_threads() > 1
+}
+
+/// For each sphere, the items (pairs or bonds) that act on it, in item order, as
+/// `2 item + side` (side 0: the item's first sphere, 1: its second): the parallel force phases
+/// add an item's forces to each sphere in the order the serial loop does, so both give the same
+/// numbers to the last bit.
+#[derive(Debug, Clone, Default)]
+struct Incidence {
+    /// `start[k]..start[k + 1]` indexes `entries` for sphere k.
+    start: Vec<u32>,
+    /// `2 item + side`.
+    entries: Vec<u32>,
+    /// Items (and spheres) it was built for; rebuilt when they change.
+    built_for: Option<(usize, usize)>,
+}
+
+impl Incidence {
+    /// Builds the incidence of `ends` (first and second sphere of each item) on `n` spheres.
+    fn build(&mut self, n: usize, ends: impl Iterator<Item = (u32, u32)> + Clone) {
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        let mut items = 0;
+        for (i, j) in ends.clone() {
+            self.start[i as usize + 1] += 1;
+            self.start[j as usize + 1] += 1;
+            items += 1;
         }
+        for k in 0..n {
+            self.start[k + 1] += self.start[k];
+        }
+        self.entries.clear();
+        self.entries.resize(2 * items, 0);
+        let mut fill = self.start.clone();
+        for (item, (i, j)) in ends.enumerate() {
+            for (side, s) in [(0u32, i), (1, j)] {
+                self.entries[fill[s as usize] as usize] = 2 * item as u32 + side;
+                fill[s as usize] += 1;
+            }
+        }
+        self.built_for = Some((items, n));
     }
+
+    /// The entries of sphere k.
+    #[inline]
+    fn of(&self, k: usize) -> &[u32] {
+        &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+}
+
+/// One sphere-sphere pair: the contact law at the current state (no force is added).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_force(
+    contact: &HertzMindlin,
+    t_over_n: f64,
+    pos: &[Vector3<f64>],
+    vel: &[Vector3<f64>],
+    omega: &[Vector3<f64>],
+    radius: &[f64],
+    mass: &[f64],
+    (i, j): (u32, u32),
+    h: &mut ContactHistory,
+    dt: f64,
+) -> PairOut {
+    let (i, j) = (i as usize, j as usize);
+    let d = pos[i] - pos[j];
+    let r2 = d.norm_squared();
+    let rs = radius[i] + radius[j];
+    if r2 >= rs * rs {
+        // Contact ended: whatever the tangential spring still held is lost.
+        let out = PairOut {
+            artifact: if h.is_active() { h.energy() } else { 0.0 },
+            ..PairOut::default()
+        };
+        *h = ContactHistory::default();
+        return out;
+    }
+    let r = r2.sqrt();
+    let g = PairGeometry {
+        n: d / r,
+        delta: rs - r,
+        r_eff: radius[i] * radius[j] / rs,
+        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+        v_rel: vel[i] - vel[j],
+        w_lever: radius[i] * omega[i] + radius[j] * omega[j],
+    };
+    let c = contact.force_with_ratio(&g, h, dt, t_over_n);
+    PairOut {
+        force: c.force,
+        n_cross_ft: g.n.cross(&c.tangential),
+        elastic: c.elastic_energy,
+        dissipated: c.dissipated,
+        artifact: c.history_artifact,
+        touching: true,
+    }
+}
+
+/// One bond: its law at the current state (no force is added).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn bond_force<B: BondLaw>(
+    law: &B,
+    c: &B::Constants,
+    pos: &[Vector3<f64>],
+    vel: &[Vector3<f64>],
+    omega: &[Vector3<f64>],
+    radius: &[f64],
+    (i, j): (usize, usize),
+    l0: f64,
+    state: &mut super::bond::BondState,
+    dt: f64,
+) -> BondResponse {
+    let ends = BondEnds {
+        d: pos[i] - pos[j],
+        v_rel: vel[i] - vel[j],
+        omega_i: omega[i],
+        omega_j: omega[j],
+        r_i: radius[i],
+        r_j: radius[j],
+    };
+    let h = BondHistory {
+        l0,
+        ft: &mut state.ft,
+        mn: &mut state.mn,
+        mt: &mut state.mt,
+        n_prev: &mut state.n_prev,
+    };
+    law.evaluate(c, &ends, h, dt)
 }
 
 /// A DEM scene and its state.
@@ -144,8 +261,18 @@ pub struct Simulation<B: BondLaw> {
     pair_history: Vec<ContactHistory>,
     /// Per-pair results of the force phase, summed afterwards in pair order.
     pair_out: Vec<PairOut>,
-    /// Per-bond results of the force phase, summed afterwards in bond order.
+    /// Per-bond results of the parallel force phase, summed afterwards in bond order.
     bond_out: Vec<Option<BondResponse>>,
+    /// Pairs acting on each sphere, for the parallel pair phase.
+    pair_incidence: Incidence,
+    /// Bonds acting on each sphere, for the parallel bond phase.
+    bond_incidence: Incidence,
+    /// Per task of the parallel bond phase: true if one of its bonds broke.
+    chunk_broke: Vec<bool>,
+    /// Keep the energy budget ([`Simulation::energy`], `contact_energy`, `bond_energy`) step by
+    /// step (default). Off, those stay zero and the force phases skip the energy terms: for
+    /// scenes that do not ask for the budget (an observer that costs nothing when unused).
+    pub track_energy: bool,
     /// Bonded pairs skip the contact law (LIGGGHTS `disableNormalContact 1`); the exclusion is
     /// refreshed at neighbour rebuilds, as in LIGGGHTS.
     pub disable_bonded_contact: bool,
@@ -196,6 +323,10 @@ impl<B: BondLaw> Simulation<B> {
             pair_history: Vec::new(),
             pair_out: Vec::new(),
             bond_out: Vec::new(),
+            pair_incidence: Incidence::default(),
+            bond_incidence: Incidence::default(),
+            chunk_broke: Vec::new(),
+            track_energy: true,
             disable_bonded_contact: false,
             dt,
             step: 0,
@@ -407,6 +538,7 @@ impl<B: BondLaw> Simulation<B> {
                 .iter()
                 .map(|k| old.get(k).copied().unwrap_or_default()),
         );
+        self.pair_incidence.built_for = None;
     }
 
     /// Computes all forces and torques on the spheres at the current state.
@@ -442,69 +574,26 @@ impl<B: BondLaw> Simulation<B> {
             p.force[k] = p.external_force[k];
             p.torque[k] = Vector3::zeros();
         }
-        // Sphere-sphere contacts: each pair on its own (in parallel when many), then summed in
-        // pair order, so the sums do not depend on the thread count.
+        // Sphere-sphere contacts, their forces added in pair order (whatever the thread count).
         self.contact_energy = 0.0;
-        self.pair_out
-            .resize(self.neighbors.pairs.len(), PairOut::default());
-        {
-            let (pairs, contact, p) = (&self.neighbors.pairs, &self.contact, &*p);
-            for_each_pair(&mut self.pair_history, &mut self.pair_out, |k, h, out| {
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = p.pos[i] - p.pos[j];
-                let r2 = d.norm_squared();
-                let rs = p.radius[i] + p.radius[j];
-                if r2 >= rs * rs {
-                    // Contact ended: whatever the tangential spring still held is lost.
-                    *out = PairOut {
-                        artifact: if h.is_active() { h.energy() } else { 0.0 },
-                        ..PairOut::default()
-                    };
-                    *h = ContactHistory::default();
-                    return;
-                }
-                let r = r2.sqrt();
-                let g = PairGeometry {
-                    n: d / r,
-                    delta: rs - r,
-                    r_eff: p.radius[i] * p.radius[j] / rs,
-                    m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                    v_rel: p.vel[i] - p.vel[j],
-                    w_lever: p.radius[i] * p.omega[i] + p.radius[j] * p.omega[j],
-                };
-                let c = contact.force(&g, h, dt);
-                *out = PairOut {
-                    force: c.force,
-                    n_cross_ft: g.n.cross(&c.tangential),
-                    elastic: c.elastic_energy,
-                    dissipated: c.dissipated,
-                    artifact: c.history_artifact,
-                    touching: true,
-                };
-            });
-        }
-        for (&(i, j), out) in self.neighbors.pairs.iter().zip(&self.pair_out) {
-            self.energy.history_artifact_j += out.artifact;
-            if !out.touching {
-                continue;
-            }
-            let (i, j) = (i as usize, j as usize);
-            p.force[i] += out.force;
-            p.force[j] -= out.force;
-            p.torque[i] -= p.radius[i] * out.n_cross_ft;
-            p.torque[j] -= p.radius[j] * out.n_cross_ft;
-            self.contact_energy += out.elastic;
-            self.energy.contact_dissipated_j += out.dissipated;
+        match (self.track_energy, run_parallel(self.neighbors.pairs.len())) {
+            (true, false) => self.pairs_serial::<true>(),
+            (false, false) => self.pairs_serial::<false>(),
+            (e, true) => self.pairs_parallel(e),
         }
         lap(&mut self.timing.pair_s, &mut since);
         // Walls.
+        let p = &mut self.particles;
+        let t_over_n = self.contact.damping_ratio_t_over_n();
         for w in &mut self.walls {
             w.force = Vector3::zeros();
             for i in 0..p.len() {
                 let Some((n, delta, r_wall)) = w.touch(&p.pos[i], p.radius[i]) else {
                     let h = &mut w.history[i];
                     if h.is_active() {
-                        self.energy.history_artifact_j += h.energy();
+                        if self.track_energy {
+                            self.energy.history_artifact_j += h.energy();
+                        }
                         *h = ContactHistory::default();
                     }
                     continue;
@@ -522,81 +611,28 @@ impl<B: BondLaw> Simulation<B> {
                     v_rel: p.vel[i] - w.velocity,
                     w_lever: p.radius[i] * p.omega[i],
                 };
-                let c = self.contact.force(&g, &mut w.history[i], dt);
+                let c = self
+                    .contact
+                    .force_with_ratio(&g, &mut w.history[i], dt, t_over_n);
                 p.force[i] += c.force;
                 p.torque[i] -= p.radius[i] * n.cross(&c.tangential);
                 w.force -= c.force;
-                self.contact_energy += c.elastic_energy;
-                self.energy.contact_dissipated_j += c.dissipated;
-                self.energy.history_artifact_j += c.history_artifact;
+                if self.track_energy {
+                    self.contact_energy += c.elastic_energy;
+                    self.energy.contact_dissipated_j += c.dissipated;
+                    self.energy.history_artifact_j += c.history_artifact;
+                }
             }
         }
         lap(&mut self.timing.wall_s, &mut since);
-        // Bonds: each on its own (in parallel when many), then summed in bond order.
+        // Bonds, their forces added in bond order (whatever the thread count).
         self.bond_energy = 0.0;
-        self.bond_out.resize(self.bonds.len(), None);
-        {
-            let (bonds_i, bonds_j, l0, intact) = (
-                &self.bonds.i,
-                &self.bonds.j,
-                &self.bonds.l0,
-                &self.bonds.intact,
-            );
-            let (law, constants, p) = (&self.bond_law, &self.bond_constants, &*p);
-            for_each_pair(
-                &mut self.bonds.history,
-                &mut self.bond_out,
-                |b, state, out| {
-                    if !intact[b] {
-                        *out = None;
-                        return;
-                    }
-                    let (i, j) = (bonds_i[b] as usize, bonds_j[b] as usize);
-                    let ends = BondEnds {
-                        d: p.pos[i] - p.pos[j],
-                        v_rel: p.vel[i] - p.vel[j],
-                        omega_i: p.omega[i],
-                        omega_j: p.omega[j],
-                        r_i: p.radius[i],
-                        r_j: p.radius[j],
-                    };
-                    let h = BondHistory {
-                        l0: l0[b],
-                        ft: &mut state.ft,
-                        mn: &mut state.mn,
-                        mt: &mut state.mt,
-                        n_prev: &mut state.n_prev,
-                    };
-                    *out = Some(law.evaluate(&constants[b], &ends, h, dt));
-                },
-            );
+        match (self.track_energy, run_parallel(self.bonds.len())) {
+            (true, false) => self.bonds_serial::<true>(),
+            (false, false) => self.bonds_serial::<false>(),
+            (e, true) => self.bonds_parallel(e),
         }
-        for b in 0..self.bonds.len() {
-            let Some(res) = self.bond_out[b] else {
-                continue;
-            };
-            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
-            self.energy.bond_dissipated_j += res.dissipated;
-            p.force[i] += res.force_i;
-            p.force[j] -= res.force_i;
-            p.torque[i] += res.torque_i;
-            p.torque[j] += res.torque_j;
-            if let Some(criterion) = res.broke {
-                self.bonds.intact[b] = false;
-                self.energy.released_by_breakage_j += res.elastic_energy;
-                self.breaks.push(BreakEvent {
-                    step: self.step,
-                    time_s: self.time,
-                    i: i as u32,
-                    j: j as u32,
-                    criterion,
-                    sigma_pa: res.sigma,
-                    tau_pa: res.tau,
-                });
-            } else {
-                self.bond_energy += res.elastic_energy;
-            }
-        }
+        let p = &mut self.particles;
         if let Some(fluid) = &self.fluid {
             for k in 0..p.len() {
                 let (f, t) = fluid.drag(&p.pos[k], p.radius[k], &p.vel[k], &p.omega[k]);
@@ -625,6 +661,320 @@ impl<B: BondLaw> Simulation<B> {
             }
         }
         lap(&mut self.timing.integrate_s, &mut since);
+    }
+
+    /// The pair phase on one thread: each pair's forces added as they are computed.
+    fn pairs_serial<const ENERGY: bool>(&mut self) {
+        let dt = self.dt;
+        let t_over_n = self.contact.damping_ratio_t_over_n();
+        let Particles {
+            pos,
+            vel,
+            omega,
+            force,
+            torque,
+            radius,
+            mass,
+            ..
+        } = &mut self.particles;
+        for (&(i, j), h) in self.neighbors.pairs.iter().zip(&mut self.pair_history) {
+            let out = pair_force(
+                &self.contact,
+                t_over_n,
+                pos,
+                vel,
+                omega,
+                radius,
+                mass,
+                (i, j),
+                h,
+                dt,
+            );
+            if ENERGY {
+                self.energy.history_artifact_j += out.artifact;
+            }
+            if !out.touching {
+                continue;
+            }
+            let (i, j) = (i as usize, j as usize);
+            force[i] += out.force;
+            force[j] -= out.force;
+            torque[i] -= radius[i] * out.n_cross_ft;
+            torque[j] -= radius[j] * out.n_cross_ft;
+            if ENERGY {
+                self.contact_energy += out.elastic;
+                self.energy.contact_dissipated_j += out.dissipated;
+            }
+        }
+    }
+
+    /// The pair phase on all threads: every pair on its own, then each sphere sums its pairs in
+    /// pair order (the serial loop's order, so the same numbers).
+    fn pairs_parallel(&mut self, energy: bool) {
+        use rayon::prelude::*;
+        let dt = self.dt;
+        let t_over_n = self.contact.damping_ratio_t_over_n();
+        let n_pairs = self.neighbors.pairs.len();
+        let n = self.particles.len();
+        if self.pair_incidence.built_for != Some((n_pairs, n)) {
+            self.pair_incidence
+                .build(n, self.neighbors.pairs.iter().copied());
+        }
+        self.pair_out.resize(n_pairs, PairOut::default());
+        {
+            let Particles {
+                pos,
+                vel,
+                omega,
+                radius,
+                mass,
+                ..
+            } = &self.particles;
+            let (pairs, contact) = (&self.neighbors.pairs, &self.contact);
+            self.pair_history
+                .par_chunks_mut(CHUNK)
+                .zip(self.pair_out.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, (hs, outs))| {
+                    for (m, (h, out)) in hs.iter_mut().zip(outs).enumerate() {
+                        *out = pair_force(
+                            contact,
+                            t_over_n,
+                            pos,
+                            vel,
+                            omega,
+                            radius,
+                            mass,
+                            pairs[c * CHUNK + m],
+                            h,
+                            dt,
+                        );
+                    }
+                });
+        }
+        {
+            let (inc, outs) = (&self.pair_incidence, &self.pair_out);
+            let Particles {
+                force,
+                torque,
+                radius,
+                ..
+            } = &mut self.particles;
+            let radius = &*radius;
+            force
+                .par_chunks_mut(CHUNK)
+                .zip(torque.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, (fs, ts))| {
+                    for (m, (f, t)) in fs.iter_mut().zip(ts).enumerate() {
+                        let k = c * CHUNK + m;
+                        for &e in inc.of(k) {
+                            let out = &outs[(e >> 1) as usize];
+                            if !out.touching {
+                                continue;
+                            }
+                            if e & 1 == 0 {
+                                *f += out.force;
+                            } else {
+                                *f -= out.force;
+                            }
+                            *t -= radius[k] * out.n_cross_ft;
+                        }
+                    }
+                });
+        }
+        if energy {
+            for out in &self.pair_out {
+                self.energy.history_artifact_j += out.artifact;
+                if out.touching {
+                    self.contact_energy += out.elastic;
+                    self.energy.contact_dissipated_j += out.dissipated;
+                }
+            }
+        }
+    }
+
+    /// Records bond `b` as broken in this step.
+    fn record_break(&mut self, b: usize, res: &BondResponse, criterion: BreakCriterion) {
+        self.bonds.intact[b] = false;
+        if self.track_energy {
+            self.energy.released_by_breakage_j += res.elastic_energy;
+        }
+        self.breaks.push(BreakEvent {
+            step: self.step,
+            time_s: self.time,
+            i: self.bonds.i[b],
+            j: self.bonds.j[b],
+            criterion,
+            sigma_pa: res.sigma,
+            tau_pa: res.tau,
+        });
+    }
+
+    /// The bond phase on one thread: each bond's forces added as they are computed.
+    fn bonds_serial<const ENERGY: bool>(&mut self) {
+        let dt = self.dt;
+        let Particles {
+            pos,
+            vel,
+            omega,
+            force,
+            torque,
+            radius,
+            ..
+        } = &mut self.particles;
+        for b in 0..self.bonds.len() {
+            if !self.bonds.intact[b] {
+                continue;
+            }
+            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
+            let res = bond_force(
+                &self.bond_law,
+                &self.bond_constants[b],
+                pos,
+                vel,
+                omega,
+                radius,
+                (i, j),
+                self.bonds.l0[b],
+                &mut self.bonds.history[b],
+                dt,
+            );
+            if ENERGY {
+                self.energy.bond_dissipated_j += res.dissipated;
+            }
+            force[i] += res.force_i;
+            force[j] -= res.force_i;
+            torque[i] += res.torque_i;
+            torque[j] += res.torque_j;
+            if let Some(criterion) = res.broke {
+                self.bonds.intact[b] = false;
+                if ENERGY {
+                    self.energy.released_by_breakage_j += res.elastic_energy;
+                }
+                self.breaks.push(BreakEvent {
+                    step: self.step,
+                    time_s: self.time,
+                    i: i as u32,
+                    j: j as u32,
+                    criterion,
+                    sigma_pa: res.sigma,
+                    tau_pa: res.tau,
+                });
+            } else if ENERGY {
+                self.bond_energy += res.elastic_energy;
+            }
+        }
+    }
+
+    /// The bond phase on all threads: every bond on its own, then each sphere sums its bonds in
+    /// bond order (the serial loop's order, so the same numbers); breaks and energies are
+    /// then taken in bond order.
+    fn bonds_parallel(&mut self, energy: bool) {
+        use rayon::prelude::*;
+        let dt = self.dt;
+        let nb = self.bonds.len();
+        let n = self.particles.len();
+        if self.bond_incidence.built_for != Some((nb, n)) {
+            let (bi, bj) = (&self.bonds.i, &self.bonds.j);
+            self.bond_incidence
+                .build(n, bi.iter().copied().zip(bj.iter().copied()));
+        }
+        self.bond_out.resize(nb, None);
+        self.chunk_broke.clear();
+        self.chunk_broke.resize(nb.div_ceil(CHUNK), false);
+        {
+            let Particles {
+                pos,
+                vel,
+                omega,
+                radius,
+                ..
+            } = &self.particles;
+            let (bi, bj, l0, intact) = (
+                &self.bonds.i,
+                &self.bonds.j,
+                &self.bonds.l0,
+                &self.bonds.intact,
+            );
+            let (law, constants) = (&self.bond_law, &self.bond_constants);
+            self.bonds
+                .history
+                .par_chunks_mut(CHUNK)
+                .zip(self.bond_out.par_chunks_mut(CHUNK))
+                .zip(self.chunk_broke.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, ((states, outs), broke))| {
+                    for (m, (state, out)) in states.iter_mut().zip(outs).enumerate() {
+                        let b = c * CHUNK + m;
+                        if !intact[b] {
+                            *out = None;
+                            continue;
+                        }
+                        let res = bond_force(
+                            law,
+                            &constants[b],
+                            pos,
+                            vel,
+                            omega,
+                            radius,
+                            (bi[b] as usize, bj[b] as usize),
+                            l0[b],
+                            state,
+                            dt,
+                        );
+                        *broke |= res.broke.is_some();
+                        *out = Some(res);
+                    }
+                });
+        }
+        {
+            let (inc, outs) = (&self.bond_incidence, &self.bond_out);
+            let Particles { force, torque, .. } = &mut self.particles;
+            force
+                .par_chunks_mut(CHUNK)
+                .zip(torque.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, (fs, ts))| {
+                    for (m, (f, t)) in fs.iter_mut().zip(ts).enumerate() {
+                        for &e in inc.of(c * CHUNK + m) {
+                            let Some(res) = &outs[(e >> 1) as usize] else {
+                                continue;
+                            };
+                            if e & 1 == 0 {
+                                *f += res.force_i;
+                                *t += res.torque_i;
+                            } else {
+                                *f -= res.force_i;
+                                *t += res.torque_j;
+                            }
+                        }
+                    }
+                });
+        }
+        if energy {
+            for b in 0..nb {
+                let Some(res) = self.bond_out[b] else {
+                    continue;
+                };
+                self.energy.bond_dissipated_j += res.dissipated;
+                if res.broke.is_none() {
+                    self.bond_energy += res.elastic_energy;
+                }
+            }
+        }
+        for c in 0..self.chunk_broke.len() {
+            if !self.chunk_broke[c] {
+                continue;
+            }
+            for b in c * CHUNK..((c + 1) * CHUNK).min(nb) {
+                if let Some(res) = self.bond_out[b] {
+                    if let Some(criterion) = res.broke {
+                        self.record_break(b, &res, criterion);
+                    }
+                }
+            }
+        }
     }
 
     fn half_kick(&mut self) {

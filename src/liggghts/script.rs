@@ -1407,6 +1407,9 @@ impl Interp<'_> {
         let mut sim = Simulation::new(particles, law, contact, (e, nu), dt);
         sim.neighbors.skin = self.skin.unwrap_or(0.0);
         sim.disable_bonded_contact = self.disable_normal_contact;
+        // A script's outputs (forces, breaks, fragments, kinetic energy) do not need the energy
+        // budget, which then costs nothing.
+        sim.track_energy = false;
         sim.walls = std::mem::take(&mut self.pending_walls);
         self.sim = Some(sim);
         Ok(())

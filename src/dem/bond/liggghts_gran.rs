@@ -132,6 +132,9 @@ impl BondLaw for LiggghtsGran {
         }
     }
 
+    // Inlined into the engine's bond loop, so that what a caller does not use (the energies
+    // when the budget is off) is not computed.
+    #[inline(always)]
     fn evaluate(
         &self,
         c: &GranConstants,

@@ -119,9 +119,30 @@ impl HertzMindlin {
         std::f64::consts::PI * r_m * (rho / g).sqrt() / (0.1631 * poisson + 0.8766)
     }
 
+    /// `sqrt(4 G*/Y*)`, the ratio of the tangential to the normal damping coefficient: a
+    /// constant of the material, for [`HertzMindlin::force_with_ratio`].
+    #[inline]
+    pub fn damping_ratio_t_over_n(&self) -> f64 {
+        (4.0 * self.g_eff / self.y_eff).sqrt()
+    }
+
     /// Computes the contact force on i and updates the contact's history.
     #[inline]
     pub fn force(&self, g: &PairGeometry, hist: &mut ContactHistory, dt: f64) -> ContactForce {
+        self.force_with_ratio(g, hist, dt, self.damping_ratio_t_over_n())
+    }
+
+    /// [`HertzMindlin::force`] with `t_over_n` = [`HertzMindlin::damping_ratio_t_over_n`]
+    /// computed once by the caller for many contacts (the same numbers, one square root and one
+    /// division less per contact).
+    #[inline(always)]
+    pub fn force_with_ratio(
+        &self,
+        g: &PairGeometry,
+        hist: &mut ContactHistory,
+        dt: f64,
+        t_over_n: f64,
+    ) -> ContactForce {
         let shear = &mut hist.shear;
         let sqrt_rd = (g.r_eff * g.delta).sqrt();
         let kn = 4.0 / 3.0 * self.y_eff * sqrt_rd;
@@ -130,7 +151,7 @@ impl HertzMindlin {
         let c = -2.0 * (5.0f64 / 6.0).sqrt() * self.beta;
         let gamma_n = c * (sn * g.m_eff).sqrt();
         // St = 8 G* sqrt(R* delta) = Sn 4 G*/Y*: one square root less per contact.
-        let gamma_t = gamma_n * (4.0 * self.g_eff / self.y_eff).sqrt();
+        let gamma_t = gamma_n * t_over_n;
         let vn = g.v_rel.dot(&g.n);
         let mut fn_mag = kn * g.delta - gamma_n * vn;
         if self.limit_force && fn_mag < 0.0 {
