@@ -68,6 +68,8 @@ pub fn run_plates(
             sim.bond_touching(params["bond_cutoff_norm"].as_f64().unwrap_or(1.001));
         }
         sim.check_time_step()?;
+        // The bench reports forces, breaks and fragments, not the energy budget.
+        sim.track_energy = false;
         let t = Instant::now();
         let mut peak: f64 = 0.0;
         for s in 0..steps {
@@ -99,6 +101,99 @@ pub fn run_plates(
     Ok(out)
 }
 
+/// CPU time (s) of the calling thread (`which` = `libc::CLOCK_THREAD_CPUTIME_ID`) or of the
+/// whole process (`libc::CLOCK_PROCESS_CPUTIME_ID`). The machine is shared: CPU seconds are a
+/// steadier measure of the work than wall seconds. No crate offers per-thread CPU time, so it is
+/// the POSIX call.
+fn cpu_seconds(which: libc::clockid_t) -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid timespec for the call to fill; the clock ids are POSIX constants.
+    let rc = unsafe { libc::clock_gettime(which, &mut t) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+}
+
+/// Speed of a run on a given number of threads.
+#[derive(Debug, Clone, Serialize)]
+pub struct Speed {
+    /// Threads of the rayon pool.
+    pub threads: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// CPU time of the process over the run (s): all threads' work (and rayon's idle spinning).
+    pub cpu_s: f64,
+    /// Particle-steps per wall second.
+    pub particle_steps_per_s: f64,
+    /// Particle-steps per CPU second of the process (on one thread: the single-core speed,
+    /// less disturbed by other jobs on the machine than the wall-clock figure).
+    pub particle_steps_per_cpu_s: f64,
+    /// Where the wall time went.
+    pub timing: Timing,
+}
+
+impl Speed {
+    /// Shares of the step (%) in neighbour search, pairs, walls, bonds, integration.
+    pub fn shares(&self) -> [f64; 5] {
+        let t = &self.timing;
+        let parts = [t.neighbor_s, t.pair_s, t.wall_s, t.bond_s, t.integrate_s];
+        let sum: f64 = parts.iter().sum();
+        parts.map(|x| 100.0 * x / sum)
+    }
+}
+
+/// Times `steps` steps of `sim` on a pool of `threads` threads (the scene is moved in and out).
+pub fn time_steps<B: crate::dem::bond::BondLaw + Send>(
+    sim: &mut crate::dem::Simulation<B>,
+    steps: u64,
+    threads: usize,
+) -> Result<Speed>
+where
+    B::Constants: Send,
+{
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Internal(e.to_string()))?;
+    let (wall_s, cpu_s) = pool.install(|| {
+        let (t, c) = (Instant::now(), cpu_seconds(libc::CLOCK_PROCESS_CPUTIME_ID));
+        sim.run(steps);
+        (
+            t.elapsed().as_secs_f64(),
+            cpu_seconds(libc::CLOCK_PROCESS_CPUTIME_ID) - c,
+        )
+    });
+    let work = (sim.particles.len() as u64 * steps) as f64;
+    Ok(Speed {
+        threads,
+        steps,
+        wall_s,
+        cpu_s,
+        particle_steps_per_s: work / wall_s,
+        particle_steps_per_cpu_s: work / cpu_s,
+        timing: sim.timing,
+    })
+}
+
+/// Speed of a plates case on each of `threads`: `steps` steps of the unperturbed scene from the
+/// start, without the energy budget, as the full run.
+pub fn plates_speed(dir: &Path, steps: u64, threads: &[usize]) -> Result<Vec<Speed>> {
+    let mut out = Vec::new();
+    for &t in threads {
+        let mut sim = plates_scene(dir)?;
+        sim.check_time_step()?;
+        sim.track_energy = false;
+        out.push(time_steps(&mut sim, steps, t)?);
+    }
+    Ok(out)
+}
+
 /// Throughput of one FCC block impact (LIGGGHTS case d).
 #[derive(Debug, Clone, Serialize)]
 pub struct FccRun {
@@ -116,6 +211,8 @@ pub struct FccRun {
     pub all_threads: f64,
     /// Threads of the second figure.
     pub threads: usize,
+    /// Every timed run (one thread, then all threads, `repeats` times each), with CPU times.
+    pub speeds: Vec<Speed>,
     /// LIGGGHTS particle-steps per second, serial, from the reference log (if found).
     pub liggghts: Option<f64>,
 }
@@ -173,34 +270,45 @@ pub fn fcc_impact_scene(n: usize) -> crate::dem::Simulation<crate::dem::bond::Li
 }
 
 /// Times FCC blocks of `cells^3` unit cells hitting a plane at 1 m/s (the LIGGGHTS throughput
-/// case: R = 0.5 mm, its bond and contact parameters), `steps` steps each, one thread and all.
-pub fn run_fcc(cells: &[usize], steps: u64, reference_dir: &Path) -> Result<Vec<FccRun>> {
-    use crate::dem::bond::LiggghtsGran;
-    use crate::dem::Simulation;
-    let scene = fcc_impact_scene;
-    let time = |sim: &mut Simulation<LiggghtsGran>| {
-        let t = Instant::now();
-        sim.run(steps);
-        (sim.particles.len() as u64 * steps) as f64 / t.elapsed().as_secs_f64()
-    };
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| Error::Internal(e.to_string()))?;
+/// case: R = 0.5 mm, its bond and contact parameters), `steps` steps each from the start, on one
+/// thread and on `threads`, `repeats` times each; the figures are the best of the repeats (the
+/// machine is shared: the best is the least disturbed).
+pub fn run_fcc(
+    cells: &[usize],
+    steps: u64,
+    threads: usize,
+    repeats: usize,
+    reference_dir: &Path,
+) -> Result<Vec<FccRun>> {
     let mut out = Vec::new();
     for &n in cells {
-        let mut a = scene(n);
-        let one_thread = one.install(|| time(&mut a));
-        let mut b = scene(n);
-        let all_threads = time(&mut b);
+        let mut speeds = Vec::new();
+        let (mut spheres, mut bonds) = (0, 0);
+        for _ in 0..repeats.max(1) {
+            for t in [1, threads] {
+                let mut sim = fcc_impact_scene(n);
+                // As LIGGGHTS's throughput case: no energy budget.
+                sim.track_energy = false;
+                (spheres, bonds) = (sim.particles.len(), sim.bonds.len());
+                speeds.push(time_steps(&mut sim, steps, t)?);
+            }
+        }
+        let best = |t: usize| {
+            speeds
+                .iter()
+                .filter(|s| s.threads == t)
+                .map(|s| s.particle_steps_per_s)
+                .fold(0.0, f64::max)
+        };
         out.push(FccRun {
             cells: n,
-            spheres: a.particles.len(),
-            bonds: a.bonds.len(),
+            spheres,
+            bonds,
             steps,
-            one_thread,
-            all_threads,
-            threads: rayon::current_num_threads(),
+            one_thread: best(1),
+            all_threads: best(threads),
+            threads,
+            speeds,
             liggghts: liggghts_throughput(&reference_dir.join(format!("log.fcc{n}"))),
         });
     }

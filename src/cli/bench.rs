@@ -45,6 +45,9 @@ pub enum BenchKind {
         /// Extra runs with the primaries perturbed by up to 1e-9 m.
         #[arg(long, default_value_t = 0)]
         perturbed: usize,
+        /// Steps of the speed runs on one and two threads (0: none).
+        #[arg(long, default_value_t = 100_000)]
+        speed_steps: u64,
     },
     /// DEM throughput: FCC blocks of bonded spheres hitting a plane (LIGGGHTS case d), one
     /// thread and all threads, beside LIGGGHTS's serial figure from its log.
@@ -55,6 +58,9 @@ pub enum BenchKind {
         /// Steps timed per block.
         #[arg(long, default_value_t = 2000)]
         steps: u64,
+        /// Timed runs per block and thread count (the best is reported).
+        #[arg(long, default_value_t = 1)]
+        repeats: usize,
         /// Folder with the LIGGGHTS logs (log.fccN).
         #[arg(
             long,
@@ -170,6 +176,7 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
             case,
             steps,
             perturbed,
+            speed_steps,
         } => {
             let results_path = case.join("results.json");
             let reference: serde_json::Value = std::fs::read_to_string(&results_path)
@@ -217,37 +224,84 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
                 100.0 * t.bond_s / sum,
                 100.0 * t.integrate_s / sum
             );
+            let speeds = if speed_steps > 0 {
+                crate::bench::dem::plates_speed(&case, speed_steps, &[1, 2])?
+            } else {
+                Vec::new()
+            };
+            let lig = reference["particle_steps_per_s"].as_f64();
+            for s in &speeds {
+                table += &format!(
+                    "speed, {} thread(s), {} steps: {:.3e} particle-steps/s ({:.3e} per CPU second){}\n",
+                    s.threads,
+                    s.steps,
+                    s.particle_steps_per_s,
+                    s.particle_steps_per_cpu_s,
+                    lig.map(|l| format!(", {:.2}x LIGGGHTS's {l:.3e}", s.particle_steps_per_s / l))
+                        .unwrap_or_default()
+                );
+            }
             out.say(format!("DEM plate case {}:\n{table}", case.display()));
-            out.summary(&json!({ "bench": "dem", "case": case.display().to_string(), "runs": runs, "liggghts": reference }))
+            out.summary(&json!({ "bench": "dem", "case": case.display().to_string(), "runs": runs, "speeds": speeds, "liggghts": reference }))
         }
         BenchKind::DemFcc {
             cells,
             steps,
+            repeats,
             reference,
         } => {
-            let runs = crate::bench::dem::run_fcc(&cells, steps, &reference)?;
+            let threads = rayon::current_num_threads();
+            let runs = crate::bench::dem::run_fcc(&cells, steps, threads, repeats, &reference)?;
             let mut t = format!(
-                "{:>6} {:>8} {:>8} {:>14} {:>14} {:>14} {:>10}\n",
-                "cells", "spheres", "bonds", "1 thread", "all threads", "LIGGGHTS", "ratio 1thr"
+                "{:>6} {:>8} {:>8} {:>14} {:>14} {:>14} {:>14} {:>10} {:>11}\n",
+                "cells",
+                "spheres",
+                "bonds",
+                "1 thread",
+                "1thr per CPU s",
+                format!("{threads} threads"),
+                "LIGGGHTS",
+                "ratio 1thr",
+                "ratio CPU s"
             );
             for r in &runs {
+                let per_cpu = r
+                    .speeds
+                    .iter()
+                    .filter(|s| s.threads == 1)
+                    .map(|s| s.particle_steps_per_cpu_s)
+                    .fold(0.0, f64::max);
                 t += &format!(
-                    "{:>6} {:>8} {:>8} {:>14.3e} {:>14.3e} {:>14} {:>10}\n",
+                    "{:>6} {:>8} {:>8} {:>14.3e} {:>14.3e} {:>14.3e} {:>14} {:>10} {:>11}\n",
                     r.cells,
                     r.spheres,
                     r.bonds,
                     r.one_thread,
+                    per_cpu,
                     r.all_threads,
                     r.liggghts
                         .map(|x| format!("{x:.3e}"))
                         .unwrap_or_else(|| "-".into()),
                     r.liggghts
                         .map(|x| format!("{:.2}", r.one_thread / x))
+                        .unwrap_or_else(|| "-".into()),
+                    r.liggghts
+                        .map(|x| format!("{:.2}", per_cpu / x))
                         .unwrap_or_else(|| "-".into())
                 );
             }
+            for r in &runs {
+                if let Some(s) = r.speeds.iter().find(|s| s.threads == 1) {
+                    let [nb, pa, wa, bo, it] = s.shares();
+                    t += &format!(
+                        "{:>6} cells, 1 thread: neighbour {nb:.0} %, pair {pa:.0} %, wall {wa:.0} %, bond {bo:.0} %, integrate {it:.0} %\n",
+                        r.cells
+                    );
+                }
+            }
             out.say(format!(
-                "DEM throughput, particle-steps per second ({steps} steps each):\n{t}"
+                "DEM throughput, particle-steps per second ({steps} steps each, best of {repeats}; \
+                 per CPU s = per CPU second of the process, steadier on a shared machine):\n{t}"
             ));
             out.summary(&json!({ "bench": "dem-fcc", "runs": runs }))
         }
