@@ -187,7 +187,8 @@ fn pair_force(
     }
     let r = r2.sqrt();
     let g = PairGeometry {
-        n: d / r,
+        // One division for the three components (the last bits differ from `d / r`).
+        n: d * (1.0 / r),
         delta: rs - r,
         r_eff: radius[i] * radius[j] / rs,
         m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),

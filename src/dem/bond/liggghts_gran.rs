@@ -146,7 +146,8 @@ impl BondLaw for LiggghtsGran {
             kn, kt, ktor, kben, ..
         } = *c;
         let r = e.d.norm();
-        let n = e.d / r;
+        // One division for the three components (the last bits differ from `d / r`).
+        let n = e.d * (1.0 / r);
         let vn = e.v_rel.dot(&n) * n;
         let vt = e.v_rel - vn;
         let vtr = vt - (e.r_i * e.omega_i + e.r_j * e.omega_j).cross(&n);
