@@ -1,5 +1,6 @@
 //! Same scene, same numbers, whatever the thread count: an FCC block of 2048 bonded spheres
-//! (10 800 bonds, so the force phases run in parallel) hitting a plane at 1 m/s.
+//! (10 800 bonds, so the force phases run in parallel) hitting a plane at 1 m/s, and a smaller
+//! block whose bonds break.
 
 use comminute::bench::dem::fcc_impact_scene;
 use nalgebra::Vector3;
@@ -33,4 +34,41 @@ fn one_and_two_threads_give_the_same_numbers() {
     );
     assert_eq!(one.0, two.0, "positions differ between 1 and 2 threads");
     assert_eq!(one.2, two.2);
+}
+
+/// Positions, breaks (step, i, j) and energy budget of a 500-sphere block (2430 bonds, so the
+/// pair and bond phases run in parallel on two threads) hitting the plane at 10 m/s with weak
+/// bonds (0.1 MPa), so that bonds break while the threads share the work.
+fn breaking_block() -> (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]) {
+    let mut sim = fcc_impact_scene(5);
+    for v in &mut sim.particles.vel {
+        *v = Vector3::new(0.0, 0.0, -10.0);
+    }
+    sim.bond_law.sigma_max_pa = 1e5;
+    sim.bond_law.tau_max_pa = 1e5;
+    sim.run(800);
+    let e = sim.energy;
+    (
+        sim.particles.pos.clone(),
+        sim.breaks.iter().map(|b| (b.step, b.i, b.j)).collect(),
+        [
+            e.contact_dissipated_j,
+            e.bond_dissipated_j,
+            e.released_by_breakage_j,
+            sim.contact_energy,
+            sim.bond_energy,
+        ],
+    )
+}
+
+#[test]
+fn breaks_and_energies_do_not_depend_on_the_thread_count() {
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let one = pool(1).install(breaking_block);
+    let two = pool(2).install(breaking_block);
+    assert!(one.1.len() > 10, "bonds break: {}", one.1.len());
+    assert_eq!(one.1, two.1, "break lists differ between 1 and 2 threads");
+    assert_eq!(one.0, two.0, "positions differ between 1 and 2 threads");
+    // Bitwise: the energy sums run in the same order on any thread count.
+    assert_eq!(one.2, two.2, "energy budget differs between 1 and 2 threads");
 }
