@@ -39,7 +39,10 @@ fn one_and_two_threads_give_the_same_numbers() {
 /// Positions, breaks (step, i, j) and energy budget of a 500-sphere block (2430 bonds, so the
 /// pair and bond phases run in parallel on two threads) hitting the plane at 10 m/s with weak
 /// bonds (0.1 MPa), so that bonds break while the threads share the work.
-fn breaking_block() -> (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]) {
+/// Positions, breaks as (step, i, j), energies.
+type Outcome = (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]);
+
+fn breaking_block() -> Outcome {
     let mut sim = fcc_impact_scene(5);
     for v in &mut sim.particles.vel {
         *v = Vector3::new(0.0, 0.0, -10.0);
@@ -63,12 +66,20 @@ fn breaking_block() -> (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]) {
 
 #[test]
 fn breaks_and_energies_do_not_depend_on_the_thread_count() {
-    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
     let one = pool(1).install(breaking_block);
     let two = pool(2).install(breaking_block);
     assert!(one.1.len() > 10, "bonds break: {}", one.1.len());
     assert_eq!(one.1, two.1, "break lists differ between 1 and 2 threads");
     assert_eq!(one.0, two.0, "positions differ between 1 and 2 threads");
     // Bitwise: the energy sums run in the same order on any thread count.
-    assert_eq!(one.2, two.2, "energy budget differs between 1 and 2 threads");
+    assert_eq!(
+        one.2, two.2,
+        "energy budget differs between 1 and 2 threads"
+    );
 }
