@@ -26,8 +26,30 @@ pub struct ThroughputRow {
     pub threads: usize,
     /// Steps timed.
     pub steps: u64,
-    /// Bead-steps per second.
+    /// Bead-steps per second (wall clock).
     pub particle_steps_per_second: f64,
+    /// CPU seconds of the process (user + system, all threads) over the timed steps.
+    pub cpu_seconds: f64,
+    /// Bead-steps per CPU second (the figure comparable with a CPU-time measurement of
+    /// LIGGGHTS on a loaded machine; equal to the wall figure on one idle core).
+    pub particle_steps_per_cpu_second: f64,
+    /// Wall seconds of the timed steps.
+    pub wall_seconds: f64,
+    /// Fraction of bead-steps that looked at a mesh (the rest skipped it on their clearance).
+    pub wall_visit_fraction: f64,
+    /// Seconds in the phases: neighbours, bead-bead, walls, integration + fluid (wall clock).
+    pub phase_seconds: [f64; 4],
+}
+
+/// CPU time of this process so far (s): user + system of all threads, from `/proc/self/stat`
+/// (Linux; clock ticks of 1/100 s). `None` elsewhere.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces) in parentheses.
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// Runs the reference scene at `speed` (the reference folder `vN` beside the scene's one, when it
@@ -67,14 +89,24 @@ pub fn throughput(scene: &MillScene, steps: u64, threads: usize) -> Result<Throu
     pool.install(|| {
         let mut b = mill::build(scene, &MillOptions::default())?;
         b.sim.step();
+        let v0 = b.sim.wall_bead_visits;
+        let ph0 = b.sim.timing;
+        let c0 = process_cpu_seconds().unwrap_or(f64::NAN);
         let t = std::time::Instant::now();
         b.sim.run_steps(steps);
         let w = t.elapsed().as_secs_f64();
+        let cpu = process_cpu_seconds().unwrap_or(f64::NAN) - c0;
+        let work = b.sim.len() as f64 * steps as f64;
         Ok(ThroughputRow {
             n_beads: b.sim.len(),
             threads,
             steps,
-            particle_steps_per_second: b.sim.len() as f64 * steps as f64 / w,
+            particle_steps_per_second: work / w,
+            cpu_seconds: cpu,
+            particle_steps_per_cpu_second: work / cpu,
+            wall_seconds: w,
+            wall_visit_fraction: (b.sim.wall_bead_visits - v0) as f64 / work,
+            phase_seconds: [0, 1, 2, 3].map(|i| b.sim.timing[i] - ph0[i]),
         })
     })
 }

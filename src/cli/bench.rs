@@ -79,8 +79,8 @@ pub enum BenchKind {
         /// Scene of the reference case.
         #[arg(long, default_value = "data/scenes/liggghts_disc_mill.toml")]
         scene: std::path::PathBuf,
-        /// Tip speeds for full runs (m/s); none = skip.
-        #[arg(long, value_delimiter = ',', default_values_t = vec![4.0, 6.0, 5.0])]
+        /// Tip speeds for full runs (m/s); `--speeds` without a value = none.
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = vec![4.0, 6.0, 5.0])]
         speeds: Vec<f64>,
         /// Folder for the full runs' outputs.
         #[arg(long, default_value = "bench_mill_out")]
@@ -91,8 +91,9 @@ pub enum BenchKind {
         /// Thread counts of the throughput rows.
         #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
         threads: Vec<usize>,
-        /// Bead counts of the scaling rows (analytic mills of the reference's proportions).
-        #[arg(long, value_delimiter = ',', default_values_t = vec![16745usize, 100000])]
+        /// Bead counts of the scaling rows (analytic mills of the reference's proportions);
+        /// `--scale` without a value = none.
+        #[arg(long, alias = "scaling", value_delimiter = ',', num_args = 0.., default_values_t = vec![16745usize, 100000])]
         scale: Vec<usize>,
     },
     /// Resolved drag: sphere-array error vs resolution, single sphere + Hasimoto, doublets,
@@ -157,8 +158,23 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
             );
             for r in tp.iter().chain(&sr) {
                 t += &format!(
-                    "  {:>7} beads {:>2} threads {:>6} steps: {:.3e} particle-steps/s\n",
-                    r.n_beads, r.threads, r.steps, r.particle_steps_per_second
+                    "  {:>7} beads {:>2} threads {:>6} steps: {:.3e} particle-steps/s wall, \
+                     {:.3e} per CPU second ({:.1} s CPU, {:.1} s wall, {:.0} ns CPU per \
+                     bead-step); phases (s) neighbours \
+                     {:.2} pairs {:.2} walls {:.2} integration {:.2}; beads at a mesh {:.1} %\n",
+                    r.n_beads,
+                    r.threads,
+                    r.steps,
+                    r.particle_steps_per_second,
+                    r.particle_steps_per_cpu_second,
+                    r.cpu_seconds,
+                    r.wall_seconds,
+                    1e9 / r.particle_steps_per_cpu_second,
+                    r.phase_seconds[0],
+                    r.phase_seconds[1],
+                    r.phase_seconds[2],
+                    r.phase_seconds[3],
+                    100.0 * r.wall_visit_fraction
                 );
             }
             out.say(t);

@@ -66,10 +66,28 @@ impl MeshGrid {
                 "mesh grid: reach {reach_m} m and cell {cell_m} m must be positive"
             )));
         }
-        let regions = regions(tris);
+        Ok(Self::from_regions(
+            regions(tris),
+            tris.len(),
+            reach_m,
+            cell_m,
+        ))
+    }
+
+    /// The same mesh (same regions, same indices) with a grid for spheres up to `reach_m` (m).
+    pub fn with_reach(&self, reach_m: f64) -> Self {
+        Self::from_regions(self.regions.clone(), self.n_triangles, reach_m, self.cell_m)
+    }
+
+    fn from_regions(
+        regions: Vec<MeshRegion>,
+        n_triangles: usize,
+        reach_m: f64,
+        cell_m: f64,
+    ) -> Self {
         let mut lo = V3::repeat(f64::INFINITY);
         let mut hi = V3::repeat(f64::NEG_INFINITY);
-        for t in tris {
+        for t in regions.iter().flat_map(|g| g.triangles.iter()) {
             for v in t {
                 lo = lo.inf(v);
                 hi = hi.sup(v);
@@ -120,7 +138,7 @@ impl MeshGrid {
             entries.extend(list);
         }
         start.push(entries.len() as u32);
-        Ok(Self {
+        Self {
             regions,
             lo,
             cell_m: cell,
@@ -129,24 +147,65 @@ impl MeshGrid {
             start,
             entries,
             reach_m,
-            n_triangles: tris.len(),
-        })
+            n_triangles,
+        }
     }
 
-    /// Every contact of a sphere at `x` (mesh frame) of radius `r <= reach_m`, written to `out`
-    /// (at most `out.len()`; the count is returned). Regions come in increasing order.
+    /// The entries (region, triangle) of the cell holding `x`; empty outside the grid.
     #[inline]
-    pub fn touch(&self, x: &V3, r: f64, out: &mut [MeshContact]) -> usize {
+    fn cell_list(&self, x: &V3) -> &[(u32, u32)] {
         let mut idx = [0usize; 3];
         for a in 0..3 {
             let f = ((x[a] - self.lo[a]) * self.inv_cell).floor();
             if !(f >= 0.0 && f < self.dims[a] as f64) {
-                return 0;
+                return &[];
             }
             idx[a] = f as usize;
         }
         let c = (idx[2] * self.dims[1] + idx[1]) * self.dims[0] + idx[0];
-        let list = &self.entries[self.start[c] as usize..self.start[c + 1] as usize];
+        &self.entries[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+
+    /// Every triangle within `q <= reach_m` (m) of `x` (plus 1e-9 m for round-off), as (region,
+    /// triangle) in increasing order, written to `out`; `None` when there are more than
+    /// `out.len()`. A sphere of radius `r` that has moved less than `q - r` from `x` touches no
+    /// other triangle, so [`MeshGrid::touch_entries`] over these gives what
+    /// [`MeshGrid::touch`] gives (the mill's per-bead wall candidate list).
+    #[inline]
+    pub fn gather(&self, x: &V3, q: f64, out: &mut [(u32, u32)]) -> Option<usize> {
+        debug_assert!(q <= self.reach_m);
+        let q2 = (q + 1e-9) * (q + 1e-9);
+        let mut n = 0;
+        for &(g, t) in self.cell_list(x) {
+            let tri = &self.regions[g as usize].triangles[t as usize];
+            if (0..3).any(|a| {
+                x[a] + q < tri[0][a].min(tri[1][a]).min(tri[2][a])
+                    || x[a] - q > tri[0][a].max(tri[1][a]).max(tri[2][a])
+            }) {
+                continue;
+            }
+            let (c, _) = super::mesh::closest_point_on_triangle(x, tri);
+            if (x - c).norm_squared() < q2 {
+                if n == out.len() {
+                    return None;
+                }
+                out[n] = (g, t);
+                n += 1;
+            }
+        }
+        Some(n)
+    }
+
+    /// As [`MeshGrid::touch`], looking only at `entries` ((region, triangle), increasing), which
+    /// must hold every triangle within `r` of `x`.
+    #[inline]
+    pub fn touch_entries(
+        &self,
+        x: &V3,
+        r: f64,
+        list: &[(u32, u32)],
+        out: &mut [MeshContact],
+    ) -> usize {
         let mut n = 0;
         let mut k = 0;
         while k < list.len() && n < out.len() {
@@ -169,6 +228,13 @@ impl MeshGrid {
             k = e;
         }
         n
+    }
+
+    /// Every contact of a sphere at `x` (mesh frame) of radius `r <= reach_m`, written to `out`
+    /// (at most `out.len()`; the count is returned). Regions come in increasing order.
+    #[inline]
+    pub fn touch(&self, x: &V3, r: f64, out: &mut [MeshContact]) -> usize {
+        self.touch_entries(x, r, self.cell_list(x), out)
     }
 
     /// Cell edge (m).
@@ -234,6 +300,7 @@ mod tests {
             v(1., 1., 0.),
         ));
         let g = MeshGrid::new(&t, 0.1, 0.07).unwrap();
+        let wide = g.with_reach(0.15);
         let mut out = [MeshContact {
             region: 0,
             normal: V3::zeros(),
@@ -249,13 +316,28 @@ mod tests {
         for _ in 0..2000 {
             let x = v(rnd() * 1.3 - 0.15, rnd() * 1.3 - 0.15, rnd() * 1.3 - 0.15);
             let r = 0.02 + 0.08 * rnd();
-            let n = g.touch(&x, r, &mut out);
             let brute: Vec<(usize, V3, f64)> = g
                 .regions
                 .iter()
                 .enumerate()
                 .filter_map(|(k, reg)| reg.touch(&x, r).map(|(nn, d)| (k, nn, d)))
                 .collect();
+            // The candidate list of a wider grid, then a query from a point moved less than the
+            // skin: the same contacts as the grid's own query there.
+            let mut cand = [(0u32, 0u32); 16];
+            let m = wide.gather(&x, r + 0.05, &mut cand).unwrap();
+            let y = x + 0.049 * v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
+            let mut a = out;
+            let na = g.touch(&y, r, &mut a);
+            let nb = g.touch_entries(&y, r, &cand[..m], &mut out);
+            assert_eq!(na, nb, "moved to {y:?}");
+            for (c, b) in a[..na].iter().zip(&out[..nb]) {
+                assert_eq!(
+                    (c.region, c.normal, c.delta_m),
+                    (b.region, b.normal, b.delta_m)
+                );
+            }
+            let n = g.touch(&x, r, &mut out);
             assert_eq!(n, brute.len(), "at {x:?}");
             for (c, b) in out[..n].iter().zip(&brute) {
                 assert_eq!(c.region as usize, b.0);

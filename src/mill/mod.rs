@@ -9,6 +9,7 @@
 //! `timeseries.csv`, `radial_profile.csv`, `axial_profile.csv`, `stress_energy.svg`,
 //! `velocity_profile.svg` and VTK snapshots on request.
 
+pub mod contact;
 pub mod geometry;
 pub mod scene;
 pub mod sim;

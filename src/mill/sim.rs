@@ -12,6 +12,7 @@
 //! half kick. Deterministic whatever the thread count: per-item work in parallel, sums in a
 //! fixed order.
 
+use super::contact::LeanHertz;
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -27,6 +28,31 @@ const PARALLEL_FROM: usize = 2048;
 const CHUNK: usize = 1024;
 /// Wall contacts a bead can hold at once (regions of all meshes); more are ignored and counted.
 pub const MAX_WALL_CONTACTS: usize = 6;
+
+/// Triangles a bead's wall candidate list holds per body; a bead near more is queried through
+/// the grid cell every step instead.
+const WALL_CANDIDATES: usize = 10;
+
+/// A bead's candidate triangles of one body, (region, triangle) increasing: every triangle
+/// within the bead radius plus the wall skin of where the bead was when the list was made (body
+/// frame).
+type WallCandidates = [(u32, u32); WALL_CANDIDATES];
+
+/// What the wall phase reads of every bead every step, kept small (the per-bead contact slots
+/// and candidate lists are read only for beads near a wall).
+#[derive(Debug, Clone, Copy, Default)]
+struct WallMeta {
+    /// Per body: how far (m, body frame) the bead can still move before its candidate list must
+    /// be made again; <= 0 means now. See [`MillSim::wall_skin_m`].
+    clear: [f64; 2],
+    /// Per body: candidates in use; `u8::MAX` = too many, query the grid cell.
+    n_cand: [u8; 2],
+    /// Wall contacts held (slots in use).
+    held: u8,
+    /// This step: 0 = skipped every mesh, 1 = looked without contact or event, 2 = its
+    /// `wall_out` entry holds this step's torques and events.
+    busy: u8,
+}
 
 /// Which kind of contact an event is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -173,6 +199,8 @@ struct PairForce {
     n_cross_ft: V3,
     elastic: f64,
     half_delta: f64,
+    /// The contact began at this evaluation.
+    onset: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -210,11 +238,24 @@ pub struct MillSim {
     pair_state: Vec<ContactState>,
     /// Snapshot index at which each pair was last sampled (5-step emulation).
     pair_last_sample: Vec<u32>,
+    /// Per pair: bit 0 = touching at this force evaluation, bit 1 = at the last one (its state
+    /// is active), so that ends are found without reading every pair's state.
     pair_touch: Vec<u8>,
     touching: Vec<u32>,
     pair_force: Vec<PairForce>,
     wall_slots: Vec<[WallSlot; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,
+    /// Per bead: clearances, candidate counts, contacts held.
+    wall_meta: Vec<WallMeta>,
+    /// Per bead and body: the candidate triangles.
+    wall_cand: Vec<[WallCandidates; 2]>,
+    /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
+    clear_grids: Vec<MeshGrid>,
+    /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
+    /// where it was (body frame) and looks only at them until it has moved this far relative to
+    /// the body; a bead without any skips the body. Skipped triangles could not touch: the
+    /// results do not change.
+    pub wall_skin_m: f64,
     /// Time step (s).
     pub dt: f64,
     /// Steps taken.
@@ -231,6 +272,8 @@ pub struct MillSim {
     pub ended: Vec<Ended>,
     /// Record onsets and ends this step.
     pub log_contacts: bool,
+    /// Bead-steps that looked at a mesh (the others were skipped on their clearance).
+    pub wall_bead_visits: u64,
     /// Wall contacts beyond [`MAX_WALL_CONTACTS`] that were ignored (should stay 0).
     pub dropped_wall_contacts: u64,
     /// Seconds spent: neighbours, pairs, walls, integration + fluid.
@@ -262,6 +305,12 @@ impl MillSim {
             bodies.len() <= 2,
             "MillSim: at most two mesh bodies (chamber, stirrer)"
         );
+        let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
+        let wall_skin_m = 0.5 * r_max;
+        let clear_grids = bodies
+            .iter()
+            .map(|b| b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m)))
+            .collect();
         let omega_stirrer = bodies
             .iter()
             .find(|b| b.kind == ContactKind::Stirrer)
@@ -283,6 +332,10 @@ impl MillSim {
             pair_force: Vec::new(),
             wall_slots: vec![[WallSlot::default(); MAX_WALL_CONTACTS]; n],
             wall_out: vec![BeadWallOut::default(); n],
+            wall_meta: vec![WallMeta::default(); n],
+            wall_cand: vec![[[(0, 0); WALL_CANDIDATES]; 2]; n],
+            clear_grids,
+            wall_skin_m,
             dt,
             step: 0,
             time: 0.0,
@@ -292,6 +345,7 @@ impl MillSim {
             ended: Vec::with_capacity(1 << 16),
             log_contacts: false,
             dropped_wall_contacts: 0,
+            wall_bead_visits: 0,
             timing: [0.0; 4],
             ids: (0..n as u32).collect(),
             sort_every: 1000,
@@ -341,6 +395,8 @@ impl MillSim {
         apply(&mut q.mass, &perm);
         apply(&mut q.motion, &perm);
         apply(&mut self.wall_slots, &perm);
+        apply(&mut self.wall_meta, &perm);
+        apply(&mut self.wall_cand, &perm);
         apply(&mut self.ids, &perm);
         // Pair states under the new indices, sorted, so the rebuild's merge finds them.
         let mut moved: Vec<((u32, u32), ContactState, u32)> = self
@@ -395,7 +451,9 @@ impl MillSim {
                 self.pair_last_sample.push(u32::MAX - 1);
             }
         }
-        self.pair_touch.resize(n, 0);
+        self.pair_touch.clear();
+        self.pair_touch
+            .extend(self.pair_state.iter().map(|s| s.hist.is_active() as u8));
     }
 
     /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a
@@ -509,20 +567,22 @@ impl MillSim {
                     .enumerate()
                     .for_each(|(c, fl)| {
                         for (j, f) in fl.iter_mut().enumerate() {
-                            *f = flag(c * 4 * CHUNK + j);
+                            *f = flag(c * 4 * CHUNK + j) | ((*f & 1) << 1);
                         }
                     });
             } else {
-                for k in 0..np {
-                    self.pair_touch[k] = flag(k);
+                for (k, f) in self.pair_touch.iter_mut().enumerate() {
+                    *f = flag(k) | ((*f & 1) << 1);
                 }
             }
         }
         self.touching.clear();
         for k in 0..np {
-            if self.pair_touch[k] != 0 {
+            let f = self.pair_touch[k];
+            if f & 1 != 0 {
                 self.touching.push(k as u32);
-            } else if self.pair_state[k].hist.is_active() {
+            } else if f != 0 {
+                debug_assert!(self.pair_state[k].hist.is_active());
                 // Contact ended.
                 let s = self.pair_state[k];
                 if log {
@@ -543,6 +603,18 @@ impl MillSim {
             let contact = self.contact;
             let wet = self.wet;
             let e_dry = self.restitution;
+            let lean = LeanHertz::new(&contact);
+            // One bead size and mass (the reference case): the pair's effective radius and mass
+            // once, the same expressions as per pair.
+            let p0 = (p.radius.first().copied(), p.mass.first().copied());
+            let uniform = match p0 {
+                (Some(r0), Some(m0))
+                    if p.radius.iter().all(|&r| r == r0) && p.mass.iter().all(|&m| m == m0) =>
+                {
+                    Some((r0 * r0 / (r0 + r0), m0 * m0 / (m0 + m0)))
+                }
+                _ => None,
+            };
             let states = SyncPtr(self.pair_state.as_mut_ptr());
             let eval = |t: usize, out: &mut PairForce| {
                 let k = touching[t] as usize;
@@ -553,17 +625,24 @@ impl MillSim {
                 let rs = p.radius[i] + p.radius[j];
                 let r = d.norm();
                 let nrm = d / r;
+                let (r_eff, m_eff) = uniform.unwrap_or_else(|| {
+                    (
+                        p.radius[i] * p.radius[j] / rs,
+                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                    )
+                });
                 let g = PairGeometry {
                     n: nrm,
                     delta: rs - r,
-                    r_eff: p.radius[i] * p.radius[j] / rs,
-                    m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                    r_eff,
+                    m_eff,
                     v_rel: p.vel[i] - p.vel[j],
                     // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
                     w_lever: (p.radius[i] - 0.5 * (rs - r)) * p.omega[i]
                         + (p.radius[j] - 0.5 * (rs - r)) * p.omega[j],
                 };
-                if !s.hist.is_active() {
+                let onset = !s.hist.is_active();
+                if onset {
                     let vn = -g.v_rel.dot(&nrm);
                     let rho = p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3));
                     s.beta =
@@ -573,14 +652,13 @@ impl MillSim {
                     s.max_delta = 0.0;
                 }
                 s.max_delta = s.max_delta.max(g.delta);
-                let mut law = contact;
-                law.beta = s.beta;
-                let c = law.force(&g, &mut s.hist, dt);
+                let c = lean.force(s.beta, &g, &mut s.hist, dt);
                 *out = PairForce {
                     force: c.force,
                     n_cross_ft: nrm.cross(&c.tangential),
                     elastic: c.elastic_energy,
                     half_delta: 0.5 * g.delta,
+                    onset,
                 };
             };
             if nt >= PARALLEL_FROM {
@@ -610,7 +688,7 @@ impl MillSim {
                 p.torque[i] -= (p.radius[i] - o.half_delta) * o.n_cross_ft;
                 p.torque[j] -= (p.radius[j] - o.half_delta) * o.n_cross_ft;
                 self.contact_energy += o.elastic;
-                if log && self.pair_state[k as usize].onset_step == step {
+                if log && o.onset {
                     let s = &self.pair_state[k as usize];
                     let v_rel = p.vel[i] - p.vel[j];
                     let dd = p.pos[i] - p.pos[j];
@@ -633,6 +711,7 @@ impl MillSim {
             let contact = self.contact;
             let wet = self.wet;
             let e_dry = self.restitution;
+            let lean = LeanHertz::new(&contact);
             let p = &mut self.particles;
             let (pos, vel, om, radius, mass) = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass);
             let frc = SyncPtr(p.force.as_mut_ptr());
@@ -646,15 +725,38 @@ impl MillSim {
                     body.omega_z == 0.0 && body.angle == 0.0,
                 );
             }
+            let clear_grids = &self.clear_grids;
+            let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
                             slots: &mut [WallSlot; MAX_WALL_CONTACTS],
-                            out: &mut BeadWallOut| {
+                            out: &mut BeadWallOut,
+                            meta: &mut WallMeta,
+                            cand: &mut [WallCandidates; 2]| {
+                meta.busy = 0;
+                let x = pos[k];
+                let r = radius[k];
+                // Since the last force evaluation the bead moved `dt v` (v is the drift
+                // velocity), and a body turning by `omega dt` moved the bead's body-frame
+                // position by at most `|omega| dt rho` more; 1e-12 m covers round-off.
+                let moved = dt * vel[k].norm() + 1e-12;
+                let rho = (x.x * x.x + x.y * x.y).sqrt();
+                let mut renew = [false; 2];
+                let mut any = false;
+                for (b, body) in bodies.iter().enumerate() {
+                    meta.clear[b] -= moved + body.omega_z.abs() * dt * rho;
+                    renew[b] = meta.clear[b] <= 0.0;
+                    any |= renew[b] || meta.n_cand[b] > 0;
+                }
+                // A bead touching a body has that body's triangle in its list.
+                if !any {
+                    debug_assert!(meta.held == 0);
+                    return;
+                }
+                meta.busy = 1;
                 out.tz = [0.0; 2];
                 out.n_onsets = 0;
                 out.n_ended = 0;
                 out.dropped = 0;
-                let x = pos[k];
-                let r = radius[k];
                 let mut found = [MeshContact {
                     region: 0,
                     normal: V3::zeros(),
@@ -663,6 +765,9 @@ impl MillSim {
                 let mut hits = [(0u8, 0usize); 2];
                 let mut nf = 0;
                 for (b, body) in bodies.iter().enumerate() {
+                    if !renew[b] && meta.n_cand[b] == 0 {
+                        continue;
+                    }
                     let (c, s, fixed) = rot[b];
                     // Body frame: rotate by -angle about z.
                     let xb = if fixed {
@@ -670,19 +775,44 @@ impl MillSim {
                     } else {
                         V3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z)
                     };
+                    if renew[b] {
+                        match clear_grids[b].gather(&xb, r + skin_w, &mut cand[b]) {
+                            Some(m) => {
+                                meta.n_cand[b] = m as u8;
+                                meta.clear[b] = skin_w;
+                            }
+                            None => {
+                                meta.n_cand[b] = u8::MAX;
+                                meta.clear[b] = 0.0;
+                            }
+                        }
+                    }
+                    let nc = meta.n_cand[b];
+                    if nc == 0 {
+                        continue;
+                    }
+                    let cb = &cand[b];
+                    let query = |o: &mut [MeshContact]| {
+                        if nc == u8::MAX {
+                            body.grid.touch(&xb, r, o)
+                        } else {
+                            body.grid.touch_entries(&xb, r, &cb[..nc as usize], o)
+                        }
+                    };
                     let room = MAX_WALL_CONTACTS - nf;
                     if room == 0 {
                         let mut spare = [found[0]; 1];
-                        out.dropped += body.grid.touch(&xb, r, &mut spare) as u8;
+                        out.dropped += query(&mut spare) as u8;
                         continue;
                     }
-                    let m = body.grid.touch(&xb, r, &mut found[nf..]);
+                    let m = query(&mut found[nf..]);
                     hits[b] = (m as u8, nf);
                     nf += m;
                 }
-                if nf == 0 && slots[0].key == u32::MAX {
+                if nf == 0 && meta.held == 0 {
                     return;
                 }
+                meta.busy = 2;
                 let mut fresh = [WallSlot::default(); MAX_WALL_CONTACTS];
                 let mut f_sum = V3::zeros();
                 let mut t_sum = V3::zeros();
@@ -723,9 +853,7 @@ impl MillSim {
                             out.n_onsets += 1;
                         }
                         st.max_delta = st.max_delta.max(fc.delta_m);
-                        let mut law = contact;
-                        law.beta = st.beta;
-                        let cf = law.force(&g, &mut st.hist, dt);
+                        let cf = lean.force(st.beta, &g, &mut st.hist, dt);
                         f_sum += cf.force;
                         t_sum -= (r - 0.5 * fc.delta_m) * nrm.cross(&cf.tangential);
                         // Torque on the body about the origin from the force on it at cp.
@@ -735,7 +863,7 @@ impl MillSim {
                     }
                 }
                 // Contacts that ended.
-                for w in slots.iter() {
+                for w in &slots[..meta.held as usize] {
                     if w.key == u32::MAX {
                         break;
                     }
@@ -752,6 +880,7 @@ impl MillSim {
                     }
                 }
                 *slots = fresh;
+                meta.held = q as u8;
                 if q > 0 {
                     // SAFETY: each bead index k is visited by exactly one task.
                     unsafe {
@@ -764,19 +893,38 @@ impl MillSim {
                 self.wall_slots
                     .par_chunks_mut(CHUNK)
                     .zip(self.wall_out.par_chunks_mut(CHUNK))
+                    .zip(self.wall_meta.par_chunks_mut(CHUNK))
+                    .zip(self.wall_cand.par_chunks_mut(CHUNK))
                     .enumerate()
-                    .for_each(|(c, (sl, ou))| {
-                        for (j, (s, o)) in sl.iter_mut().zip(ou.iter_mut()).enumerate() {
-                            per_bead(c * CHUNK + j, s, o);
+                    .for_each(|(c, (((sl, ou), me), ca))| {
+                        for (j, (((s, o), m), a)) in sl
+                            .iter_mut()
+                            .zip(ou.iter_mut())
+                            .zip(me.iter_mut())
+                            .zip(ca.iter_mut())
+                            .enumerate()
+                        {
+                            per_bead(c * CHUNK + j, s, o, m, a);
                         }
                     });
             } else {
                 for k in 0..n {
-                    per_bead(k, &mut self.wall_slots[k], &mut self.wall_out[k]);
+                    per_bead(
+                        k,
+                        &mut self.wall_slots[k],
+                        &mut self.wall_out[k],
+                        &mut self.wall_meta[k],
+                        &mut self.wall_cand[k],
+                    );
                 }
             }
             self.body_torque_z = [0.0; 2];
             for k in 0..n {
+                let busy = self.wall_meta[k].busy;
+                self.wall_bead_visits += (busy > 0) as u64;
+                if busy < 2 {
+                    continue;
+                }
                 let o = &self.wall_out[k];
                 self.body_torque_z[0] += o.tz[0];
                 self.body_torque_z[1] += o.tz[1];
@@ -928,5 +1076,27 @@ unsafe impl<T> Sync for SyncPtr<T> {}
 impl<T> SyncPtr<T> {
     fn get(&self) -> *mut T {
         self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::mill::{self, MillOptions};
+
+    #[test]
+    fn wall_candidate_lists_change_nothing() {
+        // A small analytic mill (about 4000 beads, the stirrer turning at 4 m/s) with the wall
+        // skin, against the same mill with no skin (every bead queries the meshes every step):
+        // bead for bead, bit for bit, the same state after 300 steps.
+        let scene = crate::bench::mill::scaled_scene(4000).unwrap();
+        let mut a = mill::build(&scene, &MillOptions::default()).unwrap().sim;
+        let mut b = mill::build(&scene, &MillOptions::default()).unwrap().sim;
+        b.wall_skin_m = 0.0;
+        a.run_steps(300);
+        b.run_steps(300);
+        assert!(a.wall_bead_visits < b.wall_bead_visits);
+        assert_eq!(a.particles.pos, b.particles.pos);
+        assert_eq!(a.particles.omega, b.particles.omega);
+        assert_eq!(a.body_torque_z, b.body_torque_z);
     }
 }
