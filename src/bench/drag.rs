@@ -4,7 +4,7 @@
 //! f64, in place).
 
 use crate::drag::geometry::{Dims, Sphere};
-use crate::drag::solver::{Lattice, Precision, RunParams, Storage};
+use crate::drag::solver::{F32Wide, Lattice, Precision, RunParams, Storage};
 use crate::drag::{self, Axis};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
@@ -178,6 +178,7 @@ pub fn throughput(l: usize, precision: Precision, steps: usize) -> Result<f64> {
     match precision {
         Precision::F32 => throughput_t::<f32>(l, steps),
         Precision::F64 => throughput_t::<f64>(l, steps),
+        Precision::Mixed => throughput_t::<F32Wide>(l, steps),
     }
 }
 
@@ -196,12 +197,9 @@ pub fn throughputs(boxes: &[usize], steps: usize, threads: usize) -> Result<Vec<
             .map_err(|e| Error::Internal(format!("thread pool: {e}")))?;
         let bw = pool.install(|| triad(1 << 25, 5));
         for &l in boxes {
-            for prec in [Precision::F32, Precision::F64] {
+            for prec in [Precision::F32, Precision::F64, Precision::Mixed] {
                 let m = pool.install(|| throughput(l, prec, steps))?;
-                let bytes = match prec {
-                    Precision::F32 => 152,
-                    Precision::F64 => 304,
-                };
+                let bytes = prec.bytes_per_update();
                 let roof = bw * 1e9 / bytes as f64 / 1e6;
                 rows.push(ThroughputRow {
                     box_cells: l,

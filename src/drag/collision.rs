@@ -92,64 +92,163 @@ impl Trt {
     }
 }
 
-/// Cells collided together by [`Trt::collide_lanes`] (one SIMD-friendly batch along x).
-pub const LANES: usize = 8;
+/// Floating-point type of the collision arithmetic: f64, or f32 for f32 storage (the fast
+/// path; its accuracy cost is measured by `comminute bench drag --parts precision`).
+/// Hand-written (six operations) rather than a numeric-traits dependency.
+pub trait Real:
+    Copy
+    + Default
+    + Send
+    + Sync
+    + 'static
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::AddAssign
+    + std::ops::SubAssign
+{
+    /// Rounds an f64 to this type.
+    fn of(v: f64) -> Self;
+    /// Widens to f64.
+    fn wide(self) -> f64;
+}
 
-impl Trt {
-    /// Collides `LANES` cells at once (the same arithmetic as [`Trt::collide`], laid out so the
-    /// compiler vectorises across cells); adds the velocities `u = j + F/2` to `usum`, lane by
-    /// lane in a fixed order.
+impl Real for f32 {
     #[inline(always)]
-    pub fn collide_lanes(&self, f: &mut [[f64; LANES]; Q], usum: &mut [f64; 3]) {
-        let mut rho = [0.0; LANES];
-        let mut j = [[0.0; LANES]; 3];
+    fn of(v: f64) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn of(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self
+    }
+}
+
+/// The TRT constants of a [`Trt`] rounded to the arithmetic type `R`, and the collision of a
+/// batch of cells laid out so that the compiler vectorises across them.
+#[derive(Debug, Clone, Copy)]
+pub struct TrtLanes<R> {
+    op: R,
+    om: R,
+    half: R,
+    half_force: [R; 3],
+    w: [R; Q],
+    w3: [R; Q],
+    source: [R; Q],
+}
+
+impl<R: Real> TrtLanes<R> {
+    /// The constants of `t` in the arithmetic type `R`.
+    pub fn new(t: &Trt) -> Self {
+        TrtLanes {
+            op: R::of(t.omega_plus),
+            om: R::of(t.omega_minus),
+            half: R::of(0.5),
+            half_force: std::array::from_fn(|a| R::of(0.5 * t.force[a])),
+            w: std::array::from_fn(|i| R::of(W[i])),
+            w3: std::array::from_fn(|i| R::of(3.0 * W[i])),
+            source: std::array::from_fn(|i| R::of(t.source[i])),
+        }
+    }
+
+    /// Collides `L` cells at once, in place (the same operations in the same order as
+    /// [`Trt::collide`], so in f64 it is bitwise equal to it); writes the velocities
+    /// `u = j + F/2` before collision to `u`.
+    #[inline(always)]
+    pub fn collide<const L: usize>(&self, f: &mut [[R; L]; Q], u: &mut [[R; L]; 3]) {
+        let mut rho = [R::default(); L];
+        let mut j = [[R::default(); L]; 3];
         for fi in f.iter() {
-            for l in 0..LANES {
+            for l in 0..L {
                 rho[l] += fi[l];
             }
         }
-        let mut i = 1;
-        while i < Q {
-            for l in 0..LANES {
-                let d = f[i][l] - f[i + 1][l];
-                j[0][l] += C[i][0] as f64 * d;
-                j[1][l] += C[i][1] as f64 * d;
-                j[2][l] += C[i][2] as f64 * d;
-            }
-            i += 2;
-        }
-        let mut u = j;
+        // The opposite pairs one by one with the direction as a constant, so that the loops are
+        // unrolled and the c components (-1, 0, 1) are resolved at compile time.
+        self.moment_pair::<L, 1>(f, &mut j);
+        self.moment_pair::<L, 3>(f, &mut j);
+        self.moment_pair::<L, 5>(f, &mut j);
+        self.moment_pair::<L, 7>(f, &mut j);
+        self.moment_pair::<L, 9>(f, &mut j);
+        self.moment_pair::<L, 11>(f, &mut j);
+        self.moment_pair::<L, 13>(f, &mut j);
+        self.moment_pair::<L, 15>(f, &mut j);
+        self.moment_pair::<L, 17>(f, &mut j);
         for a in 0..3 {
-            for l in 0..LANES {
-                u[a][l] += 0.5 * self.force[a];
+            for l in 0..L {
+                u[a][l] = j[a][l] + self.half_force[a];
             }
         }
-        for a in 0..3 {
-            for l in 0..LANES {
-                usum[a] += u[a][l];
+        let op = self.op;
+        for l in 0..L {
+            f[0][l] -= op * (f[0][l] - self.w[0] * rho[l]);
+        }
+        self.relax_pair::<L, 1>(f, u, &rho);
+        self.relax_pair::<L, 3>(f, u, &rho);
+        self.relax_pair::<L, 5>(f, u, &rho);
+        self.relax_pair::<L, 7>(f, u, &rho);
+        self.relax_pair::<L, 9>(f, u, &rho);
+        self.relax_pair::<L, 11>(f, u, &rho);
+        self.relax_pair::<L, 13>(f, u, &rho);
+        self.relax_pair::<L, 15>(f, u, &rho);
+        self.relax_pair::<L, 17>(f, u, &rho);
+    }
+
+    /// Adds `c_i (f_i - f_{i+1})` of the pair `(I, I + 1)` to the momentum `j`.
+    #[inline(always)]
+    fn moment_pair<const L: usize, const I: usize>(&self, f: &[[R; L]; Q], j: &mut [[R; L]; 3]) {
+        for l in 0..L {
+            let d = f[I][l] - f[I + 1][l];
+            // c components are -1, 0, 1: add, skip or subtract (exact, as the product).
+            for a in 0..3 {
+                match C[I][a] {
+                    1 => j[a][l] += d,
+                    -1 => j[a][l] -= d,
+                    _ => {}
+                }
             }
         }
-        let op = self.omega_plus;
-        let om = self.omega_minus;
-        for l in 0..LANES {
-            f[0][l] -= op * (f[0][l] - W[0] * rho[l]);
-        }
-        let mut i = 1;
-        while i < Q {
-            let (c0, c1, c2) = (C[i][0] as f64, C[i][1] as f64, C[i][2] as f64);
-            let s = self.source[i];
-            for l in 0..LANES {
-                let cu = c0 * u[0][l] + c1 * u[1][l] + c2 * u[2][l];
-                let eqp = W[i] * rho[l];
-                let eqm = 3.0 * W[i] * cu;
-                let fp = 0.5 * (f[i][l] + f[i + 1][l]);
-                let fm = 0.5 * (f[i][l] - f[i + 1][l]);
-                let dp = op * (fp - eqp);
-                let dm = om * (fm - eqm) - s;
-                f[i][l] -= dp + dm;
-                f[i + 1][l] -= dp - dm;
+    }
+
+    /// Relaxes the pair `(I, I + 1)`: symmetric part with `omega+`, antisymmetric part with
+    /// `omega-` plus the Guo source.
+    #[inline(always)]
+    fn relax_pair<const L: usize, const I: usize>(
+        &self,
+        f: &mut [[R; L]; Q],
+        u: &[[R; L]; 3],
+        rho: &[R; L],
+    ) {
+        let (op, om, half) = (self.op, self.om, self.half);
+        let (s, w, w3) = (self.source[I], self.w[I], self.w3[I]);
+        for l in 0..L {
+            let mut cu = R::default();
+            for a in 0..3 {
+                match C[I][a] {
+                    1 => cu += u[a][l],
+                    -1 => cu -= u[a][l],
+                    _ => {}
+                }
             }
-            i += 2;
+            let eqp = w * rho[l];
+            let eqm = w3 * cu;
+            let fp = half * (f[I][l] + f[I + 1][l]);
+            let fm = half * (f[I][l] - f[I + 1][l]);
+            let dp = op * (fp - eqp);
+            let dm = om * (fm - eqm) - s;
+            f[I][l] -= dp + dm;
+            f[I + 1][l] -= dp - dm;
         }
     }
 }
@@ -187,19 +286,24 @@ mod tests {
     #[test]
     fn lanes_match_the_scalar_collision() {
         let trt = Trt::new(0.9, MAGIC_LAMBDA, [1e-5, 2e-5, -1e-5]);
-        let mut fl = [[0.0; LANES]; Q];
-        let mut fs = [[0.0; Q]; LANES];
-        for l in 0..LANES {
+        const L: usize = 8;
+        let lanes = TrtLanes::<f64>::new(&trt);
+        let mut fl = [[0.0; L]; Q];
+        let mut fs = [[0.0; Q]; L];
+        for l in 0..L {
             for i in 0..Q {
                 let v = 1e-4 * (((i * 13 + l * 7) % 11) as f64 - 5.0) * W[i];
                 fl[i][l] = v;
                 fs[l][i] = v;
             }
         }
-        let mut us = [0.0; 3];
-        trt.collide_lanes(&mut fl, &mut us);
-        for l in 0..LANES {
-            trt.collide(&mut fs[l]);
+        let mut u = [[0.0; L]; 3];
+        lanes.collide(&mut fl, &mut u);
+        for l in 0..L {
+            let (_, us) = trt.collide(&mut fs[l]);
+            for a in 0..3 {
+                assert_eq!(u[a][l].to_bits(), us[a].to_bits(), "lane {l} u{a}");
+            }
             for i in 0..Q {
                 // Same operations in the same order: bitwise equal.
                 assert_eq!(fl[i][l].to_bits(), fs[l][i].to_bits(), "lane {l} dir {i}");

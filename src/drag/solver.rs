@@ -21,7 +21,7 @@
 //! change of the momentum-exchange drag and of the superficial velocity between two checks are
 //! both below the tolerance.
 
-use super::collision::{Trt, LANES, MAGIC_LAMBDA};
+use super::collision::{Real, Trt, TrtLanes, MAGIC_LAMBDA};
 use super::geometry::Dims;
 use super::lattice::{C, OPP, Q};
 use crate::error::{Error, Result};
@@ -33,18 +33,28 @@ const FLUID: u8 = 0;
 const BOUNDARY: u8 = 1;
 const SOLID: u8 = 2;
 
-/// Storage type of the populations.
+/// Storage type of the populations, with the arithmetic type of its collision.
 pub trait Storage: Copy + Send + Sync + Default + 'static {
     /// Bytes per population.
     const BYTES: usize;
-    /// Widens to f64.
+    /// Cells per vectorised batch along x (two 256-bit vectors of `Real`).
+    const LANES: usize;
+    /// Arithmetic type of the collision.
+    type Real: Real;
+    /// Widens to f64 (wall interpolation, sums).
     fn load(self) -> f64;
     /// Narrows from f64.
     fn store(v: f64) -> Self;
+    /// Converts to the collision arithmetic type.
+    fn get(self) -> Self::Real;
+    /// Converts from the collision arithmetic type.
+    fn put(v: Self::Real) -> Self;
 }
 
 impl Storage for f32 {
     const BYTES: usize = 4;
+    const LANES: usize = 16;
+    type Real = f32;
     #[inline(always)]
     fn load(self) -> f64 {
         self as f64
@@ -53,10 +63,20 @@ impl Storage for f32 {
     fn store(v: f64) -> Self {
         v as f32
     }
+    #[inline(always)]
+    fn get(self) -> f32 {
+        self
+    }
+    #[inline(always)]
+    fn put(v: f32) -> Self {
+        v
+    }
 }
 
 impl Storage for f64 {
     const BYTES: usize = 8;
+    const LANES: usize = 8;
+    type Real = f64;
     #[inline(always)]
     fn load(self) -> f64 {
         self
@@ -65,16 +85,64 @@ impl Storage for f64 {
     fn store(v: f64) -> Self {
         v
     }
+    #[inline(always)]
+    fn get(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn put(v: f64) -> Self {
+        v
+    }
 }
 
-/// Storage precision of the lattice populations.
+/// An f32 population collided in f64 arithmetic ([`Precision::Mixed`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(transparent)]
+pub struct F32Wide(pub f32);
+
+impl Storage for F32Wide {
+    const BYTES: usize = 4;
+    const LANES: usize = 8;
+    type Real = f64;
+    #[inline(always)]
+    fn load(self) -> f64 {
+        self.0 as f64
+    }
+    #[inline(always)]
+    fn store(v: f64) -> Self {
+        F32Wide(v as f32)
+    }
+    #[inline(always)]
+    fn get(self) -> f64 {
+        self.0 as f64
+    }
+    #[inline(always)]
+    fn put(v: f64) -> Self {
+        F32Wide(v as f32)
+    }
+}
+
+/// Storage precision of the lattice populations (and arithmetic of the collision).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
-    /// 4 bytes per population (152 B per cell update).
+    /// 4 bytes per population (152 B per cell update), collision in f32 arithmetic.
     F32,
-    /// 8 bytes per population (304 B per cell update).
+    /// 8 bytes per population (304 B per cell update), collision in f64.
     F64,
+    /// 4 bytes per population, collision in f64 arithmetic (slower; kept to measure what the
+    /// f32 arithmetic costs in accuracy).
+    Mixed,
+}
+
+impl Precision {
+    /// Bytes moved per cell update with in-place streaming (19 loads and 19 stores).
+    pub fn bytes_per_update(self) -> usize {
+        match self {
+            Precision::F32 | Precision::Mixed => 152,
+            Precision::F64 => 304,
+        }
+    }
 }
 
 /// Settings of a steady-state run.
@@ -178,9 +246,16 @@ impl<T> SyncPtr<T> {
 /// A D3Q19 lattice with its populations, flags and collision operator.
 pub struct Lattice<T: Storage> {
     dims: Dims,
+    /// Populations: direction `i` of cell `c` at `f[base + i * stride + c]`.
     f: Vec<T>,
+    /// First element of direction 0 (64-byte aligned).
+    base: usize,
+    /// Elements between two directions: the cell count rounded up so that consecutive
+    /// directions start 192 B apart modulo 4 KiB (no 4K aliasing between the 19 streams).
+    stride: usize,
     kind: Vec<u8>,
     trt: Trt,
+    lanes: TrtLanes<T::Real>,
     fluid_cells: usize,
     /// Per boundary cell: wall fractions for interpolated bounce-back (empty: halfway).
     q: Vec<[f32; Q]>,
@@ -251,6 +326,292 @@ fn interpolated(
                 post[i] + k * (pre[i] - post[OPP[i]])
             } else {
                 post[i]
+            }
+        }
+    }
+}
+
+/// `x` wrapped into `0..nx` for `-nx <= x < 2 nx`.
+#[inline(always)]
+fn wrap(x: isize, nx: usize) -> usize {
+    let n = nx as isize;
+    (if x < 0 {
+        x + n
+    } else if x >= n {
+        x - n
+    } else {
+        x
+    }) as usize
+}
+
+/// Reads `L` consecutive cells of a row, starting at `x0` (periodic in x, `L <= nx`), from
+/// `src + row`, converted to the collision arithmetic type.
+///
+/// # Safety
+/// `row .. row + nx` must be in bounds of `src`.
+#[inline(always)]
+unsafe fn load_row<T: Storage, const L: usize>(
+    src: *const T,
+    row: usize,
+    x0: isize,
+    nx: usize,
+    dst: &mut [T::Real; L],
+) {
+    if x0 >= 0 && x0 as usize + L <= nx {
+        // The common case: a fixed-length contiguous load (vector moves).
+        let s = std::slice::from_raw_parts(src.add(row + x0 as usize), L);
+        for l in 0..L {
+            dst[l] = s[l].get();
+        }
+    } else {
+        // The first or last batch of a row: wrap by one period (|x0| <= nx), no division.
+        for (l, v) in dst.iter_mut().enumerate() {
+            *v = (*src.add(row + wrap(x0 + l as isize, nx))).get();
+        }
+    }
+}
+
+/// Writes `L` cells to a row starting at `x0` (periodic in x, `L <= nx`): the inverse of
+/// [`load_row`].
+///
+/// # Safety
+/// `row .. row + nx` must be in bounds of `dst`.
+#[inline(always)]
+unsafe fn store_row<T: Storage, const L: usize>(
+    dst: *mut T,
+    row: usize,
+    x0: isize,
+    nx: usize,
+    src: &[T::Real; L],
+) {
+    if x0 >= 0 && x0 as usize + L <= nx {
+        let d = std::slice::from_raw_parts_mut(dst.add(row + x0 as usize), L);
+        for l in 0..L {
+            d[l] = T::put(src[l]);
+        }
+    } else {
+        for (l, v) in src.iter().enumerate() {
+            *dst.add(row + wrap(x0 + l as isize, nx)) = T::put(*v);
+        }
+    }
+}
+
+/// What one sweep (one time step) over the planes needs, shared by the threads.
+struct Sweep<'a, T: Storage, const L: usize> {
+    d: Dims,
+    /// Direction 0 of cell 0; direction `i` of cell `c` at `ptr + i * n + c`.
+    ptr: SyncPtr<T>,
+    /// Stride between directions (elements).
+    n: usize,
+    kind: &'a [u8],
+    lanes: &'a TrtLanes<T::Real>,
+    qtab: &'a [[f32; Q]],
+    qindex: &'a [u32],
+    boundary: Boundary,
+    lagp: SyncPtr<[f64; Q]>,
+    odd: bool,
+    measure: bool,
+}
+
+impl<T: Storage, const L: usize> Sweep<'_, T, L> {
+    /// Updates the cells of plane `z`; returns its force (3) and velocity (3) sums.
+    fn plane(&self, z: usize) -> [f64; 6] {
+        let d = self.d;
+        let plane = d.nx * d.ny;
+        let mut acc = [0.0f64; 6];
+        let zo = [
+            ((z + d.nz - 1) % d.nz) * plane,
+            z * plane,
+            ((z + 1) % d.nz) * plane,
+        ];
+        for y in 0..d.ny {
+            let yo = [
+                ((y + d.ny - 1) % d.ny) * d.nx,
+                y * d.nx,
+                ((y + 1) % d.ny) * d.nx,
+            ];
+            let row = zo[1] + yo[1];
+            let mut x = 0;
+            // Batches of L cells along x; a batch with no wall cell goes through the
+            // vectorised path (periodic wrap in x handled by the row copies), any other batch
+            // and the rest of the row cell by cell.
+            while x + L <= d.nx {
+                if self.kind[row + x..row + x + L].iter().all(|&k| k == FLUID) {
+                    self.batch(x, &zo, &yo, &mut acc);
+                } else {
+                    for xx in x..x + L {
+                        self.cell(xx, &zo, &yo, &mut acc);
+                    }
+                }
+                x += L;
+            }
+            for xx in x..d.nx {
+                self.cell(xx, &zo, &yo, &mut acc);
+            }
+        }
+        acc
+    }
+
+    /// L fluid cells without a wall neighbour, `x .. x + L` of the row `zo[1] + yo[1]`.
+    #[inline(always)]
+    fn batch(&self, x: usize, zo: &[usize; 3], yo: &[usize; 3], acc: &mut [f64; 6]) {
+        let (n, nx) = (self.n, self.d.nx);
+        let row = zo[1] + yo[1];
+        let mut fb = [[T::Real::default(); L]; Q];
+        // SAFETY: every row offset + nx <= cells <= n; each direction's block is in bounds. The
+        // cells own the slots they read and write (module docs): no race with other threads.
+        unsafe {
+            for i in 0..Q {
+                let c = C[i];
+                if self.odd {
+                    let src = OPP[i] * n + zo[(1 - c[2]) as usize] + yo[(1 - c[1]) as usize];
+                    load_row(
+                        self.ptr.get(),
+                        src,
+                        x as isize - c[0] as isize,
+                        nx,
+                        &mut fb[i],
+                    );
+                } else {
+                    load_row(self.ptr.get(), i * n + row, x as isize, nx, &mut fb[i]);
+                }
+            }
+        }
+        let mut u = [[T::Real::default(); L]; 3];
+        self.lanes.collide(&mut fb, &mut u);
+        if self.measure {
+            for a in 0..3 {
+                for l in 0..L {
+                    acc[3 + a] += u[a][l].wide();
+                }
+            }
+        }
+        // SAFETY: as above.
+        unsafe {
+            for i in 0..Q {
+                let c = C[i];
+                if self.odd {
+                    let dst = i * n + zo[(1 + c[2]) as usize] + yo[(1 + c[1]) as usize];
+                    store_row(self.ptr.get(), dst, x as isize + c[0] as isize, nx, &fb[i]);
+                } else {
+                    store_row(self.ptr.get(), OPP[i] * n + row, x as isize, nx, &fb[i]);
+                }
+            }
+        }
+    }
+
+    /// One cell (any kind) of the row `zo[1] + yo[1]`.
+    #[inline(always)]
+    fn cell(&self, x: usize, zo: &[usize; 3], yo: &[usize; 3], acc: &mut [f64; 6]) {
+        let d = self.d;
+        let n = self.n;
+        let kind = self.kind;
+        let ptr = self.ptr;
+        let odd = self.odd;
+        let idx = zo[1] + yo[1] + x;
+        let k = kind[idx];
+        if k == SOLID {
+            return;
+        }
+        let xo = [(x + d.nx - 1) % d.nx, x, (x + 1) % d.nx];
+        let mut up = [0usize; Q];
+        let mut down = [0usize; Q];
+        for i in 0..Q {
+            let c = C[i];
+            up[i] = zo[(1 + c[2]) as usize] + yo[(1 + c[1]) as usize] + xo[(1 + c[0]) as usize];
+            down[i] = zo[(1 - c[2]) as usize] + yo[(1 - c[1]) as usize] + xo[(1 - c[0]) as usize];
+        }
+        let mut f = [[T::Real::default(); 1]; Q];
+        // SAFETY: all indices are < n. In an even step the cell owns its own 19 slots; in an
+        // odd step it owns slot (opp(i), x - c_i) for reading and slot (i, x + c_i) for writing,
+        // or its own slot (i) / (opp(i)) where that neighbour is solid (module docs). No two
+        // cells touch the same location.
+        unsafe {
+            if !odd {
+                for (i, fi) in f.iter_mut().enumerate() {
+                    fi[0] = (*ptr.get().add(i * n + idx)).get();
+                }
+            } else if k == FLUID {
+                for (i, fi) in f.iter_mut().enumerate() {
+                    fi[0] = (*ptr.get().add(OPP[i] * n + down[i])).get();
+                }
+            } else {
+                for (i, fi) in f.iter_mut().enumerate() {
+                    fi[0] = if kind[down[i]] == SOLID {
+                        (*ptr.get().add(i * n + idx)).get()
+                    } else {
+                        (*ptr.get().add(OPP[i] * n + down[i])).get()
+                    };
+                }
+            }
+        }
+        let pre = f;
+        let mut u = [[T::Real::default(); 1]; 3];
+        self.lanes.collide(&mut f, &mut u);
+        if self.measure {
+            for a in 0..3 {
+                acc[3 + a] += u[a][0].wide();
+            }
+        }
+        if k == FLUID {
+            // SAFETY: as above.
+            unsafe {
+                if odd {
+                    for i in 0..Q {
+                        *ptr.get().add(i * n + up[i]) = T::put(f[i][0]);
+                    }
+                } else {
+                    for i in 0..Q {
+                        *ptr.get().add(OPP[i] * n + idx) = T::put(f[i][0]);
+                    }
+                }
+            }
+            return;
+        }
+        // A cell next to a wall: the populations going into solid cells come back (halfway or
+        // interpolated) into the cell's own opposite slot; wall arithmetic in f64.
+        let pre: [f64; Q] = std::array::from_fn(|i| pre[i][0].wide());
+        let f: [f64; Q] = std::array::from_fn(|i| f[i][0].wide());
+        let qs = if self.qtab.is_empty() {
+            None
+        } else {
+            let qi = self.qindex[idx] as usize;
+            // SAFETY: entry qi belongs to this cell alone.
+            unsafe { *self.lagp.get().add(qi) = pre };
+            Some(&self.qtab[qi])
+        };
+        let mut out = f;
+        for i in 1..Q {
+            if kind[up[i]] != SOLID {
+                continue;
+            }
+            if let Some(qs) = qs {
+                out[i] = interpolated(
+                    self.boundary,
+                    i,
+                    qs[i] as f64,
+                    &f,
+                    &pre,
+                    kind[down[i]] != SOLID,
+                );
+            }
+            if self.measure {
+                let m = f[i] + out[i];
+                acc[0] += m * C[i][0] as f64;
+                acc[1] += m * C[i][1] as f64;
+                acc[2] += m * C[i][2] as f64;
+            }
+        }
+        // SAFETY: as above.
+        unsafe {
+            for i in 0..Q {
+                let to_wall = kind[up[i]] == SOLID;
+                let slot = if !odd || to_wall {
+                    OPP[i] * n + idx
+                } else {
+                    i * n + up[i]
+                };
+                *ptr.get().add(slot) = T::store(if to_wall { out[i] } else { f[i] });
             }
         }
     }
@@ -328,11 +689,18 @@ impl<T: Storage> Lattice<T> {
                 }
             }
         }
+        let stride = (n * T::BYTES).div_ceil(4096) * 4096 / T::BYTES + 192 / T::BYTES;
+        let f = vec![T::default(); Q * stride + 64 / T::BYTES];
+        let base = f.as_ptr().align_offset(64).min(64 / T::BYTES);
+        let trt = Trt::new(tau, lambda, force);
         Ok(Lattice {
             dims,
-            f: vec![T::default(); Q * n],
+            f,
+            base,
+            stride,
             kind,
-            trt: Trt::new(tau, lambda, force),
+            lanes: TrtLanes::new(&trt),
+            trt,
             fluid_cells,
             q,
             qindex,
@@ -352,212 +720,10 @@ impl<T: Storage> Lattice<T> {
     /// neighbours. With `measure`, returns the force by momentum exchange and the velocity sum
     /// over the fluid cells; otherwise zeros.
     pub fn step(&mut self, odd: bool, measure: bool) -> ([f64; 3], [f64; 3]) {
-        let d = self.dims;
-        let n = d.cells();
-        let plane = d.nx * d.ny;
-        let ptr = SyncPtr(self.f.as_mut_ptr());
-        let kind = &self.kind;
-        let trt = &self.trt;
-        let qtab = &self.q;
-        let qindex = &self.qindex;
-        let boundary = self.boundary;
-        let lagp = SyncPtr(self.lag.as_mut_ptr());
-        self.partials
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(z, part)| {
-                let mut acc = [0.0f64; 6];
-                let zo = [
-                    ((z + d.nz - 1) % d.nz) * plane,
-                    z * plane,
-                    ((z + 1) % d.nz) * plane,
-                ];
-                for y in 0..d.ny {
-                    let yo = [
-                        ((y + d.ny - 1) % d.ny) * d.nx,
-                        y * d.nx,
-                        ((y + 1) % d.ny) * d.nx,
-                    ];
-                    let row = zo[1] + yo[1];
-                    let mut x = 0;
-                    while x < d.nx {
-                        // Fast path: LANES interior fluid cells (no solid neighbour, no wrap in
-                        // x) in one vectorised batch; all loads and stores contiguous in x.
-                        if x >= 1
-                            && x + LANES < d.nx
-                            && kind[row + x..row + x + LANES].iter().all(|&k| k == FLUID)
-                        {
-                            let mut fb = [[0.0f64; LANES]; Q];
-                            let idx = row + x;
-                            // SAFETY: as in the scalar path below, cell by cell.
-                            unsafe {
-                                for i in 0..Q {
-                                    let c = C[i];
-                                    let src = if odd {
-                                        OPP[i] * n
-                                            + zo[(1 - c[2]) as usize]
-                                            + yo[(1 - c[1]) as usize]
-                                            + (x as i64 - c[0] as i64) as usize
-                                    } else {
-                                        i * n + idx
-                                    };
-                                    let mut tmp = [T::default(); LANES];
-                                    std::ptr::copy_nonoverlapping(
-                                        ptr.get().add(src),
-                                        tmp.as_mut_ptr(),
-                                        LANES,
-                                    );
-                                    for l in 0..LANES {
-                                        fb[i][l] = tmp[l].load();
-                                    }
-                                }
-                            }
-                            let mut us = [0.0; 3];
-                            trt.collide_lanes(&mut fb, &mut us);
-                            if measure {
-                                acc[3] += us[0];
-                                acc[4] += us[1];
-                                acc[5] += us[2];
-                            }
-                            unsafe {
-                                for i in 0..Q {
-                                    let c = C[i];
-                                    let dst = if odd {
-                                        i * n
-                                            + zo[(1 + c[2]) as usize]
-                                            + yo[(1 + c[1]) as usize]
-                                            + (x as i64 + c[0] as i64) as usize
-                                    } else {
-                                        OPP[i] * n + idx
-                                    };
-                                    let mut tmp = [T::default(); LANES];
-                                    for l in 0..LANES {
-                                        tmp[l] = T::store(fb[i][l]);
-                                    }
-                                    std::ptr::copy_nonoverlapping(
-                                        tmp.as_ptr(),
-                                        ptr.get().add(dst),
-                                        LANES,
-                                    );
-                                }
-                            }
-                            x += LANES;
-                            continue;
-                        }
-                        let idx = row + x;
-                        x += 1;
-                        let x = x - 1;
-                        let k = kind[idx];
-                        if k == SOLID {
-                            continue;
-                        }
-                        let xo = [(x + d.nx - 1) % d.nx, x, (x + 1) % d.nx];
-                        let mut up = [0usize; Q];
-                        let mut down = [0usize; Q];
-                        for i in 0..Q {
-                            let c = C[i];
-                            up[i] = zo[(1 + c[2]) as usize]
-                                + yo[(1 + c[1]) as usize]
-                                + xo[(1 + c[0]) as usize];
-                            down[i] = zo[(1 - c[2]) as usize]
-                                + yo[(1 - c[1]) as usize]
-                                + xo[(1 - c[0]) as usize];
-                        }
-                        let mut f = [0.0f64; Q];
-                        // SAFETY: all indices are < n. In an even step the cell owns its own 19
-                        // slots; in an odd step it owns slot (opp(i), x - c_i) for reading and slot
-                        // (i, x + c_i) for writing, or its own slot (i) / (opp(i)) where that
-                        // neighbour is solid (module docs). No two cells touch the same location.
-                        unsafe {
-                            if !odd {
-                                for (i, fi) in f.iter_mut().enumerate() {
-                                    *fi = (*ptr.get().add(i * n + idx)).load();
-                                }
-                            } else if k == FLUID {
-                                for (i, fi) in f.iter_mut().enumerate() {
-                                    *fi = (*ptr.get().add(OPP[i] * n + down[i])).load();
-                                }
-                            } else {
-                                for (i, fi) in f.iter_mut().enumerate() {
-                                    *fi = if kind[down[i]] == SOLID {
-                                        (*ptr.get().add(i * n + idx)).load()
-                                    } else {
-                                        (*ptr.get().add(OPP[i] * n + down[i])).load()
-                                    };
-                                }
-                            }
-                        }
-                        let pre = f;
-                        let (_rho, u) = trt.collide(&mut f);
-                        if measure {
-                            acc[3] += u[0];
-                            acc[4] += u[1];
-                            acc[5] += u[2];
-                        }
-                        if k == FLUID {
-                            // SAFETY: as above.
-                            unsafe {
-                                if odd {
-                                    for i in 0..Q {
-                                        *ptr.get().add(i * n + up[i]) = T::store(f[i]);
-                                    }
-                                } else {
-                                    for i in 0..Q {
-                                        *ptr.get().add(OPP[i] * n + idx) = T::store(f[i]);
-                                    }
-                                }
-                            }
-                            continue;
-                        }
-                        // A cell next to a wall: the populations going into solid cells come back
-                        // (halfway or interpolated) into the cell's own opposite slot.
-                        let qs = if qtab.is_empty() {
-                            None
-                        } else {
-                            let qi = qindex[idx] as usize;
-                            // SAFETY: entry qi belongs to this cell alone.
-                            unsafe { *lagp.get().add(qi) = pre };
-                            Some(&qtab[qi])
-                        };
-                        let mut out = f;
-                        for i in 1..Q {
-                            if kind[up[i]] != SOLID {
-                                continue;
-                            }
-                            if let Some(qs) = qs {
-                                out[i] = interpolated(
-                                    boundary,
-                                    i,
-                                    qs[i] as f64,
-                                    &f,
-                                    &pre,
-                                    kind[down[i]] != SOLID,
-                                );
-                            }
-                            if measure {
-                                let m = f[i] + out[i];
-                                acc[0] += m * C[i][0] as f64;
-                                acc[1] += m * C[i][1] as f64;
-                                acc[2] += m * C[i][2] as f64;
-                            }
-                        }
-                        // SAFETY: as above.
-                        unsafe {
-                            for i in 0..Q {
-                                let to_wall = kind[up[i]] == SOLID;
-                                let slot = if !odd || to_wall {
-                                    OPP[i] * n + idx
-                                } else {
-                                    i * n + up[i]
-                                };
-                                *ptr.get().add(slot) =
-                                    T::store(if to_wall { out[i] } else { f[i] });
-                            }
-                        }
-                    }
-                }
-                *part = acc;
-            });
+        match T::LANES {
+            16 => self.sweep::<16>(odd, measure),
+            _ => self.sweep::<8>(odd, measure),
+        }
         if !self.q.is_empty() {
             self.correct(odd);
         }
@@ -575,6 +741,35 @@ impl<T: Storage> Lattice<T> {
         (force, u)
     }
 
+    /// The stream-collide sweep over all planes: one contiguous slab of z-planes per thread
+    /// (each thread streams through its own part of every direction array), per-plane sums.
+    fn sweep<const L: usize>(&mut self, odd: bool, measure: bool) {
+        let sweep = Sweep::<T, L> {
+            d: self.dims,
+            // SAFETY: `base + Q * stride <= f.len()` by construction in `new`.
+            ptr: SyncPtr(unsafe { self.f.as_mut_ptr().add(self.base) }),
+            n: self.stride,
+            kind: &self.kind,
+            lanes: &self.lanes,
+            qtab: &self.q,
+            qindex: &self.qindex,
+            boundary: self.boundary,
+            lagp: SyncPtr(self.lag.as_mut_ptr()),
+            odd,
+            measure,
+        };
+        let nz = self.dims.nz;
+        let slab = nz.div_ceil(rayon::current_num_threads().max(1)).max(1);
+        self.partials
+            .par_chunks_mut(slab)
+            .enumerate()
+            .for_each(|(s, parts)| {
+                for (k, part) in parts.iter_mut().enumerate() {
+                    *part = sweep.plane(s * slab + k);
+                }
+            });
+    }
+
     /// Replaces, in the wall populations just written, the lagged `f*_i(x - c_i)` by the value of
     /// this step, now in memory: slot `(opp(i), x - c_i)` after an even step, `(i, x)` after an
     /// odd one. So the interpolation is the original non-lagged scheme. Race-free: the slots read
@@ -582,8 +777,9 @@ impl<T: Storage> Lattice<T> {
     /// far end is solid).
     fn correct(&mut self, odd: bool) {
         let d = self.dims;
-        let n = d.cells();
-        let ptr = SyncPtr(self.f.as_mut_ptr());
+        let n = self.stride;
+        // SAFETY: `base + Q * stride <= f.len()` by construction in `new`.
+        let ptr = SyncPtr(unsafe { self.f.as_mut_ptr().add(self.base) });
         let kind = &self.kind;
         let boundary = self.boundary;
         let q = &self.q;
@@ -706,6 +902,9 @@ pub fn solve(
         }
         Precision::F64 => {
             Lattice::<f64>::new(dims, solid, walls, p.boundary, p.tau, p.lambda, force)?.run(p)
+        }
+        Precision::Mixed => {
+            Lattice::<F32Wide>::new(dims, solid, walls, p.boundary, p.tau, p.lambda, force)?.run(p)
         }
     })
 }
