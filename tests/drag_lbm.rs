@@ -68,15 +68,20 @@ fn steady_drag_does_not_depend_on_tau_even_near_one_half() {
 
 #[test]
 fn f32_storage_matches_f64() {
-    // Shifted populations in f32 keep 7 digits of the deviations: measured agreement 1e-8;
-    // 1e-4 is well below the discretisation error (1 %).
+    // Shifted populations in f32 keep 7 digits of the deviations; with the collision in f32
+    // arithmetic too, measured agreement 6e-8 here (up to 6e-6 at radius 8, `comminute bench
+    // drag --parts precision`); 1e-4 is well below the discretisation error (1 %).
     let p = |precision| RunParams {
         precision,
         ..params()
     };
     let a = sphere_array(0.216, 4.0, &p(Precision::F32)).unwrap();
     let b = sphere_array(0.216, 4.0, &p(Precision::F64)).unwrap();
+    assert!(a.run.converged && b.run.converged);
     assert!((a.k / b.k - 1.0).abs() < 1e-4, "{} vs {}", a.k, b.k);
+    // f32 storage with f64 arithmetic: measured 1e-8.
+    let m = sphere_array(0.216, 4.0, &p(Precision::Mixed)).unwrap();
+    assert!((m.k / b.k - 1.0).abs() < 1e-6, "{} vs {}", m.k, b.k);
 }
 
 #[test]

@@ -184,7 +184,12 @@ pub fn throughput(l: usize, precision: Precision, steps: usize) -> Result<f64> {
 
 /// Throughput rows for each box and precision, on one thread and on `threads` threads, each
 /// beside the triad bandwidth measured with the same thread count.
-pub fn throughputs(boxes: &[usize], steps: usize, threads: usize) -> Result<Vec<ThroughputRow>> {
+pub fn throughputs(
+    boxes: &[usize],
+    precisions: &[Precision],
+    steps: usize,
+    threads: usize,
+) -> Result<Vec<ThroughputRow>> {
     let mut rows = Vec::new();
     let mut counts = vec![1];
     if threads > 1 {
@@ -197,7 +202,7 @@ pub fn throughputs(boxes: &[usize], steps: usize, threads: usize) -> Result<Vec<
             .map_err(|e| Error::Internal(format!("thread pool: {e}")))?;
         let bw = pool.install(|| triad(1 << 25, 5));
         for &l in boxes {
-            for prec in [Precision::F32, Precision::F64, Precision::Mixed] {
+            for &prec in precisions {
                 let m = pool.install(|| throughput(l, prec, steps))?;
                 let bytes = prec.bytes_per_update();
                 let roof = bw * 1e9 / bytes as f64 / 1e6;
@@ -420,6 +425,9 @@ pub struct DragBenchArgs {
     /// Box sides (cells) of the throughput measurement.
     #[arg(long, value_delimiter = ',', default_values_t = vec![128usize])]
     pub boxes: Vec<usize>,
+    /// Precisions of the throughput measurement (mixed: f32 storage, f64 collision).
+    #[arg(long, value_delimiter = ',', value_enum, default_values_t = vec![Precision::F32, Precision::F64, Precision::Mixed])]
+    pub precisions: Vec<Precision>,
     /// Time steps per throughput measurement.
     #[arg(long, default_value_t = 20)]
     pub steps: usize,
@@ -496,16 +504,30 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 );
             }
             "precision" => {
-                // f32 against f64 storage on the sphere arrays at radius 8.
-                let _ = writeln!(t, "f32 vs f64 storage (sphere arrays, radius 8):\n  phi    K f32        K f64        relative difference");
+                // f32 storage with f32 and with f64 collision arithmetic against f64, on the
+                // sphere arrays at radius 8 (the accuracy cost of the fast kernel).
+                let _ = writeln!(t, "f32 storage vs f64 (sphere arrays, radius 8; K and relative difference to f64):\n  phi    K f64        K f32        f32 diff   K mixed      mixed diff  K f32 / K_ZH - 1");
                 let mut rows = Vec::new();
                 for &phi in &args.phis {
                     let k = |precision| {
-                        drag::sphere_array(phi, 8.0, &RunParams { precision, ..p }).map(|s| s.k)
+                        drag::sphere_array(phi, 8.0, &RunParams { precision, ..p })
+                            .map(|s| (s.k, s.relative_error))
                     };
-                    let (a, b) = (k(Precision::F32)?, k(Precision::F64)?);
-                    let _ = writeln!(t, "  {:<6} {:<12.8} {:<12.8} {:.2e}", phi, a, b, a / b - 1.0);
-                    rows.push(serde_json::json!({ "phi": phi, "k_f32": a, "k_f64": b, "relative_difference": a / b - 1.0 }));
+                    let (b, _) = k(Precision::F64)?;
+                    let (a, zh) = k(Precision::F32)?;
+                    let (m, _) = k(Precision::Mixed)?;
+                    let _ = writeln!(
+                        t,
+                        "  {:<6} {:<12.8} {:<12.8} {:<10.2e} {:<12.8} {:<11.2e} {:+.4}",
+                        phi,
+                        b,
+                        a,
+                        a / b - 1.0,
+                        m,
+                        m / b - 1.0,
+                        zh.unwrap_or(f64::NAN)
+                    );
+                    rows.push(serde_json::json!({ "phi": phi, "k_f64": b, "k_f32": a, "k_mixed": m, "relative_difference": a / b - 1.0, "relative_difference_mixed": m / b - 1.0, "relative_error_f32": zh }));
                 }
                 doc.insert("precision".into(), serde_json::Value::Array(rows));
             }
@@ -549,7 +571,7 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 );
             }
             "throughput" => {
-                let rows = throughputs(&args.boxes, args.steps, threads)?;
+                let rows = throughputs(&args.boxes, &args.precisions, args.steps, threads)?;
                 let _ = writeln!(t, "throughput (AA in place, CLI walls, sphere of L/8):\n  L     prec thr  MLUPS   MLUPS/thr  triad GB/s  roofline MLUPS  fraction");
                 for r in &rows {
                     let _ = writeln!(

@@ -363,8 +363,23 @@ unsafe fn load_row<T: Storage, const L: usize>(
         for l in 0..L {
             dst[l] = s[l].get();
         }
+    } else if x0 == -1 {
+        // The first batch of a row reaching back over the periodic edge: one cell from the end
+        // of the row, then a contiguous block.
+        dst[0] = (*src.add(row + nx - 1)).get();
+        let s = std::slice::from_raw_parts(src.add(row), L - 1);
+        for l in 1..L {
+            dst[l] = s[l - 1].get();
+        }
+    } else if x0 as usize + L == nx + 1 {
+        // The last batch reaching over the end: a contiguous block, then the row's first cell.
+        let s = std::slice::from_raw_parts(src.add(row + x0 as usize), L - 1);
+        for l in 0..L - 1 {
+            dst[l] = s[l].get();
+        }
+        dst[L - 1] = (*src.add(row)).get();
     } else {
-        // The first or last batch of a row: wrap by one period (|x0| <= nx), no division.
+        // Rows shorter than two batches: wrap by one period (|x0| <= nx), no division.
         for (l, v) in dst.iter_mut().enumerate() {
             *v = (*src.add(row + wrap(x0 + l as isize, nx))).get();
         }
@@ -389,6 +404,18 @@ unsafe fn store_row<T: Storage, const L: usize>(
         for l in 0..L {
             d[l] = T::put(src[l]);
         }
+    } else if x0 == -1 {
+        *dst.add(row + nx - 1) = T::put(src[0]);
+        let d = std::slice::from_raw_parts_mut(dst.add(row), L - 1);
+        for l in 1..L {
+            d[l - 1] = T::put(src[l]);
+        }
+    } else if x0 as usize + L == nx + 1 {
+        let d = std::slice::from_raw_parts_mut(dst.add(row + x0 as usize), L - 1);
+        for l in 0..L - 1 {
+            d[l] = T::put(src[l]);
+        }
+        *dst.add(row) = T::put(src[L - 1]);
     } else {
         for (l, v) in src.iter().enumerate() {
             *dst.add(row + wrap(x0 + l as isize, nx)) = T::put(*v);
