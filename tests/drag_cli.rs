@@ -27,6 +27,7 @@ fn bad_input_exits_2_with_a_clear_message() {
     let nan = tmp("nan.csv", "x,y,z,r\n0,0,0,1e-7\n2e-7,NaN,0,1e-7\n");
     let neg = tmp("neg.csv", "x,y,z,r\n0,0,0,-1e-7\n");
     let text = tmp("text.csv", "x,y,z,r\n0,0,zero,1e-7\n");
+    let good = tmp("good.csv", "x,y,z,r\n0,0,0,1e-7\n2e-7,0,0,1e-7\n");
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["--aggregate".into(), "/nonexistent/agg.csv".into()],
@@ -57,6 +58,31 @@ fn bad_input_exits_2_with_a_clear_message() {
             "--phi 0.6",
         ),
         (vec!["--doublet".into(), "--gap=-1".into()], "--gap -1"),
+        (
+            vec!["--sphere-array".into(), "--steady-tol".into(), "2".into()],
+            "--steady-tol 2",
+        ),
+        (
+            vec!["--sphere-array".into(), "--viscosity=-1".into()],
+            "--viscosity -1",
+        ),
+        (
+            vec!["--sphere".into(), "--box".into(), "1.5".into()],
+            "cannot hold a sphere",
+        ),
+        (
+            vec!["--doublet".into(), "--box".into(), "3".into()],
+            "--box 3",
+        ),
+        (
+            vec![
+                "--aggregate".into(),
+                good.display().to_string(),
+                "--box".into(),
+                "0.5".into(),
+            ],
+            "--box 0.5",
+        ),
     ];
     for (args, want) in cases {
         let mut a: Vec<&str> = vec!["drag"];

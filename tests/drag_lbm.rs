@@ -188,3 +188,52 @@ fn poiseuille_channel_is_exact_with_the_magic_parameter() {
         );
     }
 }
+
+#[test]
+fn drive_along_x_y_z_agree_through_the_vectorised_rows() {
+    // A sphere centred in a 16^3 cube is symmetric under permutations of the axes, and so is
+    // D3Q19: the drag must not depend on the drive axis. x is the direction the kernel
+    // vectorises along (batches of 16 cells in f32, 8 in f64, copied across the periodic edge
+    // of each row), y and z are not, so an error in the batched streaming breaks the symmetry.
+    // Measured agreement 5e-9 (f32) and 2e-16 (f64): the axes differ only in the rounding
+    // order; 1e-5 is far below any streaming error (which moves K by percents). K must also be
+    // Zick & Homsy's: measured -1.7 % at this radius (4.97), between the -3.6 % at radius 4 and
+    // the -0.7 % at radius 6 of the convergence study (README); bound 2.5 %.
+    use comminute::drag::drive;
+    use comminute::drag::geometry::{Dims, Sphere};
+    let l = 16;
+    let dims = Dims::cube(l);
+    let phi = 0.125;
+    let a = l as f64 / (4.0 * std::f64::consts::PI / (3.0 * phi)).cbrt();
+    let c = (l as f64 - 1.0) / 2.0;
+    let spheres = [Sphere {
+        centre: [c; 3],
+        radius: a,
+    }];
+    for precision in [Precision::F32, Precision::F64] {
+        let p = RunParams {
+            precision,
+            ..params()
+        };
+        let k: Vec<f64> = (0..3)
+            .map(|axis| {
+                let (r_box, run) = drive(dims, &spheres, axis, &p).unwrap();
+                assert!(run.converged, "{precision:?} axis {axis}");
+                r_box / a
+            })
+            .collect();
+        for axis in 1..3 {
+            assert!(
+                (k[axis] / k[0] - 1.0).abs() < 1e-5,
+                "{precision:?}: K along axis {axis} {} vs x {}",
+                k[axis],
+                k[0]
+            );
+        }
+        assert!(
+            (k[0] / 4.292 - 1.0).abs() < 0.025,
+            "{precision:?}: K = {}",
+            k[0]
+        );
+    }
+}
