@@ -118,7 +118,7 @@ fn sphere_array_json_has_the_keys() {
 fn auto_picks_the_cheapest_method_meeting_the_tolerance() {
     let two = tmp("two.csv", "x,y,z,r\n0,0,0,1e-7\n2e-7,0,0,1e-7\n");
     let f = two.display().to_string();
-    // Measured errors against LBM: KR up to 13.9 % (limit 15 %), RPY up to 3.3 % (limit 4 %).
+    // Measured errors against LBM: KR up to 15.2 % (limit 16 %), RPY up to 3.3 % (limit 4 %).
     for (tol, want) in [("0.2", "kr"), ("0.05", "rpy")] {
         let (code, out, err) = run(&[
             "drag",

@@ -83,14 +83,14 @@ pub struct DragArgs {
 }
 
 /// Largest relative error on Rh of RPY against LBM measured by `comminute bench drag --parts
-/// methods --method-resolution 2` (kf 1.3, N 32, seed 1: Df 2.5 -2.77 %, 2.1 -2.04 %, 1.8
-/// -1.18 %; at 3 units per radius Df 2.5 -3.29 %, 2.1 -2.50 %) and the Df 1.4 chain of
+/// methods --method-resolution 2` (kf 1.3, seed 1, N 32 ... 128; largest: Df 2.5 N 32 -2.55 %,
+/// -3.29 % at 3 units per radius; N 64 and 128 -0.35 ... -2.15 %) and the Df 1.4 chain of
 /// `tests/drag_aggregate.rs` (-1.0 %), rounded up. Used by `--method auto`.
 pub const RPY_RH_ERROR: f64 = 0.04;
-/// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs (Df 2.5
-/// -13.4 % / -13.85 % at 3 units per radius, 2.1 -12.0 %, 1.8 -9.0 %, chain -4.8 %), rounded up
-/// likewise.
-pub const KR_RH_ERROR: f64 = 0.15;
+/// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
+/// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 % at N 32, 64, 128; Df 2.1 down to
+/// -12.6 %, Df 1.8 to -10.3 %, chain -4.8 %), rounded up likewise (measured for N <= 128).
+pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Runs `comminute drag`.
 pub fn run(args: DragArgs, out: Output) -> Result<()> {

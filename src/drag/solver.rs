@@ -1,7 +1,7 @@
 //! The stream-and-collide loop: D3Q19 TRT, halfway bounce-back, momentum exchange.
 //!
 //! Layout and streaming, chosen for memory bandwidth:
-//! - structure of arrays, `f[i * cells + cell]`, x fastest, so each direction streams through
+//! - structure of arrays, `f[base + i * stride + cell]`, x fastest, so each direction streams through
 //!   contiguous memory;
 //! - in-place streaming with the AA pattern (Bailey et al. 2009): one array, each step reads and
 //!   writes every population once (19 loads + 19 stores per cell update: 152 B in f32, 304 B in
@@ -11,11 +11,20 @@
 //!   the update is race-free in any order and bitwise independent of the thread count;
 //! - halfway bounce-back folds into the AA pattern: a population that would come from (go to) a
 //!   solid cell is read from (written to) the cell's own opposite slot;
-//! - populations are stored shifted (`f - w`), in f32 or f64 ([`Precision`]); collision
-//!   arithmetic is f64, force and velocity sums are f64, reduced per z-plane in a fixed order;
-//! - the box is dense, but solid cells are skipped (they cost one flag byte each), and cells
-//!   with no solid neighbour take a fast path without any flag look-up;
-//! - rayon over z-planes; no allocation inside the time-step loop.
+//! - populations are stored shifted (`f - w`), in f32 or f64 ([`Precision`]); the collision runs
+//!   in the storage's own arithmetic (f32 for f32: twice the SIMD width, K within 6e-6 of f64,
+//!   `comminute bench drag --parts precision`; [`Precision::Mixed`] collides f32 storage in f64);
+//!   the momentum-exchange force, the wall interpolation and the velocity sums are f64, reduced
+//!   per z-plane in a fixed order;
+//! - directions are `stride` elements apart, padded so that the 19 streams do not alias modulo
+//!   4 KiB, and the array is 64-byte aligned;
+//! - interior rows go through batches of 16 (f32) or 8 (f64) cells along x: contiguous loads and
+//!   stores (across the periodic edge of the row by a block plus one cell), the collision
+//!   vectorised across the cells with every direction a compile-time constant; a batch that
+//!   holds a wall or solid cell, and the rest of a row, go cell by cell;
+//! - the box is dense, but solid cells are skipped (they cost one flag byte each);
+//! - one contiguous slab of z-planes per rayon thread, so each thread streams its own part of
+//!   every direction array; no allocation inside the time-step loop.
 //!
 //! Forcing is Guo's (see [`super::collision`]); the steady state is declared when the relative
 //! change of the momentum-exchange drag and of the superficial velocity between two checks are
