@@ -89,7 +89,7 @@ pub struct DragArgs {
 pub const RPY_RH_ERROR: f64 = 0.04;
 /// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
 /// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 % at N 32, 64, 128; Df 2.1 down to
-/// -12.6 %, Df 1.8 to -10.3 %, chain -4.8 %), rounded up likewise (measured for N <= 128).
+/// -13.4 %, Df 1.8 to -10.3 %, chain -4.8 %), rounded up likewise (measured for N <= 128).
 pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Runs `comminute drag`.
