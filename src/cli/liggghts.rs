@@ -5,7 +5,7 @@ use crate::dem::bond::BreakCriterion;
 use crate::dem::fragments::fragments;
 use crate::error::{Error, Result};
 use crate::io::AtomicDir;
-use crate::liggghts::script::{run_script, RunOptions};
+use crate::liggghts::script::{run_script_checkpointed, CheckpointOptions, RunOptions};
 use crate::output::Output;
 use clap::{Args, Subcommand};
 use serde::Serialize;
@@ -78,6 +78,14 @@ pub struct RunArgs {
     /// Time-series sampling interval (steps).
     #[arg(long, default_value_t = 100)]
     pub every: u64,
+    /// Write the complete state to DIR/checkpoint.bin every this many wall-clock seconds, and
+    /// where --max-steps cuts the script (0 = no checkpoints). Removed when the script ends.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    /// Continue from DIR/checkpoint.bin (same script, same program); ends bit for bit as an
+    /// uninterrupted run would.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -246,12 +254,19 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     }
     let t0 = std::time::Instant::now();
     let pb = out.progress(0, "liggghts");
-    let res = run_script(
+    let ckpt = CheckpointOptions {
+        path: a.out.join(crate::io::checkpoint::FILE_NAME),
+        every_s: a.checkpoint_every,
+        resume: a.resume,
+        say: !out.quiet,
+    };
+    let res = run_script_checkpointed(
         &a.script,
         RunOptions {
             max_steps: a.max_steps,
             sample_every: a.every,
         },
+        Some(&ckpt),
         &pb,
     );
     pb.finish_and_clear();
@@ -347,6 +362,13 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     dir.write("breaks.csv", br.as_bytes())?;
     dir.write("fragments.csv", fr.as_bytes())?;
     dir.write("summary.json", json.as_bytes())?;
+    // The checkpoint of a cut script stays in the output folder for --resume; a finished
+    // script's is dropped with the old folder.
+    let kept = res.truncated && ckpt.path.is_file() && {
+        let to = dir.path(crate::io::checkpoint::FILE_NAME);
+        std::fs::rename(&ckpt.path, &to).map_err(|e| Error::io(&to, e))?;
+        true
+    };
     let path = dir.commit()?;
     for w in &res.warnings {
         out.say(format!("warning: {w}"));
@@ -365,5 +387,33 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
         summary.particle_steps_per_second,
         path.display()
     ));
+    if let Some(c) = &res.checkpoint {
+        let mut s = String::new();
+        if let Some(r) = c.resumed_from_step {
+            let _ = write!(s, "resumed from LIGGGHTS step {r}; ");
+        }
+        match &c.last {
+            Some((step, w)) => {
+                let _ = write!(
+                    s,
+                    "{} checkpoint(s) written, the last at step {step} ({:.3} MB in {:.3} s)",
+                    c.written,
+                    w.bytes as f64 / 1e6,
+                    w.seconds
+                );
+            }
+            None => s.push_str("no checkpoint written"),
+        }
+        if kept {
+            let _ = write!(
+                s,
+                "; {} kept: continue with --resume",
+                path.join(crate::io::checkpoint::FILE_NAME).display()
+            );
+        } else if c.written > 0 {
+            s.push_str("; removed at the end of the script");
+        }
+        out.say(s);
+    }
     out.summary(&summary)
 }

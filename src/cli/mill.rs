@@ -1,6 +1,7 @@
 //! `comminute mill SCENE.toml --out DIR`: macro DEM of a disc-stirred media mill.
 
 use crate::error::Result;
+use crate::mill::checkpoint::{run_checkpointed, MillCheckpoint};
 use crate::mill::{MillOptions, MillScene};
 use crate::output::Output;
 use clap::Args;
@@ -24,18 +25,61 @@ pub struct MillArgs {
     /// Write a VTK snapshot of the beads every N steps.
     #[arg(long)]
     pub vtk_every: Option<usize>,
+    /// Write the complete state to OUT/checkpoint.bin every this many wall-clock seconds (0 =
+    /// none); removed when the run ends.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    /// Stop after this many steps with a checkpoint (and no outputs), to continue later with
+    /// --resume.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Continue from OUT/checkpoint.bin (same scene, options and program); ends with the same
+    /// numbers as an uninterrupted run.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Runs `comminute mill`.
 pub fn run(a: MillArgs, out: Output) -> Result<()> {
     let scene = MillScene::from_toml_file(&a.scene)?;
+    let scene_text = std::fs::read(&a.scene).map_err(|e| crate::Error::io(&a.scene, e))?;
     let opts = MillOptions {
         tip_speed_m_s: a.tip_speed,
         duration_s: a.duration,
         progress: !out.quiet,
         vtk_every_steps: a.vtk_every,
     };
-    let s = crate::mill::run(&scene, &a.out, &opts)?;
+    let mc = MillCheckpoint {
+        input: a.scene.display().to_string(),
+        every_s: a.checkpoint_every,
+        stop_at_step: a.max_steps,
+        resume: a.resume,
+        say: !out.quiet,
+    };
+    let (s, ck) = run_checkpointed(&scene, &scene_text, &a.out, &opts, &mc)?;
+    let ck_line = {
+        let mut t = String::new();
+        if let Some(r) = ck.resumed_from_step {
+            t.push_str(&format!("resumed from step {r}; "));
+        }
+        match &ck.last {
+            Some((step, w)) => t.push_str(&format!(
+                "{} checkpoint(s) written, the last at step {step} ({:.3} MB in {:.3} s)",
+                ck.written,
+                w.bytes as f64 / 1e6,
+                w.seconds
+            )),
+            None => t.push_str("no checkpoint written"),
+        }
+        t
+    };
+    let Some(s) = s else {
+        out.say(format!(
+            "mill: stopped after step {} (--max-steps); {ck_line}; continue with --resume",
+            a.max_steps.unwrap_or(0)
+        ));
+        return out.summary(&ck);
+    };
     out.say(format!(
         "mill: {} beads, tip {} m/s, {:.3} s simulated in {:.1} s ({:.3e} particle-steps/s)\n  \
          bead-bead collisions {:.4e} /s (5-step sampling {:.4e} /s), mean onset energy {:.3e} J, \
@@ -64,6 +108,6 @@ pub fn run(a: MillArgs, out: Output) -> Result<()> {
             100.0 * r.rel_torque
         ));
     }
-    out.say(format!("  wrote {}", a.out.display()));
+    out.say(format!("  {ck_line}; wrote {}", a.out.display()));
     out.summary(&s)
 }

@@ -13,7 +13,7 @@ use serde::Serialize;
 use std::collections::{HashMap, HashSet};
 
 /// One broken bond.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct BreakEvent {
     /// Step at which it broke (steps since the start, 1 = the first step).
     pub step: u64,
@@ -48,7 +48,7 @@ pub struct CriticalStep {
 
 /// The energy budget of a run, accumulated step by step (J). Closed when
 /// `initial + wall_work = kinetic + elastic + dissipated + released` (see [`Simulation::energy_residual`]).
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct EnergyBudget {
     /// Mechanical energy at the start (kinetic of spheres and massive walls, elastic) (J).
     pub initial_j: f64,
@@ -70,7 +70,7 @@ pub struct EnergyBudget {
 }
 
 /// Wall-clock seconds spent in each part of the step (LIGGGHTS-style breakdown).
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct Timing {
     /// Neighbour-list checks and rebuilds.
     pub neighbor_s: f64,
@@ -243,8 +243,13 @@ fn bond_force<B: BondLaw>(
     law.evaluate(c, &ends, h, dt)
 }
 
-/// A DEM scene and its state.
-#[derive(Debug)]
+/// A DEM scene and its state. Serialized whole (scratch buffers and what is derived from the
+/// scene skipped) by the checkpoints of [`super::checkpoint`].
+#[derive(Debug, Serialize, serde::Deserialize)]
+#[serde(bound(
+    serialize = "B: Serialize",
+    deserialize = "B: serde::de::DeserializeOwned"
+))]
 pub struct Simulation<B: BondLaw> {
     /// The spheres.
     pub particles: Particles,
@@ -252,7 +257,9 @@ pub struct Simulation<B: BondLaw> {
     pub bonds: Bonds,
     /// Law of every bond.
     pub bond_law: B,
-    /// Constants of each bond (parallel to `bonds`), made with the bond.
+    /// Constants of each bond (parallel to `bonds`), made with the bond (remade from the bonds
+    /// after a checkpoint is read).
+    #[serde(skip)]
     bond_constants: Vec<B::Constants>,
     /// Contact law (sphere-sphere and sphere-wall).
     pub contact: HertzMindlin,
@@ -265,14 +272,19 @@ pub struct Simulation<B: BondLaw> {
     /// Contact history of each neighbour pair (parallel to `neighbors.pairs`).
     pair_history: Vec<ContactHistory>,
     /// Per-pair results of the force phase, summed afterwards in pair order.
+    #[serde(skip)]
     pair_out: Vec<PairOut>,
     /// Per-bond results of the parallel force phase, summed afterwards in bond order.
+    #[serde(skip)]
     bond_out: Vec<Option<BondResponse>>,
     /// Pairs acting on each sphere, for the parallel pair phase.
+    #[serde(skip)]
     pair_incidence: Incidence,
     /// Bonds acting on each sphere, for the parallel bond phase.
+    #[serde(skip)]
     bond_incidence: Incidence,
     /// Per task of the parallel bond phase: true if one of its bonds broke.
+    #[serde(skip)]
     chunk_broke: Vec<bool>,
     /// Keep the energy budget ([`Simulation::energy`], `contact_energy`, `bond_energy`) step by
     /// step (default). Off, those stay zero and the force phases skip the energy terms: for

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 /// A prescribed linear flow.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub enum Flow {
     /// Fluid at rest.
     Rest,
@@ -46,7 +46,7 @@ impl Flow {
 }
 
 /// Viscosity and flow of the fluid around the spheres.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Fluid {
     /// Dynamic viscosity (Pa s).
     pub viscosity_pa_s: f64,

@@ -31,7 +31,7 @@ type V3 = Vector3<f64>;
 pub type Triangle = [V3; 3];
 
 /// Which feature of a triangle holds the closest point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Feature {
     /// Inside the face.
     Face,
@@ -184,7 +184,7 @@ fn check(path: &Path, tris: Vec<Triangle>) -> Result<Vec<Triangle>> {
 }
 
 /// A boundary feature of a region shared with other regions (an edge or a vertex).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct SharedFeature {
     /// Triangle index in the region and its feature.
     tri: usize,
@@ -196,7 +196,7 @@ struct SharedFeature {
 }
 
 /// A connected set of coplanar triangles: one wall, one contact per sphere.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeshRegion {
     /// The triangles (m), moved with the wall.
     pub triangles: Vec<Triangle>,

@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// A triangle mesh in its own (body) frame with a uniform-grid broad phase.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MeshGrid {
     /// Coplanar regions of the mesh.
     pub regions: Vec<MeshRegion>,

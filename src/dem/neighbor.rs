@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use std::collections::HashMap;
 
 /// The pair list and what is needed to decide when to rebuild it.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
     /// Skin distance (m).
     pub skin: f64,
@@ -15,9 +15,12 @@ pub struct NeighborList {
     built_at: Vec<Vector3<f64>>,
     /// Rebuilds so far.
     pub builds: u64,
+    #[serde(skip)]
     cells: HashMap<[i64; 3], Vec<u32>>,
     /// Dense-grid cell starts and the spheres sorted by cell (reused between builds).
+    #[serde(skip)]
     start: Vec<u32>,
+    #[serde(skip)]
     sorted: Vec<u32>,
 }
 

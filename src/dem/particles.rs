@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 /// How the integrator treats a particle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     /// Integrated from its forces and torques.
     Free,
@@ -16,7 +16,7 @@ pub enum Motion {
 
 /// Spheres: positions (m), velocities (m/s), angular velocities (rad/s), forces (N), torques
 /// (N m), radii (m), masses (kg).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Centre positions (m).
     pub pos: Vec<Vector3<f64>>,

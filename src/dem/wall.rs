@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 /// Shape of a wall.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum WallShape {
     /// Infinite plane through `point` with unit `normal` pointing to the side of the spheres.
     Plane {
@@ -27,7 +27,7 @@ pub enum WallShape {
 }
 
 /// A moving wall with its contact history and the force on it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Wall {
     /// Shape and position.
     pub shape: WallShape,

@@ -1,6 +1,7 @@
 //! File input and output: atomic writes, CSV helpers, VTK export.
 
 pub mod atomic;
+pub mod checkpoint;
 pub mod particles_csv;
 pub mod vtk;
 

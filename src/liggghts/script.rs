@@ -23,10 +23,13 @@ use nalgebra::Vector3;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+mod checkpoint;
+pub use checkpoint::{run_script_checkpointed, CheckpointOptions, CheckpointReport};
+
 type V3 = Vector3<f64>;
 
 /// How a script is run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
     /// Stop after this many LIGGGHTS steps in all (the script is cut there).
     pub max_steps: Option<u64>,
@@ -35,7 +38,7 @@ pub struct RunOptions {
 }
 
 /// One row of the time series: LIGGGHTS step, time, broken bonds so far, named values.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     /// LIGGGHTS step.
     pub step: u64,
@@ -66,16 +69,19 @@ pub struct ScriptResult {
     pub warnings: Vec<String>,
     /// Wall-clock seconds spent stepping.
     pub stepping_seconds: f64,
+    /// Checkpoints written and read, when checkpointing was asked for.
+    pub checkpoint: Option<CheckpointReport>,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Lattice {
     a: f64,
     origin: [f64; 3],
+    #[serde(with = "checkpoint::basis")]
     basis: &'static [[f64; 3]],
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct BondCreate {
     id: String,
     factor: f64,
@@ -84,22 +90,27 @@ struct BondCreate {
     done: bool,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct WallMeta {
     fix: String,
     mesh: Option<String>,
 }
 
-#[derive(Debug)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 struct Mesh {
     triangles: Vec<Triangle>,
     velocity: V3,
 }
 
-/// The interpreter's state.
+/// The interpreter's state; serialized whole (but for what the command line gives) in the
+/// checkpoints of [`checkpoint`].
+#[derive(serde::Serialize, serde::Deserialize)]
 struct Interp<'p> {
+    #[serde(skip)]
     root: PathBuf,
+    #[serde(skip)]
     opts: RunOptions,
+    #[serde(skip, default = "checkpoint::hidden_bar")]
     progress: &'p indicatif::ProgressBar,
     file: PathBuf,
     line: usize,
@@ -142,6 +153,17 @@ struct Interp<'p> {
     stopped: bool,
     stepping_seconds: f64,
     include_depth: usize,
+    /// Commands (non-blank lines) executed so far, includes counted: the script position of a
+    /// checkpoint.
+    cmd_index: u64,
+    /// Included and STL files read so far with their sha256, checked on resume.
+    inputs: Vec<(String, String)>,
+    /// Resuming: the command (index) the checkpoint was written in; earlier ones are skipped.
+    #[serde(skip)]
+    replay_to: Option<u64>,
+    /// Checkpoint writing, when asked for.
+    #[serde(skip)]
+    ckpt: Option<checkpoint::Ckpt>,
 }
 
 const FCC: [[f64; 3]; 4] = [
@@ -182,11 +204,20 @@ pub fn run_script(
     opts: RunOptions,
     progress: &indicatif::ProgressBar,
 ) -> Result<ScriptResult> {
+    run_script_checkpointed(path, opts, None, progress)
+}
+
+/// A fresh interpreter for the script at `path`.
+fn fresh_interp<'p>(
+    path: &Path,
+    opts: RunOptions,
+    progress: &'p indicatif::ProgressBar,
+) -> Interp<'p> {
     let root = path
         .parent()
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
-    let mut it = Interp {
+    Interp {
         root,
         opts,
         progress,
@@ -231,9 +262,16 @@ pub fn run_script(
         stopped: false,
         stepping_seconds: 0.0,
         include_depth: 0,
-    };
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    it.exec_text(path, &text)?;
+        cmd_index: 0,
+        inputs: Vec::new(),
+        replay_to: None,
+        ckpt: None,
+    }
+}
+
+/// Runs the script `text` (read from `path`) on `it` and gathers the result.
+fn finish_script(mut it: Interp<'_>, path: &Path, text: &str) -> Result<ScriptResult> {
+    it.exec_text(path, text)?;
     if it.sim.is_none() {
         return Err(Error::input(format!(
             "{}: the script has no 'run' command",
@@ -253,6 +291,7 @@ pub fn run_script(
         truncated: it.stopped,
         warnings: it.warnings,
         stepping_seconds: it.stepping_seconds,
+        checkpoint: it.ckpt.map(|c| c.report),
         sim,
     })
 }
@@ -335,6 +374,14 @@ impl Interp<'_> {
             self.line = first + 1;
             self.text = joined.clone();
             let line = strip_comment(&joined).to_string();
+            if line.trim().is_empty() {
+                continue;
+            }
+            self.cmd_index += 1;
+            if self.replay_to.is_some() {
+                self.replay(&line)?;
+                continue;
+            }
             let line = self.substitute(&line)?;
             let w = words(&line);
             if w.is_empty() {
@@ -487,6 +534,7 @@ impl Interp<'_> {
                 let p = self.root.join(f);
                 let text = std::fs::read_to_string(&p)
                     .map_err(|e| self.err(format!("include file {}: {e}", p.display())))?;
+                self.note_input(&p, text.as_bytes());
                 if self.include_depth > 16 {
                     return Err(self.err("includes nested too deep"));
                 }
@@ -1092,6 +1140,9 @@ impl Interp<'_> {
             return Err(self.err(format!("STL file {} not found", path.display())));
         }
         let mut tris = read_stl(&path).map_err(|e| self.err(e))?;
+        if let Ok(bytes) = std::fs::read(&path) {
+            self.note_input(&path, &bytes);
+        }
         let mut k = 8;
         while k < w.len() {
             match w[k].as_str() {
@@ -1478,6 +1529,11 @@ impl Interp<'_> {
         } else if n > 0 {
             self.create_bonds()?;
         }
+        self.run_steps(left)
+    }
+
+    /// The time loop of a `run`: `left` steps (fewer if `--max-steps` cuts the script).
+    fn run_steps(&mut self, left: u64) -> Result<()> {
         self.progress.inc_length(left);
         let dynamic_force = self
             .addforce
@@ -1487,6 +1543,10 @@ impl Interp<'_> {
         let mut since_tick = 0u64;
         for _ in 0..left {
             if self.opts.max_steps.is_some_and(|m| self.lig_step >= m) {
+                // Cut here: a checkpoint (when asked for) continues the script from this step.
+                if self.ckpt.as_ref().is_some_and(|c| c.writes()) {
+                    self.write_checkpoint(clock.elapsed().as_secs_f64())?;
+                }
                 self.stopped = true;
                 break;
             }
@@ -1506,6 +1566,9 @@ impl Interp<'_> {
             if since_tick == 1000 {
                 self.progress.inc(since_tick);
                 since_tick = 0;
+                if self.ckpt.as_ref().is_some_and(|c| c.due()) {
+                    self.write_checkpoint(clock.elapsed().as_secs_f64())?;
+                }
             }
         }
         self.progress.inc(since_tick);

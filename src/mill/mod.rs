@@ -9,6 +9,7 @@
 //! `timeseries.csv`, `radial_profile.csv`, `axial_profile.csv`, `stress_energy.svg`,
 //! `velocity_profile.svg` and VTK snapshots on request.
 
+pub mod checkpoint;
 pub mod contact;
 pub mod geometry;
 pub mod scene;
@@ -531,7 +532,7 @@ fn windows(n_spin: u64, n_meas: u64, l: &scene::LoggingSpec) -> Vec<Window> {
         .collect()
 }
 
-#[derive(Default)]
+#[derive(Default, serde::Serialize, serde::Deserialize)]
 struct Profile {
     n: Vec<f64>,
     ut: Vec<f64>,
@@ -605,17 +606,20 @@ impl Profile {
 pub fn run(scene: &MillScene, out_dir: &Path, opts: &MillOptions) -> Result<MillSummary> {
     let built = build(scene, opts)?;
     let dir = crate::io::AtomicDir::new(out_dir)?;
-    let summary = run_built(scene, built, &dir, opts)?;
+    let summary = run_built(scene, built, &dir, opts, None)?
+        .ok_or_else(|| Error::Internal("mill: stopped without a checkpoint".into()))?;
     dir.commit()?;
     Ok(summary)
 }
 
+/// The time loop and the outputs; `None` when `ck` stopped the run at a checkpoint.
 fn run_built(
     scene: &MillScene,
     built: BuiltMill,
     dir: &crate::io::AtomicDir,
     opts: &MillOptions,
-) -> Result<MillSummary> {
+    mut ck: Option<&mut checkpoint::Ctl>,
+) -> Result<Option<MillSummary>> {
     let BuiltMill {
         mut sim,
         tip_speed_m_s: tip,
@@ -694,8 +698,50 @@ fn run_built(
     } else {
         indicatif::ProgressBar::hidden()
     };
+    // Resuming: the state and accumulators of the checkpoint, and its step.
+    let (mut first, mut wall_before) = (1, 0.0);
+    if let Some(st) = ck.as_deref_mut().and_then(checkpoint::Ctl::take_resumed) {
+        let step: u64;
+        checkpoint::State {
+            step,
+            wall_s: wall_before,
+            sim,
+            e_on,
+            e_tan,
+            e_samp,
+            e_wall,
+            h_on,
+            h_samp,
+            h_tan,
+            h_wall,
+            fallback,
+            ended_n,
+            ended_delta,
+            ended_steps,
+            ts,
+            acc_tq,
+            acc_tc,
+            acc_n,
+            acc_ke,
+            acc_kr,
+            acc_kn,
+            m_tq,
+            m_tc,
+            m_n,
+            m_ke,
+            m_kr,
+            m_kn,
+            vmax_seen,
+            prof_r,
+            prof_z,
+            prof_samples,
+            snap_id,
+        } = *st;
+        first = step + 1;
+        pb.set_position(step);
+    }
     let clock = std::time::Instant::now();
-    for s in 1..=n_total {
+    for s in first..=n_total {
         let win = wins.iter().find(|w| s > w.start && s <= w.start + w.len);
         sim.log_contacts = win.is_some();
         sim.step();
@@ -842,9 +888,50 @@ fn run_built(
         if s % 200 == 0 {
             pb.set_position(s);
         }
+        if let Some(c) = ck.as_deref_mut().filter(|c| c.due(s)) {
+            let st = checkpoint::StateRef {
+                step: s,
+                wall_s: wall_before + clock.elapsed().as_secs_f64(),
+                sim: &sim,
+                e_on: &e_on,
+                e_tan: &e_tan,
+                e_samp: &e_samp,
+                e_wall: &e_wall,
+                h_on: &h_on,
+                h_samp: &h_samp,
+                h_tan: &h_tan,
+                h_wall: &h_wall,
+                fallback: &fallback,
+                ended_n: &ended_n,
+                ended_delta: &ended_delta,
+                ended_steps: &ended_steps,
+                ts: &ts,
+                acc_tq: &acc_tq,
+                acc_tc: &acc_tc,
+                acc_n: &acc_n,
+                acc_ke: &acc_ke,
+                acc_kr: &acc_kr,
+                acc_kn: &acc_kn,
+                m_tq: &m_tq,
+                m_tc: &m_tc,
+                m_n: &m_n,
+                m_ke: &m_ke,
+                m_kr: &m_kr,
+                m_kn: &m_kn,
+                vmax_seen: &vmax_seen,
+                prof_r: &prof_r,
+                prof_z: &prof_z,
+                prof_samples: &prof_samples,
+                snap_id: &snap_id,
+            };
+            if c.write(&st, n_total, &pb)? {
+                pb.finish_and_clear();
+                return Ok(None);
+            }
+        }
     }
     pb.finish_and_clear();
-    let wall = clock.elapsed().as_secs_f64();
+    let wall = wall_before + clock.elapsed().as_secs_f64();
     let p = &sim.particles;
     let d0 = 2.0 * p.radius[0];
     let rho0 = p.mass[0] / (std::f64::consts::PI / 6.0 * d0 * d0 * d0);
@@ -1084,5 +1171,5 @@ fn run_built(
     let js = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Internal(format!("summary: {e}")))?;
     dir.write("summary.json", js.as_bytes())?;
-    Ok(summary)
+    Ok(Some(summary))
 }

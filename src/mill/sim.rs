@@ -40,7 +40,7 @@ type WallCandidates = [(u32, u32); WALL_CANDIDATES];
 
 /// What the wall phase reads of every bead every step, kept small (the per-bead contact slots
 /// and candidate lists are read only for beads near a wall).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 struct WallMeta {
     /// Per body: how far (m, body frame) the bead can still move before its candidate list must
     /// be made again; <= 0 means now. See [`MillSim::wall_skin_m`].
@@ -55,7 +55,7 @@ struct WallMeta {
 }
 
 /// Which kind of contact an event is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ContactKind {
     /// Bead-bead.
     Bead = 0,
@@ -66,7 +66,7 @@ pub enum ContactKind {
 }
 
 /// The wet part of a scene: drag toward a fluid flow, buoyancy, wet restitution.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct WetModel {
     /// Dynamic viscosity (Pa s).
     pub viscosity_pa_s: f64,
@@ -122,7 +122,7 @@ pub fn beta_of(e: f64) -> f64 {
 
 /// A rigid mesh body: static (the chamber) or rotating about +z through the origin (the
 /// stirrer).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Body {
     /// Mesh and broad phase in the body frame.
     pub grid: MeshGrid,
@@ -135,7 +135,7 @@ pub struct Body {
 }
 
 /// State of one contact (bead-bead or bead-wall) kept for its lifetime.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactState {
     /// Tangential history.
     pub hist: ContactHistory,
@@ -150,7 +150,7 @@ pub struct ContactState {
 }
 
 /// A wall contact slot of a bead: which body and region, and the contact state.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct WallSlot {
     /// `body << 24 | region`, or `u32::MAX` when empty.
     pub key: u32,
@@ -168,7 +168,7 @@ impl Default for WallSlot {
 }
 
 /// An onset: a contact that began this step, with its relative velocities (m/s).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Onset {
     /// Kind.
     pub kind: ContactKind,
@@ -181,7 +181,7 @@ pub struct Onset {
 }
 
 /// A contact that ended this step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Ended {
     /// Kind.
     pub kind: ContactKind,
@@ -203,7 +203,7 @@ struct PairForce {
     onset: bool,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 struct BeadWallOut {
     /// Torque z on each body, from this bead (N m).
     tz: [f64; 2],
@@ -214,8 +214,9 @@ struct BeadWallOut {
     dropped: u8,
 }
 
-/// The mill simulation state.
-#[derive(Debug)]
+/// The mill simulation state. Serialized whole (the per-evaluation scratch skipped) by the
+/// checkpoints of [`super::checkpoint`].
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct MillSim {
     /// Beads.
     pub particles: Particles,
@@ -242,6 +243,7 @@ pub struct MillSim {
     /// is active), so that ends are found without reading every pair's state.
     pair_touch: Vec<u8>,
     touching: Vec<u32>,
+    #[serde(skip)]
     pair_force: Vec<PairForce>,
     wall_slots: Vec<[WallSlot; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,

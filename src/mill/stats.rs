@@ -19,7 +19,7 @@ pub fn edge(k: usize) -> f64 {
 }
 
 /// A log-binned histogram with under- and overflow counts.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct LogHist {
     /// Counts per bin.
     pub counts: Vec<u64>,

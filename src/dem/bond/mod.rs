@@ -10,7 +10,7 @@ pub use parallel_bond::ParallelBond;
 use nalgebra::Vector3;
 
 /// Why a bond broke.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum BreakCriterion {
     /// Normal stress `|Fn|/A + |Mt| r/I` reached the tensile strength.
     Sigma,
@@ -19,7 +19,7 @@ pub enum BreakCriterion {
 }
 
 /// The incremental history one bond carries from step to step.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BondState {
     /// Stored shear force (N).
     pub ft: Vector3<f64>,
@@ -33,7 +33,7 @@ pub struct BondState {
 
 /// Bond list: pairs (i < j as created), equilibrium length and the incremental history of each
 /// bond (shear force, twisting and bending moments).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Bonds {
     /// First sphere of each bond.
     pub i: Vec<u32>,

@@ -11,7 +11,7 @@
 use nalgebra::Vector3;
 
 /// Material and model constants of a Hertz-Mindlin contact between two like materials.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HertzMindlin {
     /// Effective Young's modulus Y* (Pa).
     pub y_eff: f64,
@@ -45,7 +45,7 @@ pub struct PairGeometry {
 
 /// History of one contact: the accumulated tangential displacement and the tangential
 /// stiffness it was last stored with.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactHistory {
     /// Tangential displacement (m).
     pub shear: Vector3<f64>,

@@ -1,0 +1,294 @@
+//! Checkpoint and resume of long runs (DESIGN 4): a run stopped at a checkpoint and resumed ends
+//! bit for bit as the uninterrupted run (outputs compared byte for byte, summary numbers but
+//! the wall-clock ones exactly); bad checkpoints (truncated, of another script or scene, of
+//! another kind of run, missing) are refused with exit status 2 naming the file.
+
+use comminute::mill::checkpoint::{run_checkpointed, MillCheckpoint};
+use comminute::mill::{MillOptions, MillScene};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn reference(case: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference/liggghts")
+        .join(case)
+        .join("in.liggghts")
+}
+
+fn comminute(args: &[&str]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_comminute"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn liggghts(script: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
+    let mut a = vec![
+        "liggghts",
+        "run",
+        script.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ];
+    a.extend_from_slice(extra);
+    comminute(&a)
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// summary.json without the wall-clock figures (and the timings), which a resumed run cannot
+/// reproduce.
+fn summary_numbers(dir: &Path) -> Value {
+    let mut v: Value = serde_json::from_slice(&bytes(&dir.join("summary.json"))).unwrap();
+    let o = v.as_object_mut().unwrap();
+    for k in [
+        "wall_seconds",
+        "particle_steps_per_second",
+        "timing_s",
+        "script",
+    ] {
+        o.remove(k);
+    }
+    v
+}
+
+/// LIGGGHTS case c3 (444 bonds between STL plates moving at 0.1 m/s): 80 000 steps straight,
+/// against the same cut at step 72 000 by --max-steps (checkpoints also written every 1000
+/// steps on the way, by an interval of 1 ns) and resumed to 80 000 in a new process. The
+/// cut falls between the first break (71 058) and the next ones (74 125, 77 309, 78 912), so
+/// the resumed part must carry broken and intact bonds, their histories, the wall histories
+/// and the moving meshes right to reproduce them.
+#[test]
+fn liggghts_c3_stopped_and_resumed_is_bitwise_the_straight_run() {
+    let script = reference("c3_compact_plates");
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("straight"), tmp.path().join("resumed"));
+    let (code, err) = liggghts(
+        &script,
+        &a,
+        &["--max-steps", "80000", "--checkpoint-every", "0"],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(!a.join("checkpoint.bin").exists(), "checkpoints off");
+    let (code, err) = liggghts(
+        &script,
+        &b,
+        &["--max-steps", "72000", "--checkpoint-every", "1e-9"],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("checkpoint"), "progress mentions it: {err}");
+    assert!(b.join("checkpoint.bin").is_file(), "kept at the cut");
+    let (code, err) = liggghts(&script, &b, &["--max-steps", "80000", "--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("resum"), "{err}");
+    // Breaks before and after the cut (else the comparison would prove little).
+    let breaks = String::from_utf8(bytes(&b.join("breaks.csv"))).unwrap();
+    let steps: Vec<u64> = breaks
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(steps.iter().any(|&s| s <= 72000), "{breaks}");
+    assert!(
+        steps.iter().filter(|&&s| s > 72000).count() >= 2,
+        "{breaks}"
+    );
+    for f in ["breaks.csv", "timeseries.csv", "fragments.csv"] {
+        assert!(
+            bytes(&a.join(f)) == bytes(&b.join(f)),
+            "{f} differs between the straight and the resumed run"
+        );
+    }
+    assert_eq!(summary_numbers(&a), summary_numbers(&b));
+}
+
+fn copy_script(dir: &Path, case: &str, name: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(reference(case)).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text + extra).unwrap();
+    p
+}
+
+/// Refusals through the CLI: nothing to resume, a checkpoint of another script text, a
+/// truncated one, one of another kind of run; each exit 2 naming the file, nothing written.
+#[test]
+fn bad_checkpoints_exit_2_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = copy_script(tmp.path(), "a_two_sphere_tension", "a.in", "");
+    let out = tmp.path().join("a");
+    let (code, err) = liggghts(&script, &out, &["--resume"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("nothing to resume"),
+        "{err}"
+    );
+    let (code, err) = liggghts(&script, &out, &["--max-steps", "2000"]);
+    assert_eq!(code, 0, "{err}");
+    let ck = out.join("checkpoint.bin");
+    let good = bytes(&ck);
+    // Another script: the same with one more comment line.
+    let other = copy_script(
+        tmp.path(),
+        "a_two_sphere_tension",
+        "edited.in",
+        "# edited\n",
+    );
+    let (code, err) = liggghts(&other, &out, &["--resume"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("another input"),
+        "{err}"
+    );
+    // Truncated.
+    std::fs::write(&ck, &good[..good.len() / 2]).unwrap();
+    let (code, err) = liggghts(&script, &out, &["--resume"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("truncated"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // A mill checkpoint given to a script run.
+    let mill_out = tmp.path().join("mill");
+    let scene = tmp.path().join("mill.toml");
+    std::fs::write(&scene, small_mill()).unwrap();
+    let (code, err) = comminute(&[
+        "mill",
+        scene.to_str().unwrap(),
+        "--out",
+        mill_out.to_str().unwrap(),
+        "--max-steps",
+        "200",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        !mill_out.join("summary.json").exists(),
+        "stopped: no outputs"
+    );
+    std::fs::copy(mill_out.join("checkpoint.bin"), &ck).unwrap();
+    let (code, err) = liggghts(&script, &out, &["--resume"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("of a 'mill' run"), "{err}");
+    // The mill's own checkpoint with another tip speed, and with an edited scene.
+    let mill_args = |extra: &[&str]| {
+        let mut a = vec![
+            "mill",
+            scene.to_str().unwrap(),
+            "--out",
+            mill_out.to_str().unwrap(),
+            "--resume",
+        ];
+        a.extend_from_slice(extra);
+        comminute(&a)
+    };
+    let (code, err) = mill_args(&["--tip-speed", "5"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("another input"), "{err}");
+    std::fs::write(&scene, small_mill() + "\n# edited\n").unwrap();
+    let (code, err) = mill_args(&[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("mill.toml") && err.contains("another input"),
+        "{err}"
+    );
+    assert!(!mill_out.join("summary.json").exists());
+}
+
+/// A small analytic mill (about 1700 beads of 1 mm on a disc turning at 4 m/s, 2500 steps).
+fn small_mill() -> String {
+    r#"
+gravity_m_s2 = [0.0, 0.0, -200.0]
+[time]
+dt_s = 2e-6
+spinup_s = 2.5e-3
+measure_s = 2.5e-3
+[stirrer]
+tip_speed_m_s = 4.0
+[geometry.analytic]
+chamber_diameter_m = 0.02
+chamber_length_m = 0.008
+shaft_diameter_m = 0.005
+disc_diameter_m = 0.014
+disc_thickness_m = 0.002
+disc_z_m = [0.004]
+n_theta = 32
+[beads]
+filling_ratio = 0.6
+diameter_m = 0.001
+density_kg_m3 = 6000.0
+seed = 3
+[material]
+youngs_pa = 1e8
+poisson = 0.3
+restitution = 0.5
+friction = 0.3
+"#
+    .to_string()
+}
+
+/// The small mill straight, against the same stopped at step 1700 (in the measurement, after
+/// checkpoints every 200 steps on the way), the simulation dropped, and resumed from the
+/// checkpoint file: every output file byte for byte, the summary's numbers exactly (but the
+/// wall-clock ones), and the checkpoint gone after the finish.
+#[test]
+fn mill_stopped_and_resumed_is_bitwise_the_straight_run() {
+    let text = small_mill();
+    let scene = MillScene::from_toml_str(&text, Path::new(".")).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("straight"), tmp.path().join("resumed"));
+    let opts = MillOptions::default();
+    let mc = |stop: Option<u64>, resume: bool, every_s: f64| MillCheckpoint {
+        input: "small_mill.toml".into(),
+        every_s,
+        stop_at_step: stop,
+        resume,
+        say: false,
+    };
+    let (s, _) =
+        run_checkpointed(&scene, text.as_bytes(), &a, &opts, &mc(None, false, 0.0)).unwrap();
+    let s = s.expect("finished");
+    assert!(s.stress_energy.count > 0 && s.steps == 2500, "{s:?}");
+    let (stopped, rep) = run_checkpointed(
+        &scene,
+        text.as_bytes(),
+        &b,
+        &opts,
+        &mc(Some(1700), false, 1e-9),
+    )
+    .unwrap();
+    assert!(stopped.is_none() && rep.stopped);
+    assert!(
+        rep.written >= 8,
+        "every 200 steps and at the stop: {}",
+        rep.written
+    );
+    assert!(!b.join("summary.json").exists());
+    let (done, rep) =
+        run_checkpointed(&scene, text.as_bytes(), &b, &opts, &mc(None, true, 0.0)).unwrap();
+    assert!(done.is_some());
+    assert_eq!(rep.resumed_from_step, Some(1700));
+    assert!(!b.join("checkpoint.bin").exists(), "removed at the finish");
+    for f in [
+        "stress_energy.csv",
+        "stress_energy_detail.csv",
+        "wall_stress_energy.csv",
+        "timeseries.csv",
+        "radial_profile.csv",
+        "axial_profile.csv",
+    ] {
+        assert!(
+            bytes(&a.join(f)) == bytes(&b.join(f)),
+            "{f} differs between the straight and the resumed run"
+        );
+    }
+    assert_eq!(summary_numbers(&a), summary_numbers(&b));
+}
