@@ -292,3 +292,64 @@ fn mill_stopped_and_resumed_is_bitwise_the_straight_run() {
     }
     assert_eq!(summary_numbers(&a), summary_numbers(&b));
 }
+
+/// A real stop: case c1 run with a checkpoint every 1000 steps, sent SIGINT (Ctrl-C) once the
+/// first checkpoint is reported; it writes a checkpoint, exits 2 saying how to resume, and the
+/// resumed run to step 200 000 gives the same outputs as one run straight to there.
+#[cfg(unix)]
+#[test]
+fn sigint_stops_with_a_checkpoint_and_the_resumed_run_matches() {
+    use std::io::{BufRead, BufReader, Read};
+    let script = reference("c1_fractal_plates");
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("straight"), tmp.path().join("stopped"));
+    let (code, err) = liggghts(
+        &script,
+        &a,
+        &["--max-steps", "200000", "--checkpoint-every", "0"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_comminute"))
+        .args(["liggghts", "run", script.to_str().unwrap(), "--out"])
+        .arg(&b)
+        .args(["--max-steps", "200000", "--checkpoint-every", "1e-9"])
+        .args(["--threads", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut rd = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    loop {
+        line.clear();
+        assert!(
+            rd.read_line(&mut line).unwrap() > 0,
+            "ended before a checkpoint"
+        );
+        if line.contains("checkpoint") && line.contains("written") {
+            break;
+        }
+    }
+    // SAFETY: a signal to the child we spawned.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let mut rest = String::new();
+    rd.read_to_string(&mut rest).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(2), "{rest}");
+    assert!(
+        rest.contains("stopped by a signal") && rest.contains("--resume"),
+        "{rest}"
+    );
+    assert!(
+        !b.join("summary.json").exists(),
+        "no outputs of a stopped run"
+    );
+    let (code, err) = liggghts(&script, &b, &["--max-steps", "200000", "--resume"]);
+    assert_eq!(code, 0, "{err}");
+    for f in ["breaks.csv", "timeseries.csv", "fragments.csv"] {
+        assert!(
+            bytes(&a.join(f)) == bytes(&b.join(f)),
+            "{f} differs between the straight and the resumed run"
+        );
+    }
+    assert_eq!(summary_numbers(&a), summary_numbers(&b));
+}

@@ -254,6 +254,9 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     }
     let t0 = std::time::Instant::now();
     let pb = out.progress(0, "liggghts");
+    if a.checkpoint_every > 0.0 {
+        crate::io::checkpoint::catch_stop_signals();
+    }
     let ckpt = CheckpointOptions {
         path: a.out.join(crate::io::checkpoint::FILE_NAME),
         every_s: a.checkpoint_every,

@@ -56,6 +56,12 @@ pub fn run(a: MillArgs, out: Output) -> Result<()> {
         resume: a.resume,
         say: !out.quiet,
     };
+    if a.max_steps == Some(0) {
+        return Err(crate::Error::input("--max-steps 0: need at least one step"));
+    }
+    if a.checkpoint_every > 0.0 {
+        crate::io::checkpoint::catch_stop_signals();
+    }
     let (s, ck) = run_checkpointed(&scene, &scene_text, &a.out, &opts, &mc)?;
     let ck_line = {
         let mut t = String::new();

@@ -256,6 +256,49 @@ impl Schedule {
     }
 }
 
+/// Set by SIGINT or SIGTERM once [`catch_stop_signals`] is on.
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_stop_signal(sig: libc::c_int) {
+    // Async-signal-safe only: an atomic store; a second signal ends the process the default way.
+    if STOP.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        // SAFETY: signal and raise are async-signal-safe.
+        unsafe {
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+}
+
+/// Makes SIGINT (Ctrl-C) and SIGTERM ask a checkpointed run to stop: the time loop writes a
+/// checkpoint at its next check and ends with an error that says how to resume. A second
+/// signal ends the process at once. A no-op off Unix.
+pub fn catch_stop_signals() {
+    #[cfg(unix)]
+    // SAFETY: installs a handler that only stores to an atomic (see `on_stop_signal`).
+    unsafe {
+        let h = on_stop_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, h);
+        libc::signal(libc::SIGTERM, h);
+    }
+}
+
+/// True once a stop signal arrived (see [`catch_stop_signals`]).
+#[inline]
+pub fn stop_requested() -> bool {
+    STOP.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// The error a run stopped by a signal ends with (exit status 2, as the user's doing), naming
+/// the checkpoint to resume from.
+pub fn stopped_error(path: &Path, position: &str) -> Error {
+    Error::input(format!(
+        "stopped by a signal at {position}: checkpoint {} written; continue with --resume",
+        path.display()
+    ))
+}
+
 /// One line for the progress output about a checkpoint written.
 pub fn describe(path: &Path, w: &Written, position: &str) -> String {
     format!(

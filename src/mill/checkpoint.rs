@@ -34,7 +34,7 @@ macro_rules! run_state {
             /// The simulation.
             pub sim: &'a MillSim,
             $(
-                #[allow(missing_docs)]
+                #[doc = concat!("The time loop's `", stringify!($f), "`.")]
                 pub $f: &'a $t,
             )*
         }
@@ -49,7 +49,7 @@ macro_rules! run_state {
             /// The simulation.
             pub sim: MillSim,
             $(
-                #[allow(missing_docs)]
+                #[doc = concat!("The time loop's `", stringify!($f), "`.")]
                 pub $f: $t,
             )*
         }
@@ -141,7 +141,11 @@ impl Ctl {
     #[inline]
     pub(super) fn due(&self, s: u64) -> bool {
         self.stop_at == Some(s)
-            || (s % 200 == 0 && self.schedule.as_ref().is_some_and(Schedule::due))
+            || (s % 200 == 0
+                && self
+                    .schedule
+                    .as_ref()
+                    .is_some_and(|c| c.due() || ck::stop_requested()))
     }
 
     /// Writes `st` (after step `st.step` of `n_total`); true when the run stops here.
@@ -168,6 +172,10 @@ impl Ctl {
         }
         self.report.written += 1;
         self.report.last = Some((st.step, w));
+        if ck::stop_requested() {
+            pb.finish_and_clear();
+            return Err(ck::stopped_error(&self.path, &position));
+        }
         let stop = self.stop_at == Some(st.step);
         self.report.stopped = stop;
         Ok(stop)

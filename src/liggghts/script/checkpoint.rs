@@ -56,10 +56,12 @@ pub(super) struct Ckpt {
 }
 
 impl Ckpt {
-    /// True when the clock says a checkpoint is due.
+    /// True when the clock says a checkpoint is due, or a stop signal asks for one.
     #[inline]
     pub(super) fn due(&self) -> bool {
-        self.schedule.as_ref().is_some_and(Schedule::due)
+        self.schedule
+            .as_ref()
+            .is_some_and(|s| s.due() || ck::stop_requested())
     }
 
     /// True when checkpoints are written at all.
@@ -167,6 +169,9 @@ impl Interp<'_> {
         }
         c.report.written += 1;
         c.report.last = Some((step, w));
+        if ck::stop_requested() {
+            return Err(ck::stopped_error(&path, &position));
+        }
         Ok(())
     }
 }
