@@ -97,3 +97,38 @@ fn csv_reader_round_trip() {
     assert_eq!(pos[0], Vector3::new(1e-7, 2e-7, 3e-7));
     assert_eq!(r, vec![1e-7, 2e-7]);
 }
+
+#[test]
+fn mean_flow_acceleration_keeps_the_steady_state_and_saves_steps() {
+    // Compact aggregate (Df 2.5, 16 primaries) in the box the method comparison uses (Rh_KR <=
+    // 0.15 L): the mean flow of the periodic box is its slowest mode, which the Aitken rescaling
+    // removes. The steady state is the same one, so Rh agrees within the steady-state
+    // criterion's reach (relative change 1e-6 per check; 2e-7 measured on Df 2.5 and 2.1,
+    // N 32), and the accelerated run must take fewer steps in every direction.
+    let agg = aggregates::generate(&aggregates::FractalParams::new(2.5, 1.3, 16, A), 1, 0).unwrap();
+    let on = aggregate_lbm(&agg.pos_m, &agg.r_m, 2.0, 1.0, MU, &RunParams::default()).unwrap();
+    let plain = RunParams {
+        accelerate: false,
+        ..RunParams::default()
+    };
+    let off = aggregate_lbm(&agg.pos_m, &agg.r_m, 2.0, 1.0, MU, &plain).unwrap();
+    assert!(on.runs.iter().chain(&off.runs).all(|r| r.converged));
+    assert!(
+        (on.rh_m / off.rh_m - 1.0).abs() < 1e-5,
+        "Rh {} accelerated vs {} plain",
+        on.rh_m,
+        off.rh_m
+    );
+    for (a, b) in on.runs.iter().zip(&off.runs) {
+        assert!(a.mean_flow_shifts >= 1 && b.mean_flow_shifts == 0);
+        assert!(a.steps < b.steps, "steps {} vs {}", a.steps, b.steps);
+    }
+    let steps = |r: &[comminute::drag::solver::RunResult]| r.iter().map(|r| r.steps).sum::<usize>();
+    eprintln!(
+        "Df 2.5 N 16: Rh/a {:.6} / {:.6}, steps {} / {}",
+        on.rh_m / A,
+        off.rh_m / A,
+        steps(&on.runs),
+        steps(&off.runs)
+    );
+}

@@ -71,6 +71,10 @@ pub struct DragArgs {
     /// Steady state: relative change of drag and velocity per check below this.
     #[arg(long, default_value_t = 1e-6)]
     pub steady_tol: f64,
+    /// Switch off the mean-flow acceleration (Aitken extrapolation of the slow momentum mode of
+    /// the periodic box; same steady state, fewer steps).
+    #[arg(long)]
+    pub no_accelerate: bool,
     /// Wall treatment: halfway bounce-back or interpolated (bfl, cli).
     #[arg(long, value_enum, default_value_t = Boundary::Cli)]
     pub boundary: Boundary,
@@ -100,6 +104,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         tolerance: args.steady_tol,
         precision: args.precision,
         boundary: args.boundary,
+        accelerate: !args.no_accelerate,
         ..RunParams::default()
     };
     p.validate()?;
