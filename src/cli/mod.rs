@@ -40,7 +40,8 @@ pub enum Command {
     /// particle-cluster + cluster-cluster aggregation).
     Aggregate(aggregate::AggregateArgs),
     /// Stress a bonded aggregate between two grinding beads (or plates) in random orientations:
-    /// breaks, fragments, energy budget (DEM with the LIGGGHTS `bond_style gran` bond).
+    /// breaks, fragments, energy budget (DEM with the Potyondy-Cundall parallel bond, or the
+    /// LIGGGHTS `bond_style gran` bond with `--bond-law liggghts`).
     Fracture(Box<fracture::FractureArgs>),
     /// The LIGGGHTS bridge: run a LIGGGHTS input script (bonded subset) natively.
     Liggghts(liggghts::LiggghtsArgs),
