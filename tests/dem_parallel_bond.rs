@@ -255,8 +255,8 @@ fn rigid_rotation_of_a_bonded_pair_stores_nothing() {
     // displacement of one radius would give (the O(dt) error of the imposed motion).
     let ks_r = 4e8 * std::f64::consts::PI * R * R / (2.0 * R) * R;
     assert!(
-        sim.bonds.history[0].ft.norm() < 1e-6 * ks_r,
+        sim.bonds.state(0).ft.norm() < 1e-6 * ks_r,
         "shear force {:e} N",
-        sim.bonds.history[0].ft.norm()
+        sim.bonds.state(0).ft.norm()
     );
 }

@@ -2,7 +2,9 @@
 //! (velocity Verlet as LIGGGHTS `fix nve/sphere`), observers. One engine for every scene: a scene
 //! without bonds or walls pays nothing for them.
 
-use super::bond::{BondEnds, BondHistory, BondLaw, BondResponse, Bonds, BreakCriterion};
+use super::bond::{
+    BlockTopology, BondLaw, BondResponse, Bonds, BreakCriterion, ConstantTable, SphereView, LANES,
+};
 use super::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use super::neighbor::NeighborList;
 use super::particles::{Motion, Particles};
@@ -210,37 +212,26 @@ fn pair_force(
     }
 }
 
-/// One bond: its law at the current state (no force is added).
+/// The bonds `b0..b1` of one history block, lanes of broken bonds (and past `b1`) inactive.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn bond_force<B: BondLaw>(
-    law: &B,
-    c: &B::Constants,
-    pos: &[Vector3<f64>],
-    vel: &[Vector3<f64>],
-    omega: &[Vector3<f64>],
-    radius: &[f64],
-    (i, j): (usize, usize),
-    l0: f64,
-    state: &mut super::bond::BondState,
-    dt: f64,
-) -> BondResponse {
-    let ends = BondEnds {
-        d: pos[i] - pos[j],
-        v_rel: vel[i] - vel[j],
-        omega_i: omega[i],
-        omega_j: omega[j],
-        r_i: radius[i],
-        r_j: radius[j],
-    };
-    let h = BondHistory {
-        l0,
-        ft: &mut state.ft,
-        mn: &mut state.mn,
-        mt: &mut state.mt,
-        n_prev: &mut state.n_prev,
-    };
-    law.evaluate(c, &ends, h, dt)
+fn block_topology<'a>(
+    bi: &'a [u32],
+    bj: &'a [u32],
+    l0: &'a [f64],
+    intact: &[bool],
+    b0: usize,
+    b1: usize,
+) -> BlockTopology<'a> {
+    let mut active = [false; LANES];
+    for (a, &ok) in active.iter_mut().zip(&intact[b0..b1]) {
+        *a = ok;
+    }
+    BlockTopology {
+        i: &bi[b0..b1],
+        j: &bj[b0..b1],
+        l0: &l0[b0..b1],
+        active,
+    }
 }
 
 /// A DEM scene and its state.
@@ -252,8 +243,8 @@ pub struct Simulation<B: BondLaw> {
     pub bonds: Bonds,
     /// Law of every bond.
     pub bond_law: B,
-    /// Constants of each bond (parallel to `bonds`), made with the bond.
-    bond_constants: Vec<B::Constants>,
+    /// Constants of each bond (parallel to `bonds`), made with the bond, in the law's layout.
+    bond_constants: B::Table,
     /// Contact law (sphere-sphere and sphere-wall).
     pub contact: HertzMindlin,
     /// Young's modulus (Pa) and Poisson ratio of the spheres, for the Rayleigh time.
@@ -320,7 +311,7 @@ impl<B: BondLaw> Simulation<B> {
             particles,
             bonds: Bonds::default(),
             bond_law,
-            bond_constants: Vec::new(),
+            bond_constants: B::Table::default(),
             contact,
             material,
             walls: Vec::new(),
@@ -378,15 +369,15 @@ impl<B: BondLaw> Simulation<B> {
     /// Drops every bond.
     pub fn clear_bonds(&mut self) {
         self.bonds = Bonds::default();
-        self.bond_constants.clear();
+        self.bond_constants.clear_bonds();
     }
 
     fn refresh_bond_constants(&mut self) {
-        if self.bond_constants.len() > self.bonds.len() {
-            self.bond_constants.clear();
+        if self.bond_constants.bonds() > self.bonds.len() {
+            self.bond_constants.clear_bonds();
         }
         let p = &self.particles;
-        for b in self.bond_constants.len()..self.bonds.len() {
+        for b in self.bond_constants.bonds()..self.bonds.len() {
             let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
             let c = self.bond_law.constants(
                 p.radius[i],
@@ -395,7 +386,7 @@ impl<B: BondLaw> Simulation<B> {
                 p.mass[j],
                 self.bonds.l0[b],
             );
-            self.bond_constants.push(c);
+            self.bond_constants.push_bond(c);
         }
     }
 
@@ -560,9 +551,9 @@ impl<B: BondLaw> Simulation<B> {
                 .fold(f64::INFINITY, f64::min);
             self.neighbors.skin = if r_min.is_finite() { 0.4 * r_min } else { 0.0 };
         }
-        if self.bond_constants.len() != self.bonds.len() {
+        if self.bond_constants.bonds() != self.bonds.len() {
             // Bonds edited directly through the public list.
-            self.bond_constants.clear();
+            self.bond_constants.clear_bonds();
             self.refresh_bond_constants();
         }
         let clock = std::time::Instant::now();
@@ -820,7 +811,8 @@ impl<B: BondLaw> Simulation<B> {
         });
     }
 
-    /// The bond phase on one thread: each bond's forces added as they are computed.
+    /// The bond phase on one thread: the law evaluates a block of bonds at a time, and each
+    /// bond's forces are added in bond order.
     fn bonds_serial<const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let Particles {
@@ -832,53 +824,69 @@ impl<B: BondLaw> Simulation<B> {
             radius,
             ..
         } = &mut self.particles;
-        for b in 0..self.bonds.len() {
-            if !self.bonds.intact[b] {
-                continue;
-            }
-            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
-            let res = bond_force(
-                &self.bond_law,
-                &self.bond_constants[b],
-                pos,
-                vel,
-                omega,
-                radius,
-                (i, j),
-                self.bonds.l0[b],
-                &mut self.bonds.history[b],
+        let spheres = SphereView {
+            pos,
+            vel,
+            omega,
+            radius,
+        };
+        let Bonds {
+            i: bi,
+            j: bj,
+            l0,
+            history,
+            intact,
+        } = &mut self.bonds;
+        let nb = bi.len();
+        let (step, time) = (self.step, self.time);
+        let (energy, breaks) = (&mut self.energy, &mut self.breaks);
+        let bond_energy = &mut self.bond_energy;
+        for (blk, hist) in history.iter_mut().enumerate() {
+            let b0 = blk * LANES;
+            let b1 = (b0 + LANES).min(nb);
+            let topo = block_topology(bi, bj, l0, intact, b0, b1);
+            self.bond_law.evaluate_block(
+                &self.bond_constants,
+                b0,
+                topo,
+                &spheres,
+                hist,
                 dt,
+                |k, res| {
+                    let b = b0 + k;
+                    let (i, j) = (bi[b] as usize, bj[b] as usize);
+                    if ENERGY {
+                        energy.bond_dissipated_j += res.dissipated;
+                    }
+                    force[i] += res.force_i;
+                    force[j] -= res.force_i;
+                    torque[i] += res.torque_i;
+                    torque[j] += res.torque_j;
+                    if let Some(criterion) = res.broke {
+                        intact[b] = false;
+                        if ENERGY {
+                            energy.released_by_breakage_j += res.elastic_energy;
+                        }
+                        breaks.push(BreakEvent {
+                            step,
+                            time_s: time,
+                            i: i as u32,
+                            j: j as u32,
+                            criterion,
+                            sigma_pa: res.sigma,
+                            tau_pa: res.tau,
+                        });
+                    } else if ENERGY {
+                        *bond_energy += res.elastic_energy;
+                    }
+                },
             );
-            if ENERGY {
-                self.energy.bond_dissipated_j += res.dissipated;
-            }
-            force[i] += res.force_i;
-            force[j] -= res.force_i;
-            torque[i] += res.torque_i;
-            torque[j] += res.torque_j;
-            if let Some(criterion) = res.broke {
-                self.bonds.intact[b] = false;
-                if ENERGY {
-                    self.energy.released_by_breakage_j += res.elastic_energy;
-                }
-                self.breaks.push(BreakEvent {
-                    step: self.step,
-                    time_s: self.time,
-                    i: i as u32,
-                    j: j as u32,
-                    criterion,
-                    sigma_pa: res.sigma,
-                    tau_pa: res.tau,
-                });
-            } else if ENERGY {
-                self.bond_energy += res.elastic_energy;
-            }
         }
     }
 
-    /// The bond phase on all threads: every bond on its own, then each sphere sums its bonds in
-    /// bond order (the serial loop's order, so the same numbers); breaks and energies are
-    /// then taken in bond order.
+    /// The bond phase on all threads: every block of bonds on its own, then each sphere sums its
+    /// bonds in bond order (the serial loop's order, so the same numbers); breaks and energies
+    /// are then taken in bond order.
     fn bonds_parallel(&mut self, energy: bool) {
         use rayon::prelude::*;
         let dt = self.dt;
@@ -900,40 +908,37 @@ impl<B: BondLaw> Simulation<B> {
                 radius,
                 ..
             } = &self.particles;
-            let (bi, bj, l0, intact) = (
-                &self.bonds.i,
-                &self.bonds.j,
-                &self.bonds.l0,
-                &self.bonds.intact,
-            );
+            let spheres = SphereView {
+                pos,
+                vel,
+                omega,
+                radius,
+            };
+            let Bonds {
+                i: bi,
+                j: bj,
+                l0,
+                history,
+                intact,
+            } = &mut self.bonds;
+            let (bi, bj, l0, intact) = (&*bi, &*bj, &*l0, &*intact);
             let (law, constants) = (&self.bond_law, &self.bond_constants);
-            self.bonds
-                .history
-                .par_chunks_mut(CHUNK)
+            history
+                .par_chunks_mut(CHUNK / LANES)
                 .zip(self.bond_out.par_chunks_mut(CHUNK))
                 .zip(self.chunk_broke.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, ((states, outs), broke))| {
-                    for (m, (state, out)) in states.iter_mut().zip(outs).enumerate() {
-                        let b = c * CHUNK + m;
-                        if !intact[b] {
-                            *out = None;
-                            continue;
-                        }
-                        let res = bond_force(
-                            law,
-                            &constants[b],
-                            pos,
-                            vel,
-                            omega,
-                            radius,
-                            (bi[b] as usize, bj[b] as usize),
-                            l0[b],
-                            state,
-                            dt,
-                        );
-                        *broke |= res.broke.is_some();
-                        *out = Some(res);
+                .for_each(|(c, ((hists, outs), broke))| {
+                    for (m, hist) in hists.iter_mut().enumerate() {
+                        let b0 = c * CHUNK + m * LANES;
+                        let b1 = (b0 + LANES).min(nb);
+                        let outs = &mut outs[m * LANES..m * LANES + (b1 - b0)];
+                        outs.fill(None);
+                        let topo = block_topology(bi, bj, l0, intact, b0, b1);
+                        law.evaluate_block(constants, b0, topo, &spheres, hist, dt, |k, res| {
+                            *broke |= res.broke.is_some();
+                            outs[k] = Some(*res);
+                        });
                     }
                 });
         }

@@ -5,7 +5,11 @@
 //! of the stress); torque of the elastic shear force with the sphere radius as lever arm; stress
 //! break with |Fn| (compression counts) after the update.
 
-use super::{BondEnds, BondHistory, BondLaw, BondResponse, BreakCriterion};
+use super::gran_lanes::GranTable;
+use super::{
+    BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BreakCriterion, HistoryBlock,
+    SphereView,
+};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -42,22 +46,22 @@ struct Section {
 /// recomputes them every step from the same inputs; computing them once gives the same numbers.
 #[derive(Debug, Clone, Copy)]
 pub struct GranConstants {
-    kn: f64,
-    kt: f64,
-    ktor: f64,
-    kben: f64,
+    pub(super) kn: f64,
+    pub(super) kt: f64,
+    pub(super) ktor: f64,
+    pub(super) kben: f64,
     /// `2 beta sqrt(Me K)` for the four springs.
-    damp_n: f64,
-    damp_t: f64,
-    damp_tor: f64,
-    damp_ben: f64,
-    inv_a: f64,
+    pub(super) damp_n: f64,
+    pub(super) damp_t: f64,
+    pub(super) damp_tor: f64,
+    pub(super) damp_ben: f64,
+    pub(super) inv_a: f64,
     /// `(r_out - r_in) / J`.
-    lever_over_j: f64,
+    pub(super) lever_over_j: f64,
     /// `1 / (2 K)` of the shear, twisting and bending springs, for their energies.
-    half_inv_kt: f64,
-    half_inv_ktor: f64,
-    half_inv_kben: f64,
+    pub(super) half_inv_kt: f64,
+    pub(super) half_inv_ktor: f64,
+    pub(super) half_inv_kben: f64,
 }
 
 impl LiggghtsGran {
@@ -104,6 +108,7 @@ fn project_plane_keep_magnitude(v: &mut Vector3<f64>, n: &Vector3<f64>) {
 
 impl BondLaw for LiggghtsGran {
     type Constants = GranConstants;
+    type Table = GranTable;
 
     fn constants(&self, r_i: f64, r_j: f64, m_i: f64, m_j: f64, l0: f64) -> GranConstants {
         let s = self.section(r_i, r_j);
@@ -202,6 +207,21 @@ impl BondLaw for LiggghtsGran {
             // acts at the centres, so on v_t, not v_tr: the model's own bookkeeping).
             dissipated: -(f_d.dot(&e.v_rel) + m_d.dot(&w)) * dt,
         }
+    }
+
+    // The batched kernel: the same numbers as `evaluate`, four bonds at a time.
+    #[inline(always)]
+    fn evaluate_block(
+        &self,
+        table: &GranTable,
+        b0: usize,
+        topo: BlockTopology<'_>,
+        spheres: &SphereView<'_>,
+        hist: &mut HistoryBlock,
+        dt: f64,
+        sink: impl FnMut(usize, &BondResponse),
+    ) {
+        super::gran_lanes::evaluate_block(self, table, b0, topo, spheres, hist, dt, sink);
     }
 
     fn stiffness(&self, r_i: f64, r_j: f64, l0: f64) -> (f64, f64) {

@@ -59,6 +59,7 @@ fn carry(q: &UnitQuaternion<f64>, v: &mut Vector3<f64>) {
 
 impl BondLaw for ParallelBond {
     type Constants = ParallelConstants;
+    type Table = Vec<ParallelConstants>;
 
     fn constants(&self, r_i: f64, r_j: f64, m_i: f64, m_j: f64, l0: f64) -> ParallelConstants {
         let radius = self.radius_factor * r_i.min(r_j);

@@ -1,0 +1,337 @@
+//! The LIGGGHTS `bond_style gran` law ([`super::LiggghtsGran`]) on [`LANES`] bonds at once: the
+//! same operations as [`super::BondLaw::evaluate`] of that law, in the same order, on `f64x4`
+//! lanes, so every bond gets the same numbers to the last bit (IEEE add, mul, div and sqrt are
+//! exact per lane; no FMA). The per-bond constants are stored one array per field in blocks of
+//! [`LANES`] bonds ([`GranTable`]), like the history ([`super::HistoryBlock`]).
+//!
+//! Hand-written lanes: `std::simd` is not stable, and the `wide` crate's `f64x4` gives the
+//! vector instructions without relying on the auto-vectoriser (its negation is `0 - x`, which
+//! loses the sign of a zero, so negations here flip the sign bit instead).
+
+use super::liggghts_gran::GranConstants;
+use super::{
+    BlockTopology, BondResponse, BreakCriterion, ConstantTable, HistoryBlock, LiggghtsGran,
+    SphereView, LANES,
+};
+use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
+
+/// The constants of [`LANES`] consecutive bonds, one array per field (see [`GranConstants`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C, align(64))]
+pub struct GranBlock {
+    /// Normal stiffness Kn (N/m).
+    pub kn: [f64; LANES],
+    /// Shear stiffness Kt (N/m).
+    pub kt: [f64; LANES],
+    /// Twisting stiffness Ktor (N m/rad).
+    pub ktor: [f64; LANES],
+    /// Bending stiffness Kben (N m/rad).
+    pub kben: [f64; LANES],
+    /// Normal damping coefficient `2 beta sqrt(Me Kn)` (N s/m).
+    pub damp_n: [f64; LANES],
+    /// Shear damping coefficient (N s/m).
+    pub damp_t: [f64; LANES],
+    /// Twisting damping coefficient (N m s/rad).
+    pub damp_tor: [f64; LANES],
+    /// Bending damping coefficient (N m s/rad).
+    pub damp_ben: [f64; LANES],
+    /// 1 / A (1/m^2).
+    pub inv_a: [f64; LANES],
+    /// (r_out - r_in) / J (1/m^3).
+    pub lever_over_j: [f64; LANES],
+    /// 1 / (2 Kt) (m/N).
+    pub half_inv_kt: [f64; LANES],
+    /// 1 / (2 Ktor) (1/(N m)).
+    pub half_inv_ktor: [f64; LANES],
+    /// 1 / (2 Kben) (1/(N m)).
+    pub half_inv_kben: [f64; LANES],
+}
+
+/// Constants of every bond of a scene for [`LiggghtsGran`]: bond `b` in lane `b % LANES` of
+/// block `b / LANES`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GranTable {
+    /// The blocks.
+    pub blocks: Vec<GranBlock>,
+    /// Bonds in the table.
+    pub len: usize,
+}
+
+impl ConstantTable<GranConstants> for GranTable {
+    fn push_bond(&mut self, c: GranConstants) {
+        let k = self.len % LANES;
+        if k == 0 {
+            self.blocks.push(GranBlock::default());
+        }
+        let b = self.blocks.last_mut().expect("a block was pushed");
+        b.kn[k] = c.kn;
+        b.kt[k] = c.kt;
+        b.ktor[k] = c.ktor;
+        b.kben[k] = c.kben;
+        b.damp_n[k] = c.damp_n;
+        b.damp_t[k] = c.damp_t;
+        b.damp_tor[k] = c.damp_tor;
+        b.damp_ben[k] = c.damp_ben;
+        b.inv_a[k] = c.inv_a;
+        b.lever_over_j[k] = c.lever_over_j;
+        b.half_inv_kt[k] = c.half_inv_kt;
+        b.half_inv_ktor[k] = c.half_inv_ktor;
+        b.half_inv_kben[k] = c.half_inv_kben;
+        self.len += 1;
+    }
+
+    fn bonds(&self) -> usize {
+        self.len
+    }
+
+    fn get(&self, b: usize) -> GranConstants {
+        let (blk, k) = (&self.blocks[b / LANES], b % LANES);
+        GranConstants {
+            kn: blk.kn[k],
+            kt: blk.kt[k],
+            ktor: blk.ktor[k],
+            kben: blk.kben[k],
+            damp_n: blk.damp_n[k],
+            damp_t: blk.damp_t[k],
+            damp_tor: blk.damp_tor[k],
+            damp_ben: blk.damp_ben[k],
+            inv_a: blk.inv_a[k],
+            lever_over_j: blk.lever_over_j[k],
+            half_inv_kt: blk.half_inv_kt[k],
+            half_inv_ktor: blk.half_inv_ktor[k],
+            half_inv_kben: blk.half_inv_kben[k],
+        }
+    }
+
+    fn clear_bonds(&mut self) {
+        self.blocks.clear();
+        self.len = 0;
+    }
+}
+
+/// A vector of [`LANES`] bonds: components x, y, z.
+#[derive(Clone, Copy)]
+struct V([F; 3]);
+
+#[inline(always)]
+fn load(a: &[f64; LANES]) -> F {
+    F::from(*a)
+}
+
+#[inline(always)]
+fn load_v(a: &[[f64; LANES]; 3]) -> V {
+    V([load(&a[0]), load(&a[1]), load(&a[2])])
+}
+
+/// Stores the lanes of `v` where `mask` is set, keeps the others.
+#[inline(always)]
+fn store_v(a: &mut [[f64; LANES]; 3], v: &V, mask: F) {
+    for c in 0..3 {
+        a[c] = mask.blend(v.0[c], load(&a[c])).to_array();
+    }
+}
+
+/// `-x`, exact (sign bit flipped; `wide`'s `0 - x` would turn -0 into +0).
+#[inline(always)]
+fn neg(x: F) -> F {
+    x ^ F::splat(-0.0)
+}
+
+#[inline(always)]
+fn add(a: &V, b: &V) -> V {
+    V([a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]])
+}
+
+#[inline(always)]
+fn sub(a: &V, b: &V) -> V {
+    V([a.0[0] - b.0[0], a.0[1] - b.0[1], a.0[2] - b.0[2]])
+}
+
+/// `s v`.
+#[inline(always)]
+fn scale(s: F, v: &V) -> V {
+    V([s * v.0[0], s * v.0[1], s * v.0[2]])
+}
+
+/// `v s`, as nalgebra's `v * s`.
+#[inline(always)]
+fn times(v: &V, s: F) -> V {
+    V([v.0[0] * s, v.0[1] * s, v.0[2] * s])
+}
+
+/// nalgebra's order: `(a.x b.x + a.y b.y) + a.z b.z`.
+#[inline(always)]
+fn dot(a: &V, b: &V) -> F {
+    a.0[0] * b.0[0] + a.0[1] * b.0[1] + a.0[2] * b.0[2]
+}
+
+#[inline(always)]
+fn cross(a: &V, b: &V) -> V {
+    V([
+        a.0[1] * b.0[2] - a.0[2] * b.0[1],
+        a.0[2] * b.0[0] - a.0[0] * b.0[2],
+        a.0[0] * b.0[1] - a.0[1] * b.0[0],
+    ])
+}
+
+/// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude (as
+/// `project_plane_keep_magnitude` of the scalar law).
+#[inline(always)]
+fn project_plane_keep_magnitude(v: &V, n: &V) -> V {
+    let old2 = dot(v, v);
+    let p = dot(v, n);
+    let v = sub(v, &scale(p, n));
+    let new2 = dot(&v, &v);
+    let factor = new2.cmp_gt(F::ZERO).blend((old2 / new2).sqrt(), F::ONE);
+    // `v * 1` is `v`: the lanes where the scalar law leaves `v` as it is.
+    times(&v, factor)
+}
+
+/// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn evaluate_block(
+    law: &LiggghtsGran,
+    table: &GranTable,
+    b0: usize,
+    topo: BlockTopology<'_>,
+    s: &SphereView<'_>,
+    hist: &mut HistoryBlock,
+    dt: f64,
+    mut sink: impl FnMut(usize, &BondResponse),
+) {
+    let n_bonds = topo.i.len();
+    if !topo.active.iter().any(|&a| a) {
+        return;
+    }
+    let c = &table.blocks[b0 / LANES];
+    // Gather the ends; lanes past the last bond repeat it (their results are dropped).
+    let mut d = [[0.0; LANES]; 3];
+    let mut v = [[0.0; LANES]; 3];
+    let mut oi = [[0.0; LANES]; 3];
+    let mut oj = [[0.0; LANES]; 3];
+    let mut ri = [0.0; LANES];
+    let mut rj = [0.0; LANES];
+    let mut l0 = [0.0; LANES];
+    let mut active = [0.0; LANES];
+    for k in 0..LANES {
+        let kk = k.min(n_bonds - 1);
+        let (a, b) = (topo.i[kk] as usize, topo.j[kk] as usize);
+        let (pa, pb) = (&s.pos[a], &s.pos[b]);
+        let (va, vb) = (&s.vel[a], &s.vel[b]);
+        let (wa, wb) = (&s.omega[a], &s.omega[b]);
+        for q in 0..3 {
+            d[q][k] = pa[q] - pb[q];
+            v[q][k] = va[q] - vb[q];
+            oi[q][k] = wa[q];
+            oj[q][k] = wb[q];
+        }
+        ri[k] = s.radius[a];
+        rj[k] = s.radius[b];
+        l0[k] = topo.l0[kk];
+        active[k] = if topo.active[k] { 1.0 } else { 0.0 };
+    }
+    let mask = load(&active).cmp_gt(F::ZERO);
+    let (d, v_rel, omega_i, omega_j) = (load_v(&d), load_v(&v), load_v(&oi), load_v(&oj));
+    let (r_i, r_j, l0) = (load(&ri), load(&rj), load(&l0));
+    let (kn, kt, ktor, kben) = (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
+    let dt = F::splat(dt);
+
+    let r = dot(&d, &d).sqrt();
+    // One division for the three components, as the scalar law.
+    let n = times(&d, F::ONE / r);
+    let vn = scale(dot(&v_rel, &n), &n);
+    let vt = sub(&v_rel, &vn);
+    let vtr = sub(
+        &vt,
+        &cross(&add(&scale(r_i, &omega_i), &scale(r_j, &omega_j)), &n),
+    );
+    let w = sub(&omega_i, &omega_j);
+    let wn = scale(dot(&w, &n), &n);
+    let wt = sub(&w, &wn);
+
+    let stretch = r - l0;
+    let f_n = scale(neg(kn) * stretch, &n);
+    // Shear force: projected, magnitude kept, then the increment `(-Kt v_tr) dt`.
+    let ft = project_plane_keep_magnitude(&load_v(&hist.ft), &n);
+    let ft = add(&ft, &times(&scale(neg(kt), &vtr), dt));
+    // Twisting moment: onto n, magnitude kept, sign from the projection (`signum`: NaN stays
+    // NaN, and a zero projection gives exact zeros).
+    let mn_old = load_v(&hist.mn);
+    let mn_mag = dot(&mn_old, &mn_old).sqrt();
+    let proj = dot(&mn_old, &n);
+    let signum = proj.cmp_gt(F::ZERO).blend(
+        F::ONE,
+        proj.cmp_lt(F::ZERO)
+            .blend(F::splat(-1.0), F::splat(f64::NAN)),
+    );
+    let mn_proj = scale(mn_mag * signum, &n);
+    let zero = proj.cmp_eq(F::ZERO);
+    let mn_proj = V([
+        zero.blend(F::ZERO, mn_proj.0[0]),
+        zero.blend(F::ZERO, mn_proj.0[1]),
+        zero.blend(F::ZERO, mn_proj.0[2]),
+    ]);
+    let mn = add(&mn_proj, &times(&scale(neg(ktor), &wn), dt));
+    let mt = project_plane_keep_magnitude(&load_v(&hist.mt), &n);
+    let mt = add(&mt, &times(&scale(neg(kben), &wt), dt));
+    store_v(&mut hist.ft, &ft, mask);
+    store_v(&mut hist.mn, &mn, mask);
+    store_v(&mut hist.mt, &mt, mask);
+
+    let f_d = sub(
+        &scale(neg(load(&c.damp_n)), &vn),
+        &scale(load(&c.damp_t), &vtr),
+    );
+    let m_d = sub(
+        &scale(neg(load(&c.damp_tor)), &wn),
+        &scale(load(&c.damp_ben), &wt),
+    );
+    let f = add(&f_n, &ft);
+    let cr = cross(&n, &ft);
+    let t = V([neg(cr.0[0]), neg(cr.0[1]), neg(cr.0[2])]);
+    let m = add(&mn, &mt);
+    let (inv_a, lever) = (load(&c.inv_a), load(&c.lever_over_j));
+    let (ft2, mn2, mt2) = (dot(&ft, &ft), dot(&mn, &mn), dot(&mt, &mt));
+    let sigma = (kn * stretch).abs() * inv_a + F::splat(2.0) * mt2.sqrt() * lever;
+    let tau = ft2.sqrt() * inv_a + mn2.sqrt() * lever;
+    let elastic = F::splat(0.5) * kn * (stretch * stretch)
+        + ft2 * load(&c.half_inv_kt)
+        + mn2 * load(&c.half_inv_ktor)
+        + mt2 * load(&c.half_inv_kben);
+    let dissipated = neg(dot(&f_d, &v_rel) + dot(&m_d, &w)) * dt;
+    let force_i = add(&f, &f_d);
+    let torque_i = add(&add(&scale(r_i, &t), &m), &m_d);
+    let torque_j = sub(&sub(&scale(r_j, &t), &m), &m_d);
+
+    let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
+    let (fi, ti, tj) = (arr(&force_i), arr(&torque_i), arr(&torque_j));
+    let (sigma, tau) = (sigma.to_array(), tau.to_array());
+    let (elastic, dissipated) = (elastic.to_array(), dissipated.to_array());
+    for k in 0..n_bonds {
+        if !topo.active[k] {
+            continue;
+        }
+        let broke = if sigma[k] > law.sigma_max_pa {
+            Some(BreakCriterion::Sigma)
+        } else if tau[k] > law.tau_max_pa {
+            Some(BreakCriterion::Tau)
+        } else {
+            None
+        };
+        let v3 = |a: &[[f64; LANES]; 3]| nalgebra::Vector3::new(a[0][k], a[1][k], a[2][k]);
+        sink(
+            k,
+            &BondResponse {
+                force_i: v3(&fi),
+                torque_i: v3(&ti),
+                torque_j: v3(&tj),
+                broke,
+                sigma: sigma[k],
+                tau: tau[k],
+                elastic_energy: elastic[k],
+                dissipated: dissipated[k],
+            },
+        );
+    }
+}
