@@ -5,6 +5,7 @@
 use super::bond::{
     BlockTopology, BondLaw, BondResponse, Bonds, BreakCriterion, ConstantTable, SphereView, LANES,
 };
+use super::contact::hertz_lanes::{pair_group, PairOut, PairSpheres, PAIR_GROUP};
 use super::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use super::neighbor::NeighborList;
 use super::particles::{Motion, Particles};
@@ -86,28 +87,13 @@ pub struct Timing {
     pub integrate_s: f64,
 }
 
-/// What one sphere-sphere pair contributes in a step.
-#[derive(Debug, Clone, Copy, Default)]
-struct PairOut {
-    /// Force on i (N).
-    force: Vector3<f64>,
-    /// Half the overlap (m): the lever arms are `r - delta/2`.
-    half_delta: f64,
-    /// `n x Ft` (N): torques are `-(r_i - delta/2)` and `-(r_j - delta/2)` times it.
-    n_cross_ft: Vector3<f64>,
-    elastic: f64,
-    dissipated: f64,
-    artifact: f64,
-    touching: bool,
-}
-
 /// Items (pairs or bonds) from which a force phase runs on several threads, when rayon has
 /// more than one: below, the serial loop (one pass, forces added as they are computed) is
 /// faster than the two passes of the parallel one.
 const PARALLEL_FROM: usize = 1024;
 
 /// Items per task of a parallel force phase.
-const CHUNK: usize = 256;
+const CHUNK: usize = PAIR_GROUP;
 
 /// True when a phase of `items` items runs on several threads.
 fn run_parallel(items: usize) -> bool {
@@ -158,57 +144,6 @@ impl Incidence {
     #[inline]
     fn of(&self, k: usize) -> &[u32] {
         &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
-    }
-}
-
-/// One sphere-sphere pair: the contact law at the current state (no force is added).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_force(
-    contact: &HertzMindlin,
-    t_over_n: f64,
-    pos: &[Vector3<f64>],
-    vel: &[Vector3<f64>],
-    omega: &[Vector3<f64>],
-    radius: &[f64],
-    mass: &[f64],
-    (i, j): (u32, u32),
-    h: &mut ContactHistory,
-    dt: f64,
-) -> PairOut {
-    let (i, j) = (i as usize, j as usize);
-    let d = pos[i] - pos[j];
-    let r2 = d.norm_squared();
-    let rs = radius[i] + radius[j];
-    if r2 >= rs * rs {
-        // Contact ended: whatever the tangential spring still held is lost.
-        let out = PairOut {
-            artifact: if h.is_active() { h.energy() } else { 0.0 },
-            ..PairOut::default()
-        };
-        *h = ContactHistory::default();
-        return out;
-    }
-    let r = r2.sqrt();
-    let g = PairGeometry {
-        // One division for the three components (the last bits differ from `d / r`).
-        n: d * (1.0 / r),
-        delta: rs - r,
-        r_eff: radius[i] * radius[j] / rs,
-        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
-        v_rel: vel[i] - vel[j],
-        // Lever arms to the contact: R - delta/2 (LIGGGHTS surface_model_default).
-        w_lever: (radius[i] - 0.5 * (rs - r)) * omega[i] + (radius[j] - 0.5 * (rs - r)) * omega[j],
-    };
-    let c = contact.force_with_ratio(&g, h, dt, t_over_n);
-    PairOut {
-        force: c.force,
-        half_delta: 0.5 * (rs - r),
-        n_cross_ft: g.n.cross(&c.tangential),
-        elastic: c.elastic_energy,
-        dissipated: c.dissipated,
-        artifact: c.history_artifact,
-        touching: true,
     }
 }
 
@@ -663,7 +598,7 @@ impl<B: BondLaw> Simulation<B> {
         lap(&mut self.timing.integrate_s, &mut since);
     }
 
-    /// The pair phase on one thread: each pair's forces added as they are computed.
+    /// The pair phase on one thread: four pairs at a time, their forces added in pair order.
     fn pairs_serial<const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let t_over_n = self.contact.damping_ratio_t_over_n();
@@ -677,33 +612,40 @@ impl<B: BondLaw> Simulation<B> {
             mass,
             ..
         } = &mut self.particles;
-        for (&(i, j), h) in self.neighbors.pairs.iter().zip(&mut self.pair_history) {
-            let out = pair_force(
-                &self.contact,
-                t_over_n,
-                pos,
-                vel,
-                omega,
-                radius,
-                mass,
-                (i, j),
-                h,
-                dt,
-            );
-            if ENERGY {
-                self.energy.history_artifact_j += out.artifact;
-            }
-            if !out.touching {
-                continue;
-            }
-            let (i, j) = (i as usize, j as usize);
-            force[i] += out.force;
-            force[j] -= out.force;
-            torque[i] -= (radius[i] - out.half_delta) * out.n_cross_ft;
-            torque[j] -= (radius[j] - out.half_delta) * out.n_cross_ft;
-            if ENERGY {
-                self.contact_energy += out.elastic;
-                self.energy.contact_dissipated_j += out.dissipated;
+        let spheres = PairSpheres {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+        };
+        // Groups of 64: the outputs stay in the first-level cache.
+        const GROUP: usize = 64;
+        let mut outs = [PairOut::default(); GROUP];
+        for (ps, hs) in self
+            .neighbors
+            .pairs
+            .chunks(GROUP)
+            .zip(self.pair_history.chunks_mut(GROUP))
+        {
+            let outs = &mut outs[..ps.len()];
+            pair_group(&self.contact, t_over_n, &spheres, ps, hs, dt, outs);
+            for (&(i, j), out) in ps.iter().zip(outs.iter()) {
+                if ENERGY {
+                    self.energy.history_artifact_j += out.artifact;
+                }
+                if !out.touching {
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                force[i] += out.force;
+                force[j] -= out.force;
+                torque[i] -= (spheres.radius[i] - out.half_delta) * out.n_cross_ft;
+                torque[j] -= (spheres.radius[j] - out.half_delta) * out.n_cross_ft;
+                if ENERGY {
+                    self.contact_energy += out.elastic;
+                    self.energy.contact_dissipated_j += out.dissipated;
+                }
             }
         }
     }
@@ -731,25 +673,20 @@ impl<B: BondLaw> Simulation<B> {
                 ..
             } = &self.particles;
             let (pairs, contact) = (&self.neighbors.pairs, &self.contact);
+            let spheres = PairSpheres {
+                pos,
+                vel,
+                omega,
+                radius,
+                mass,
+            };
             self.pair_history
                 .par_chunks_mut(CHUNK)
                 .zip(self.pair_out.par_chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(|(c, (hs, outs))| {
-                    for (m, (h, out)) in hs.iter_mut().zip(outs).enumerate() {
-                        *out = pair_force(
-                            contact,
-                            t_over_n,
-                            pos,
-                            vel,
-                            omega,
-                            radius,
-                            mass,
-                            pairs[c * CHUNK + m],
-                            h,
-                            dt,
-                        );
-                    }
+                    let ps = &pairs[c * CHUNK..c * CHUNK + hs.len()];
+                    pair_group(contact, t_over_n, &spheres, ps, hs, dt, outs);
                 });
         }
         {

@@ -8,6 +8,7 @@ pub mod contact;
 pub mod engine;
 pub mod fluid;
 pub mod fragments;
+mod lanes;
 pub mod lattice;
 pub mod mesh;
 pub mod mesh_grid;

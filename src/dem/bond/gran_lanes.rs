@@ -4,15 +4,14 @@
 //! exact per lane; no FMA). The per-bond constants are stored one array per field in blocks of
 //! [`LANES`] bonds ([`GranTable`]), like the history ([`super::HistoryBlock`]).
 //!
-//! Hand-written lanes: `std::simd` is not stable, and the `wide` crate's `f64x4` gives the
-//! vector instructions without relying on the auto-vectoriser (its negation is `0 - x`, which
-//! loses the sign of a zero, so negations here flip the sign bit instead).
+//! The lanes are `wide::f64x4` (see [`crate::dem::lanes`]).
 
 use super::liggghts_gran::GranConstants;
 use super::{
     BlockTopology, BondResponse, BreakCriterion, ConstantTable, HistoryBlock, LiggghtsGran,
     SphereView, LANES,
 };
+use crate::dem::lanes::{add, cross, dot, load, load_v, neg, scale, store_v, sub, times, V};
 use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
 
 /// The constants of [`LANES`] consecutive bonds, one array per field (see [`GranConstants`]).
@@ -109,71 +108,6 @@ impl ConstantTable<GranConstants> for GranTable {
     }
 }
 
-/// A vector of [`LANES`] bonds: components x, y, z.
-#[derive(Clone, Copy)]
-struct V([F; 3]);
-
-#[inline(always)]
-fn load(a: &[f64; LANES]) -> F {
-    F::from(*a)
-}
-
-#[inline(always)]
-fn load_v(a: &[[f64; LANES]; 3]) -> V {
-    V([load(&a[0]), load(&a[1]), load(&a[2])])
-}
-
-/// Stores the lanes of `v` where `mask` is set, keeps the others.
-#[inline(always)]
-fn store_v(a: &mut [[f64; LANES]; 3], v: &V, mask: F) {
-    for c in 0..3 {
-        a[c] = mask.blend(v.0[c], load(&a[c])).to_array();
-    }
-}
-
-/// `-x`, exact (sign bit flipped; `wide`'s `0 - x` would turn -0 into +0).
-#[inline(always)]
-fn neg(x: F) -> F {
-    x ^ F::splat(-0.0)
-}
-
-#[inline(always)]
-fn add(a: &V, b: &V) -> V {
-    V([a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]])
-}
-
-#[inline(always)]
-fn sub(a: &V, b: &V) -> V {
-    V([a.0[0] - b.0[0], a.0[1] - b.0[1], a.0[2] - b.0[2]])
-}
-
-/// `s v`.
-#[inline(always)]
-fn scale(s: F, v: &V) -> V {
-    V([s * v.0[0], s * v.0[1], s * v.0[2]])
-}
-
-/// `v s`, as nalgebra's `v * s`.
-#[inline(always)]
-fn times(v: &V, s: F) -> V {
-    V([v.0[0] * s, v.0[1] * s, v.0[2] * s])
-}
-
-/// nalgebra's order: `(a.x b.x + a.y b.y) + a.z b.z`.
-#[inline(always)]
-fn dot(a: &V, b: &V) -> F {
-    a.0[0] * b.0[0] + a.0[1] * b.0[1] + a.0[2] * b.0[2]
-}
-
-#[inline(always)]
-fn cross(a: &V, b: &V) -> V {
-    V([
-        a.0[1] * b.0[2] - a.0[2] * b.0[1],
-        a.0[2] * b.0[0] - a.0[0] * b.0[2],
-        a.0[0] * b.0[1] - a.0[1] * b.0[0],
-    ])
-}
-
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude (as
 /// `project_plane_keep_magnitude` of the scalar law).
 #[inline(always)]
@@ -186,6 +120,36 @@ fn project_plane_keep_magnitude(v: &V, n: &V) -> V {
     // `v * 1` is `v`: the lanes where the scalar law leaves `v` as it is.
     times(&v, factor)
 }
+
+/// What the law reads of one bond's ends.
+#[derive(Clone, Copy)]
+struct Ends {
+    d: [f64; 3],
+    v: [f64; 3],
+    oi: [f64; 3],
+    oj: [f64; 3],
+    ri: f64,
+    rj: f64,
+    l0: f64,
+}
+
+#[inline(always)]
+fn gather(s: &SphereView<'_>, topo: &BlockTopology<'_>, k: usize) -> Ends {
+    let (a, b) = (topo.i[k] as usize, topo.j[k] as usize);
+    let (pa, pb, va, vb) = (&s.pos[a], &s.pos[b], &s.vel[a], &s.vel[b]);
+    Ends {
+        d: [pa.x - pb.x, pa.y - pb.y, pa.z - pb.z],
+        v: [va.x - vb.x, va.y - vb.y, va.z - vb.z],
+        oi: s.omega[a].into(),
+        oj: s.omega[b].into(),
+        ri: s.radius[a],
+        rj: s.radius[b],
+        l0: topo.l0[k],
+    }
+}
+
+// The lanes are written out for four.
+const _: () = assert!(LANES == 4);
 
 /// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`].
 #[inline(always)]
@@ -205,35 +169,24 @@ pub(super) fn evaluate_block(
         return;
     }
     let c = &table.blocks[b0 / LANES];
-    // Gather the ends; lanes past the last bond repeat it (their results are dropped).
-    let mut d = [[0.0; LANES]; 3];
-    let mut v = [[0.0; LANES]; 3];
-    let mut oi = [[0.0; LANES]; 3];
-    let mut oj = [[0.0; LANES]; 3];
-    let mut ri = [0.0; LANES];
-    let mut rj = [0.0; LANES];
-    let mut l0 = [0.0; LANES];
-    let mut active = [0.0; LANES];
-    for k in 0..LANES {
-        let kk = k.min(n_bonds - 1);
-        let (a, b) = (topo.i[kk] as usize, topo.j[kk] as usize);
-        let (pa, pb) = (&s.pos[a], &s.pos[b]);
-        let (va, vb) = (&s.vel[a], &s.vel[b]);
-        let (wa, wb) = (&s.omega[a], &s.omega[b]);
-        for q in 0..3 {
-            d[q][k] = pa[q] - pb[q];
-            v[q][k] = va[q] - vb[q];
-            oi[q][k] = wa[q];
-            oj[q][k] = wb[q];
-        }
-        ri[k] = s.radius[a];
-        rj[k] = s.radius[b];
-        l0[k] = topo.l0[kk];
-        active[k] = if topo.active[k] { 1.0 } else { 0.0 };
-    }
-    let mask = load(&active).cmp_gt(F::ZERO);
-    let (d, v_rel, omega_i, omega_j) = (load_v(&d), load_v(&v), load_v(&oi), load_v(&oj));
-    let (r_i, r_j, l0) = (load(&ri), load(&rj), load(&l0));
+    // Gather the ends lane by lane into registers (no lane arrays through memory: four scalar
+    // stores then one vector load would stall the store forwarding); lanes past the last bond
+    // repeat it (their results are dropped).
+    let g = |k: usize| gather(s, &topo, k.min(n_bonds - 1));
+    let e = [g(0), g(1), g(2), g(3)];
+    let lanes = |f: &dyn Fn(&Ends) -> f64| F::new([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
+    let lanes_v = |f: &dyn Fn(&Ends) -> &[f64; 3]| {
+        V([
+            F::new([f(&e[0])[0], f(&e[1])[0], f(&e[2])[0], f(&e[3])[0]]),
+            F::new([f(&e[0])[1], f(&e[1])[1], f(&e[2])[1], f(&e[3])[1]]),
+            F::new([f(&e[0])[2], f(&e[1])[2], f(&e[2])[2], f(&e[3])[2]]),
+        ])
+    };
+    let on = |k: usize| if topo.active[k] { 1.0 } else { 0.0 };
+    let mask = F::new([on(0), on(1), on(2), on(3)]).cmp_gt(F::ZERO);
+    let (d, v_rel) = (lanes_v(&|e| &e.d), lanes_v(&|e| &e.v));
+    let (omega_i, omega_j) = (lanes_v(&|e| &e.oi), lanes_v(&|e| &e.oj));
+    let (r_i, r_j, l0) = (lanes(&|e| e.ri), lanes(&|e| e.rj), lanes(&|e| e.l0));
     let (kn, kt, ktor, kben) = (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
     let dt = F::splat(dt);
 

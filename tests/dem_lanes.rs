@@ -1,7 +1,8 @@
-//! The batched (four bonds at a time) LIGGGHTS bond law gives the numbers of the one-bond law
-//! to the last bit: forces, torques, stresses, energies, breaks and the updated history, over
-//! random states (stretched and compressed, spinning, with and without history, breaking and
-//! not), with broken bonds and a partial last block.
+//! The batched (four at a time) LIGGGHTS bond law and Hertz-Mindlin contact give the numbers of
+//! the one-item code to the last bit: forces, torques, stresses, energies, breaks and the updated
+//! history, over random states (bonds stretched and compressed, spinning, with and without
+//! history, breaking and not, broken bonds, partial last blocks; contacts sticking, sliding and
+//! ending, with and without a force limit).
 
 use comminute::dem::bond::{
     BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BondState, ConstantTable,
@@ -50,7 +51,7 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
         let mut table = <LiggghtsGran as BondLaw>::Table::default();
         let mut block = HistoryBlock::default();
         let mut active = [false; LANES];
-        for k in 0..nb {
+        for (k, on) in active.iter_mut().enumerate().take(nb) {
             let (i, j) = (2 * k, 2 * k + 1);
             let r = (pos[i] - pos[j]).norm();
             // Stretch or compression up to 0.5 %: some bonds break, most do not.
@@ -75,7 +76,7 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
                     },
                 );
             }
-            active[k] = rng.gen_bool(0.9);
+            *on = rng.gen_bool(0.9);
         }
         let before = block;
         let spheres = SphereView {
@@ -149,5 +150,114 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
     assert!(
         breaks > 20 && breaks < evaluated - 20,
         "{breaks} of {evaluated} broke"
+    );
+}
+
+#[test]
+fn four_contacts_at_once_give_the_one_contact_numbers() {
+    use comminute::dem::contact::hertz_lanes::{pair_group, PairOut, PairSpheres};
+    use comminute::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut cut, mut free, mut apart, mut evaluated) = (0, 0, 0, 0);
+    for trial in 0..200 {
+        // The reference cases' contact, and one with a force limit and high friction.
+        let mut contact = HertzMindlin::new(1e9, 0.25, 0.5, 0.5);
+        if trial % 2 == 1 {
+            contact = HertzMindlin::new(5e9, 0.3, 0.3, 2.0);
+            contact.limit_force = true;
+        }
+        let t_over_n = contact.damping_ratio_t_over_n();
+        // 1..=13 pairs of spheres of radius 0.4-0.6 mm, overlapping by up to 1 % or apart.
+        let np = 1 + trial % 13;
+        let n = 2 * np;
+        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        let mut pos = vec![Vector3::zeros(); n];
+        let mut pairs = Vec::new();
+        let mut hist = Vec::new();
+        for p in 0..np {
+            let (i, j) = (2 * p, 2 * p + 1);
+            let dir = vec3(&mut rng, 1.0).normalize();
+            let gap = (radius[i] + radius[j]) * rng.gen_range(-0.01..0.003);
+            pos[i] = vec3(&mut rng, 1e-3);
+            pos[j] = pos[i] - dir * (radius[i] + radius[j] + gap);
+            pairs.push((i as u32, j as u32));
+            hist.push(if rng.gen_bool(0.8) {
+                ContactHistory {
+                    shear: vec3(&mut rng, 1e-6),
+                    kt: rng.gen_range(0.0..1e6),
+                }
+            } else {
+                ContactHistory::default()
+            });
+        }
+        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
+        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let spheres = PairSpheres {
+            pos: &pos,
+            vel: &vel,
+            omega: &omega,
+            radius: &radius,
+            mass: &mass,
+        };
+        let dt = 1e-8;
+        let before = hist.clone();
+        let mut out = vec![PairOut::default(); np];
+        pair_group(
+            &contact, t_over_n, &spheres, &pairs, &mut hist, dt, &mut out,
+        );
+        for p in 0..np {
+            let (i, j) = (pairs[p].0 as usize, pairs[p].1 as usize);
+            let mut h = before[p];
+            let d = pos[i] - pos[j];
+            let rs = radius[i] + radius[j];
+            if d.norm_squared() >= rs * rs {
+                // Contact ended: the spring's energy is lost, the history reset.
+                assert!(!out[p].touching);
+                let lost = if h.is_active() { h.energy() } else { 0.0 };
+                same(out[p].artifact, lost, "lost");
+                assert_eq!(hist[p], ContactHistory::default());
+                apart += 1;
+                continue;
+            }
+            // The engine's one-pair geometry (lever arms R - delta/2).
+            let r = d.norm();
+            let g = PairGeometry {
+                n: d * (1.0 / r),
+                delta: rs - r,
+                r_eff: radius[i] * radius[j] / rs,
+                m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                v_rel: vel[i] - vel[j],
+                w_lever: (radius[i] - 0.5 * (rs - r)) * omega[i]
+                    + (radius[j] - 0.5 * (rs - r)) * omega[j],
+            };
+            let one = contact.force_with_ratio(&g, &mut h, dt, t_over_n);
+            let o = &out[p];
+            assert!(o.touching);
+            same_v(&o.force, &one.force, "contact force");
+            same_v(&o.n_cross_ft, &g.n.cross(&one.tangential), "n x Ft");
+            same(o.half_delta, 0.5 * (rs - r), "half overlap");
+            same(o.elastic, one.elastic_energy, "elastic");
+            same(o.dissipated, one.dissipated, "dissipated");
+            same(o.artifact, one.history_artifact, "artifact");
+            same_v(&hist[p].shear, &h.shear, "shear history");
+            same(hist[p].kt, h.kt, "kt history");
+            // Sliding: the tangential force sits on the Coulomb limit.
+            let limit = contact.friction * one.normal.abs();
+            if one.tangential.norm() >= limit * (1.0 - 1e-12) {
+                cut += 1;
+            } else {
+                free += 1;
+            }
+            evaluated += 1;
+        }
+    }
+    // Contacts that slide (Coulomb cut), stick, and end were all exercised.
+    assert!(
+        cut > 50 && free > 50 && apart > 50,
+        "{cut} cut, {free} free, {apart} apart of {evaluated}"
     );
 }
