@@ -2,7 +2,10 @@
 //! (velocity Verlet as LIGGGHTS `fix nve/sphere`), observers. One engine for every scene: a scene
 //! without bonds or walls pays nothing for them.
 
-use super::bond::{BondEnds, BondHistory, BondLaw, BondResponse, Bonds, BreakCriterion};
+use super::bond::{
+    BlockTopology, BondLaw, BondResponse, Bonds, BreakCriterion, ConstantTable, SphereView, LANES,
+};
+use super::contact::hertz_lanes::{pair_group, PairOut, PairSpheres, PAIR_GROUP};
 use super::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use super::neighbor::NeighborList;
 use super::particles::{Motion, Particles};
@@ -84,28 +87,13 @@ pub struct Timing {
     pub integrate_s: f64,
 }
 
-/// What one sphere-sphere pair contributes in a step.
-#[derive(Debug, Clone, Copy, Default)]
-struct PairOut {
-    /// Force on i (N).
-    force: Vector3<f64>,
-    /// Half the overlap (m): the lever arms are `r - delta/2`.
-    half_delta: f64,
-    /// `n x Ft` (N): torques are `-(r_i - delta/2)` and `-(r_j - delta/2)` times it.
-    n_cross_ft: Vector3<f64>,
-    elastic: f64,
-    dissipated: f64,
-    artifact: f64,
-    touching: bool,
-}
-
 /// Items (pairs or bonds) from which a force phase runs on several threads, when rayon has
 /// more than one: below, the serial loop (one pass, forces added as they are computed) is
 /// faster than the two passes of the parallel one.
 const PARALLEL_FROM: usize = 1024;
 
 /// Items per task of a parallel force phase.
-const CHUNK: usize = 256;
+const CHUNK: usize = PAIR_GROUP;
 
 /// True when a phase of `items` items runs on several threads.
 fn run_parallel(items: usize) -> bool {
@@ -159,88 +147,26 @@ impl Incidence {
     }
 }
 
-/// One sphere-sphere pair: the contact law at the current state (no force is added).
+/// The bonds `b0..b1` of one history block, lanes of broken bonds (and past `b1`) inactive.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_force(
-    contact: &HertzMindlin,
-    t_over_n: f64,
-    pos: &[Vector3<f64>],
-    vel: &[Vector3<f64>],
-    omega: &[Vector3<f64>],
-    radius: &[f64],
-    mass: &[f64],
-    (i, j): (u32, u32),
-    h: &mut ContactHistory,
-    dt: f64,
-) -> PairOut {
-    let (i, j) = (i as usize, j as usize);
-    let d = pos[i] - pos[j];
-    let r2 = d.norm_squared();
-    let rs = radius[i] + radius[j];
-    if r2 >= rs * rs {
-        // Contact ended: whatever the tangential spring still held is lost.
-        let out = PairOut {
-            artifact: if h.is_active() { h.energy() } else { 0.0 },
-            ..PairOut::default()
-        };
-        *h = ContactHistory::default();
-        return out;
+fn block_topology<'a>(
+    bi: &'a [u32],
+    bj: &'a [u32],
+    l0: &'a [f64],
+    intact: &[bool],
+    b0: usize,
+    b1: usize,
+) -> BlockTopology<'a> {
+    let mut active = [false; LANES];
+    for (a, &ok) in active.iter_mut().zip(&intact[b0..b1]) {
+        *a = ok;
     }
-    let r = r2.sqrt();
-    let g = PairGeometry {
-        // One division for the three components (the last bits differ from `d / r`).
-        n: d * (1.0 / r),
-        delta: rs - r,
-        r_eff: radius[i] * radius[j] / rs,
-        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
-        v_rel: vel[i] - vel[j],
-        // Lever arms to the contact: R - delta/2 (LIGGGHTS surface_model_default).
-        w_lever: (radius[i] - 0.5 * (rs - r)) * omega[i] + (radius[j] - 0.5 * (rs - r)) * omega[j],
-    };
-    let c = contact.force_with_ratio(&g, h, dt, t_over_n);
-    PairOut {
-        force: c.force,
-        half_delta: 0.5 * (rs - r),
-        n_cross_ft: g.n.cross(&c.tangential),
-        elastic: c.elastic_energy,
-        dissipated: c.dissipated,
-        artifact: c.history_artifact,
-        touching: true,
+    BlockTopology {
+        i: &bi[b0..b1],
+        j: &bj[b0..b1],
+        l0: &l0[b0..b1],
+        active,
     }
-}
-
-/// One bond: its law at the current state (no force is added).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn bond_force<B: BondLaw>(
-    law: &B,
-    c: &B::Constants,
-    pos: &[Vector3<f64>],
-    vel: &[Vector3<f64>],
-    omega: &[Vector3<f64>],
-    radius: &[f64],
-    (i, j): (usize, usize),
-    l0: f64,
-    state: &mut super::bond::BondState,
-    dt: f64,
-) -> BondResponse {
-    let ends = BondEnds {
-        d: pos[i] - pos[j],
-        v_rel: vel[i] - vel[j],
-        omega_i: omega[i],
-        omega_j: omega[j],
-        r_i: radius[i],
-        r_j: radius[j],
-    };
-    let h = BondHistory {
-        l0,
-        ft: &mut state.ft,
-        mn: &mut state.mn,
-        mt: &mut state.mt,
-        n_prev: &mut state.n_prev,
-    };
-    law.evaluate(c, &ends, h, dt)
 }
 
 /// A DEM scene and its state. Serialized whole (scratch buffers and what is derived from the
@@ -257,10 +183,10 @@ pub struct Simulation<B: BondLaw> {
     pub bonds: Bonds,
     /// Law of every bond.
     pub bond_law: B,
-    /// Constants of each bond (parallel to `bonds`), made with the bond (remade from the bonds
-    /// after a checkpoint is read).
+    /// Constants of each bond (parallel to `bonds`), made with the bond, in the law's layout
+    /// (remade from the bonds after a checkpoint is read).
     #[serde(skip)]
-    bond_constants: Vec<B::Constants>,
+    bond_constants: B::Table,
     /// Contact law (sphere-sphere and sphere-wall).
     pub contact: HertzMindlin,
     /// Young's modulus (Pa) and Poisson ratio of the spheres, for the Rayleigh time.
@@ -332,7 +258,7 @@ impl<B: BondLaw> Simulation<B> {
             particles,
             bonds: Bonds::default(),
             bond_law,
-            bond_constants: Vec::new(),
+            bond_constants: B::Table::default(),
             contact,
             material,
             walls: Vec::new(),
@@ -390,15 +316,15 @@ impl<B: BondLaw> Simulation<B> {
     /// Drops every bond.
     pub fn clear_bonds(&mut self) {
         self.bonds = Bonds::default();
-        self.bond_constants.clear();
+        self.bond_constants.clear_bonds();
     }
 
     fn refresh_bond_constants(&mut self) {
-        if self.bond_constants.len() > self.bonds.len() {
-            self.bond_constants.clear();
+        if self.bond_constants.bonds() > self.bonds.len() {
+            self.bond_constants.clear_bonds();
         }
         let p = &self.particles;
-        for b in self.bond_constants.len()..self.bonds.len() {
+        for b in self.bond_constants.bonds()..self.bonds.len() {
             let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
             let c = self.bond_law.constants(
                 p.radius[i],
@@ -407,7 +333,7 @@ impl<B: BondLaw> Simulation<B> {
                 p.mass[j],
                 self.bonds.l0[b],
             );
-            self.bond_constants.push(c);
+            self.bond_constants.push_bond(c);
         }
     }
 
@@ -572,9 +498,9 @@ impl<B: BondLaw> Simulation<B> {
                 .fold(f64::INFINITY, f64::min);
             self.neighbors.skin = if r_min.is_finite() { 0.4 * r_min } else { 0.0 };
         }
-        if self.bond_constants.len() != self.bonds.len() {
+        if self.bond_constants.bonds() != self.bonds.len() {
             // Bonds edited directly through the public list.
-            self.bond_constants.clear();
+            self.bond_constants.clear_bonds();
             self.refresh_bond_constants();
         }
         let clock = std::time::Instant::now();
@@ -684,7 +610,7 @@ impl<B: BondLaw> Simulation<B> {
         lap(&mut self.timing.integrate_s, &mut since);
     }
 
-    /// The pair phase on one thread: each pair's forces added as they are computed.
+    /// The pair phase on one thread: four pairs at a time, their forces added in pair order.
     fn pairs_serial<const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let t_over_n = self.contact.damping_ratio_t_over_n();
@@ -698,33 +624,40 @@ impl<B: BondLaw> Simulation<B> {
             mass,
             ..
         } = &mut self.particles;
-        for (&(i, j), h) in self.neighbors.pairs.iter().zip(&mut self.pair_history) {
-            let out = pair_force(
-                &self.contact,
-                t_over_n,
-                pos,
-                vel,
-                omega,
-                radius,
-                mass,
-                (i, j),
-                h,
-                dt,
-            );
-            if ENERGY {
-                self.energy.history_artifact_j += out.artifact;
-            }
-            if !out.touching {
-                continue;
-            }
-            let (i, j) = (i as usize, j as usize);
-            force[i] += out.force;
-            force[j] -= out.force;
-            torque[i] -= (radius[i] - out.half_delta) * out.n_cross_ft;
-            torque[j] -= (radius[j] - out.half_delta) * out.n_cross_ft;
-            if ENERGY {
-                self.contact_energy += out.elastic;
-                self.energy.contact_dissipated_j += out.dissipated;
+        let spheres = PairSpheres {
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+        };
+        // Groups of 64: the outputs stay in the first-level cache.
+        const GROUP: usize = 64;
+        let mut outs = [PairOut::default(); GROUP];
+        for (ps, hs) in self
+            .neighbors
+            .pairs
+            .chunks(GROUP)
+            .zip(self.pair_history.chunks_mut(GROUP))
+        {
+            let outs = &mut outs[..ps.len()];
+            pair_group(&self.contact, t_over_n, &spheres, ps, hs, dt, outs);
+            for (&(i, j), out) in ps.iter().zip(outs.iter()) {
+                if ENERGY {
+                    self.energy.history_artifact_j += out.artifact;
+                }
+                if !out.touching {
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                force[i] += out.force;
+                force[j] -= out.force;
+                torque[i] -= (spheres.radius[i] - out.half_delta) * out.n_cross_ft;
+                torque[j] -= (spheres.radius[j] - out.half_delta) * out.n_cross_ft;
+                if ENERGY {
+                    self.contact_energy += out.elastic;
+                    self.energy.contact_dissipated_j += out.dissipated;
+                }
             }
         }
     }
@@ -752,25 +685,20 @@ impl<B: BondLaw> Simulation<B> {
                 ..
             } = &self.particles;
             let (pairs, contact) = (&self.neighbors.pairs, &self.contact);
+            let spheres = PairSpheres {
+                pos,
+                vel,
+                omega,
+                radius,
+                mass,
+            };
             self.pair_history
                 .par_chunks_mut(CHUNK)
                 .zip(self.pair_out.par_chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(|(c, (hs, outs))| {
-                    for (m, (h, out)) in hs.iter_mut().zip(outs).enumerate() {
-                        *out = pair_force(
-                            contact,
-                            t_over_n,
-                            pos,
-                            vel,
-                            omega,
-                            radius,
-                            mass,
-                            pairs[c * CHUNK + m],
-                            h,
-                            dt,
-                        );
-                    }
+                    let ps = &pairs[c * CHUNK..c * CHUNK + hs.len()];
+                    pair_group(contact, t_over_n, &spheres, ps, hs, dt, outs);
                 });
         }
         {
@@ -832,7 +760,8 @@ impl<B: BondLaw> Simulation<B> {
         });
     }
 
-    /// The bond phase on one thread: each bond's forces added as they are computed.
+    /// The bond phase on one thread: the law evaluates a block of bonds at a time, and each
+    /// bond's forces are added in bond order.
     fn bonds_serial<const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let Particles {
@@ -844,53 +773,69 @@ impl<B: BondLaw> Simulation<B> {
             radius,
             ..
         } = &mut self.particles;
-        for b in 0..self.bonds.len() {
-            if !self.bonds.intact[b] {
-                continue;
-            }
-            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
-            let res = bond_force(
-                &self.bond_law,
-                &self.bond_constants[b],
-                pos,
-                vel,
-                omega,
-                radius,
-                (i, j),
-                self.bonds.l0[b],
-                &mut self.bonds.history[b],
+        let spheres = SphereView {
+            pos,
+            vel,
+            omega,
+            radius,
+        };
+        let Bonds {
+            i: bi,
+            j: bj,
+            l0,
+            history,
+            intact,
+        } = &mut self.bonds;
+        let nb = bi.len();
+        let (step, time) = (self.step, self.time);
+        let (energy, breaks) = (&mut self.energy, &mut self.breaks);
+        let bond_energy = &mut self.bond_energy;
+        for (blk, hist) in history.iter_mut().enumerate() {
+            let b0 = blk * LANES;
+            let b1 = (b0 + LANES).min(nb);
+            let topo = block_topology(bi, bj, l0, intact, b0, b1);
+            self.bond_law.evaluate_block(
+                &self.bond_constants,
+                b0,
+                topo,
+                &spheres,
+                hist,
                 dt,
+                |k, res| {
+                    let b = b0 + k;
+                    let (i, j) = (bi[b] as usize, bj[b] as usize);
+                    if ENERGY {
+                        energy.bond_dissipated_j += res.dissipated;
+                    }
+                    force[i] += res.force_i;
+                    force[j] -= res.force_i;
+                    torque[i] += res.torque_i;
+                    torque[j] += res.torque_j;
+                    if let Some(criterion) = res.broke {
+                        intact[b] = false;
+                        if ENERGY {
+                            energy.released_by_breakage_j += res.elastic_energy;
+                        }
+                        breaks.push(BreakEvent {
+                            step,
+                            time_s: time,
+                            i: i as u32,
+                            j: j as u32,
+                            criterion,
+                            sigma_pa: res.sigma,
+                            tau_pa: res.tau,
+                        });
+                    } else if ENERGY {
+                        *bond_energy += res.elastic_energy;
+                    }
+                },
             );
-            if ENERGY {
-                self.energy.bond_dissipated_j += res.dissipated;
-            }
-            force[i] += res.force_i;
-            force[j] -= res.force_i;
-            torque[i] += res.torque_i;
-            torque[j] += res.torque_j;
-            if let Some(criterion) = res.broke {
-                self.bonds.intact[b] = false;
-                if ENERGY {
-                    self.energy.released_by_breakage_j += res.elastic_energy;
-                }
-                self.breaks.push(BreakEvent {
-                    step: self.step,
-                    time_s: self.time,
-                    i: i as u32,
-                    j: j as u32,
-                    criterion,
-                    sigma_pa: res.sigma,
-                    tau_pa: res.tau,
-                });
-            } else if ENERGY {
-                self.bond_energy += res.elastic_energy;
-            }
         }
     }
 
-    /// The bond phase on all threads: every bond on its own, then each sphere sums its bonds in
-    /// bond order (the serial loop's order, so the same numbers); breaks and energies are
-    /// then taken in bond order.
+    /// The bond phase on all threads: every block of bonds on its own, then each sphere sums its
+    /// bonds in bond order (the serial loop's order, so the same numbers); breaks and energies
+    /// are then taken in bond order.
     fn bonds_parallel(&mut self, energy: bool) {
         use rayon::prelude::*;
         let dt = self.dt;
@@ -912,40 +857,37 @@ impl<B: BondLaw> Simulation<B> {
                 radius,
                 ..
             } = &self.particles;
-            let (bi, bj, l0, intact) = (
-                &self.bonds.i,
-                &self.bonds.j,
-                &self.bonds.l0,
-                &self.bonds.intact,
-            );
+            let spheres = SphereView {
+                pos,
+                vel,
+                omega,
+                radius,
+            };
+            let Bonds {
+                i: bi,
+                j: bj,
+                l0,
+                history,
+                intact,
+            } = &mut self.bonds;
+            let (bi, bj, l0, intact) = (&*bi, &*bj, &*l0, &*intact);
             let (law, constants) = (&self.bond_law, &self.bond_constants);
-            self.bonds
-                .history
-                .par_chunks_mut(CHUNK)
+            history
+                .par_chunks_mut(CHUNK / LANES)
                 .zip(self.bond_out.par_chunks_mut(CHUNK))
                 .zip(self.chunk_broke.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, ((states, outs), broke))| {
-                    for (m, (state, out)) in states.iter_mut().zip(outs).enumerate() {
-                        let b = c * CHUNK + m;
-                        if !intact[b] {
-                            *out = None;
-                            continue;
-                        }
-                        let res = bond_force(
-                            law,
-                            &constants[b],
-                            pos,
-                            vel,
-                            omega,
-                            radius,
-                            (bi[b] as usize, bj[b] as usize),
-                            l0[b],
-                            state,
-                            dt,
-                        );
-                        *broke |= res.broke.is_some();
-                        *out = Some(res);
+                .for_each(|(c, ((hists, outs), broke))| {
+                    for (m, hist) in hists.iter_mut().enumerate() {
+                        let b0 = c * CHUNK + m * LANES;
+                        let b1 = (b0 + LANES).min(nb);
+                        let outs = &mut outs[m * LANES..m * LANES + (b1 - b0)];
+                        outs.fill(None);
+                        let topo = block_topology(bi, bj, l0, intact, b0, b1);
+                        law.evaluate_block(constants, b0, topo, &spheres, hist, dt, |k, res| {
+                            *broke |= res.broke.is_some();
+                            outs[k] = Some(*res);
+                        });
                     }
                 });
         }

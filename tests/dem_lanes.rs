@@ -1,0 +1,263 @@
+//! The batched (four at a time) LIGGGHTS bond law and Hertz-Mindlin contact give the numbers of
+//! the one-item code to the last bit: forces, torques, stresses, energies, breaks and the updated
+//! history, over random states (bonds stretched and compressed, spinning, with and without
+//! history, breaking and not, broken bonds, partial last blocks; contacts sticking, sliding and
+//! ending, with and without a force limit).
+
+use comminute::dem::bond::{
+    BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BondState, ConstantTable,
+    HistoryBlock, LiggghtsGran, SphereView, LANES,
+};
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+
+fn vec3(rng: &mut impl Rng, s: f64) -> Vector3<f64> {
+    Vector3::new(
+        rng.gen_range(-s..s),
+        rng.gen_range(-s..s),
+        rng.gen_range(-s..s),
+    )
+}
+
+/// Bitwise equality of two f64 (NaN never expected).
+fn same(a: f64, b: f64, what: &str) {
+    assert_eq!(a.to_bits(), b.to_bits(), "{what}: {a:e} vs {b:e}");
+}
+
+fn same_v(a: &Vector3<f64>, b: &Vector3<f64>, what: &str) {
+    for c in 0..3 {
+        same(a[c], b[c], what);
+    }
+}
+
+#[test]
+fn four_bonds_at_once_give_the_one_bond_numbers() {
+    let law = LiggghtsGran::REFERENCE_CASES;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut breaks, mut evaluated) = (0, 0);
+    for trial in 0..400 {
+        // 1..=LANES bonds between 2 LANES spheres of radius 0.4-0.6 mm.
+        let nb = 1 + trial % LANES;
+        let n = 2 * LANES;
+        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        let pos: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1e-3)).collect();
+        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
+        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
+        let mut table = <LiggghtsGran as BondLaw>::Table::default();
+        let mut block = HistoryBlock::default();
+        let mut active = [false; LANES];
+        for (k, on) in active.iter_mut().enumerate().take(nb) {
+            let (i, j) = (2 * k, 2 * k + 1);
+            let r = (pos[i] - pos[j]).norm();
+            // Stretch or compression up to 0.5 %: some bonds break, most do not.
+            let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
+            bi.push(i as u32);
+            bj.push(j as u32);
+            l0.push(len);
+            table.push_bond(law.constants(radius[i], radius[j], mass[i], mass[j], len));
+            // History: none (first step), or stored forces and moments of bond size.
+            if rng.gen_bool(0.8) {
+                block.set(
+                    k,
+                    &BondState {
+                        ft: vec3(&mut rng, 1.0),
+                        mn: if rng.gen_bool(0.9) {
+                            vec3(&mut rng, 1e-4)
+                        } else {
+                            Vector3::zeros()
+                        },
+                        mt: vec3(&mut rng, 1e-4),
+                        n_prev: Vector3::zeros(),
+                    },
+                );
+            }
+            *on = rng.gen_bool(0.9);
+        }
+        let before = block;
+        let spheres = SphereView {
+            pos: &pos,
+            vel: &vel,
+            omega: &omega,
+            radius: &radius,
+        };
+        let topo = BlockTopology {
+            i: &bi,
+            j: &bj,
+            l0: &l0,
+            active,
+        };
+        let dt = 1e-8;
+        let mut got: Vec<(usize, BondResponse)> = Vec::new();
+        law.evaluate_block(&table, 0, topo, &spheres, &mut block, dt, |k, r| {
+            got.push((k, *r))
+        });
+        let expected_lanes: Vec<usize> = (0..nb).filter(|&k| active[k]).collect();
+        assert_eq!(
+            got.iter().map(|g| g.0).collect::<Vec<_>>(),
+            expected_lanes,
+            "lanes handed over, in order"
+        );
+        for (k, res) in &got {
+            let k = *k;
+            let (i, j) = (bi[k] as usize, bj[k] as usize);
+            let ends = BondEnds {
+                d: pos[i] - pos[j],
+                v_rel: vel[i] - vel[j],
+                omega_i: omega[i],
+                omega_j: omega[j],
+                r_i: radius[i],
+                r_j: radius[j],
+            };
+            let mut s = before.get(k);
+            let one = law.evaluate(
+                &table.get(k),
+                &ends,
+                BondHistory {
+                    l0: l0[k],
+                    ft: &mut s.ft,
+                    mn: &mut s.mn,
+                    mt: &mut s.mt,
+                    n_prev: &mut s.n_prev,
+                },
+                dt,
+            );
+            same_v(&res.force_i, &one.force_i, "force");
+            same_v(&res.torque_i, &one.torque_i, "torque i");
+            same_v(&res.torque_j, &one.torque_j, "torque j");
+            same(res.sigma, one.sigma, "sigma");
+            same(res.tau, one.tau, "tau");
+            same(res.elastic_energy, one.elastic_energy, "elastic energy");
+            same(res.dissipated, one.dissipated, "dissipated");
+            assert_eq!(res.broke, one.broke);
+            let h = block.get(k);
+            same_v(&h.ft, &s.ft, "shear force history");
+            same_v(&h.mn, &s.mn, "twisting moment history");
+            same_v(&h.mt, &s.mt, "bending moment history");
+            breaks += usize::from(one.broke.is_some());
+            evaluated += 1;
+        }
+        // Lanes not evaluated (broken bonds, past the last bond) keep their history.
+        for k in (0..LANES).filter(|&k| k >= nb || !active[k]) {
+            assert_eq!(block.get(k), before.get(k), "lane {k} not evaluated");
+        }
+    }
+    // Both outcomes were exercised.
+    assert!(
+        breaks > 20 && breaks < evaluated - 20,
+        "{breaks} of {evaluated} broke"
+    );
+}
+
+#[test]
+fn four_contacts_at_once_give_the_one_contact_numbers() {
+    use comminute::dem::contact::hertz_lanes::{pair_group, PairOut, PairSpheres};
+    use comminute::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut cut, mut free, mut apart, mut evaluated) = (0, 0, 0, 0);
+    for trial in 0..200 {
+        // The reference cases' contact, and one with a force limit and high friction.
+        let mut contact = HertzMindlin::new(1e9, 0.25, 0.5, 0.5);
+        if trial % 2 == 1 {
+            contact = HertzMindlin::new(5e9, 0.3, 0.3, 2.0);
+            contact.limit_force = true;
+        }
+        let t_over_n = contact.damping_ratio_t_over_n();
+        // 1..=13 pairs of spheres of radius 0.4-0.6 mm, overlapping by up to 1 % or apart.
+        let np = 1 + trial % 13;
+        let n = 2 * np;
+        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        let mut pos = vec![Vector3::zeros(); n];
+        let mut pairs = Vec::new();
+        let mut hist = Vec::new();
+        for p in 0..np {
+            let (i, j) = (2 * p, 2 * p + 1);
+            let dir = vec3(&mut rng, 1.0).normalize();
+            let gap = (radius[i] + radius[j]) * rng.gen_range(-0.01..0.003);
+            pos[i] = vec3(&mut rng, 1e-3);
+            pos[j] = pos[i] - dir * (radius[i] + radius[j] + gap);
+            pairs.push((i as u32, j as u32));
+            hist.push(if rng.gen_bool(0.8) {
+                ContactHistory {
+                    shear: vec3(&mut rng, 1e-6),
+                    kt: rng.gen_range(0.0..1e6),
+                }
+            } else {
+                ContactHistory::default()
+            });
+        }
+        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
+        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let spheres = PairSpheres {
+            pos: &pos,
+            vel: &vel,
+            omega: &omega,
+            radius: &radius,
+            mass: &mass,
+        };
+        let dt = 1e-8;
+        let before = hist.clone();
+        let mut out = vec![PairOut::default(); np];
+        pair_group(
+            &contact, t_over_n, &spheres, &pairs, &mut hist, dt, &mut out,
+        );
+        for p in 0..np {
+            let (i, j) = (pairs[p].0 as usize, pairs[p].1 as usize);
+            let mut h = before[p];
+            let d = pos[i] - pos[j];
+            let rs = radius[i] + radius[j];
+            if d.norm_squared() >= rs * rs {
+                // Contact ended: the spring's energy is lost, the history reset.
+                assert!(!out[p].touching);
+                let lost = if h.is_active() { h.energy() } else { 0.0 };
+                same(out[p].artifact, lost, "lost");
+                assert_eq!(hist[p], ContactHistory::default());
+                apart += 1;
+                continue;
+            }
+            // The engine's one-pair geometry (lever arms R - delta/2).
+            let r = d.norm();
+            let g = PairGeometry {
+                n: d * (1.0 / r),
+                delta: rs - r,
+                r_eff: radius[i] * radius[j] / rs,
+                m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                v_rel: vel[i] - vel[j],
+                w_lever: (radius[i] - 0.5 * (rs - r)) * omega[i]
+                    + (radius[j] - 0.5 * (rs - r)) * omega[j],
+            };
+            let one = contact.force_with_ratio(&g, &mut h, dt, t_over_n);
+            let o = &out[p];
+            assert!(o.touching);
+            same_v(&o.force, &one.force, "contact force");
+            same_v(&o.n_cross_ft, &g.n.cross(&one.tangential), "n x Ft");
+            same(o.half_delta, 0.5 * (rs - r), "half overlap");
+            same(o.elastic, one.elastic_energy, "elastic");
+            same(o.dissipated, one.dissipated, "dissipated");
+            same(o.artifact, one.history_artifact, "artifact");
+            same_v(&hist[p].shear, &h.shear, "shear history");
+            same(hist[p].kt, h.kt, "kt history");
+            // Sliding: the tangential force sits on the Coulomb limit.
+            let limit = contact.friction * one.normal.abs();
+            if one.tangential.norm() >= limit * (1.0 - 1e-12) {
+                cut += 1;
+            } else {
+                free += 1;
+            }
+            evaluated += 1;
+        }
+    }
+    // Contacts that slide (Coulomb cut), stick, and end were all exercised.
+    assert!(
+        cut > 50 && free > 50 && apart > 50,
+        "{cut} cut, {free} free, {apart} apart of {evaluated}"
+    );
+}
