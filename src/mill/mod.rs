@@ -10,6 +10,7 @@
 //! `velocity_profile.svg` and VTK snapshots on request.
 
 pub mod contact;
+pub mod flat_mesh;
 pub mod geometry;
 pub mod scene;
 pub mod sim;

@@ -13,6 +13,7 @@
 //! fixed order.
 
 use super::contact::LeanHertz;
+use super::flat_mesh::FlatMesh;
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -251,6 +252,8 @@ pub struct MillSim {
     wall_cand: Vec<[WallCandidates; 2]>,
     /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
     clear_grids: Vec<MeshGrid>,
+    /// Per body: its triangles in one array, for the per-bead queries.
+    flat_meshes: Vec<FlatMesh>,
     /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
     /// where it was (body frame) and looks only at them until it has moved this far relative to
     /// the body; a bead without any skips the body. Skipped triangles could not touch: the
@@ -311,6 +314,7 @@ impl MillSim {
             .iter()
             .map(|b| b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m)))
             .collect();
+        let flat_meshes = bodies.iter().map(|b| FlatMesh::new(&b.grid)).collect();
         let omega_stirrer = bodies
             .iter()
             .find(|b| b.kind == ContactKind::Stirrer)
@@ -335,6 +339,7 @@ impl MillSim {
             wall_meta: vec![WallMeta::default(); n],
             wall_cand: vec![[[(0, 0); WALL_CANDIDATES]; 2]; n],
             clear_grids,
+            flat_meshes,
             wall_skin_m,
             dt,
             step: 0,
@@ -597,19 +602,22 @@ impl MillSim {
             }
         }
         let nt = self.touching.len();
-        self.pair_force.resize(nt, PairForce::default());
+        self.contact_energy = 0.0;
         {
-            let (pairs, p, touching) = (&self.neighbors.pairs, &self.particles, &self.touching);
+            let (pairs, touching) = (&self.neighbors.pairs, &self.touching);
+            let p = &mut self.particles;
+            let (pos, vel, omg, radius, mass) = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass);
+            let (force, torque) = (&mut p.force, &mut p.torque);
             let contact = self.contact;
             let wet = self.wet;
             let e_dry = self.restitution;
             let lean = LeanHertz::new(&contact);
             // One bead size and mass (the reference case): the pair's effective radius and mass
             // once, the same expressions as per pair.
-            let p0 = (p.radius.first().copied(), p.mass.first().copied());
+            let p0 = (radius.first().copied(), mass.first().copied());
             let uniform = match p0 {
                 (Some(r0), Some(m0))
-                    if p.radius.iter().all(|&r| r == r0) && p.mass.iter().all(|&m| m == m0) =>
+                    if radius.iter().all(|&r| r == r0) && mass.iter().all(|&m| m == m0) =>
                 {
                     Some((r0 * r0 / (r0 + r0), m0 * m0 / (m0 + m0)))
                 }
@@ -621,14 +629,14 @@ impl MillSim {
                 // SAFETY: `touching` holds distinct pair indices, each visited by one task.
                 let s = unsafe { &mut *states.get().add(k) };
                 let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = p.pos[i] - p.pos[j];
-                let rs = p.radius[i] + p.radius[j];
+                let d = pos[i] - pos[j];
+                let rs = radius[i] + radius[j];
                 let r = d.norm();
                 let nrm = d / r;
                 let (r_eff, m_eff) = uniform.unwrap_or_else(|| {
                     (
-                        p.radius[i] * p.radius[j] / rs,
-                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                        radius[i] * radius[j] / rs,
+                        mass[i] * mass[j] / (mass[i] + mass[j]),
                     )
                 });
                 let g = PairGeometry {
@@ -636,17 +644,16 @@ impl MillSim {
                     delta: rs - r,
                     r_eff,
                     m_eff,
-                    v_rel: p.vel[i] - p.vel[j],
+                    v_rel: vel[i] - vel[j],
                     // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
-                    w_lever: (p.radius[i] - 0.5 * (rs - r)) * p.omega[i]
-                        + (p.radius[j] - 0.5 * (rs - r)) * p.omega[j],
+                    w_lever: (radius[i] - 0.5 * (rs - r)) * omg[i]
+                        + (radius[j] - 0.5 * (rs - r)) * omg[j],
                 };
                 let onset = !s.hist.is_active();
                 if onset {
                     let vn = -g.v_rel.dot(&nrm);
-                    let rho = p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3));
-                    s.beta =
-                        Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * p.radius[i], vn);
+                    let rho = mass[i] / (4.0 / 3.0 * std::f64::consts::PI * radius[i].powi(3));
+                    s.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * radius[i], vn);
                     s.onset_vn = vn;
                     s.onset_step = step;
                     s.max_delta = 0.0;
@@ -661,7 +668,33 @@ impl MillSim {
                     onset,
                 };
             };
-            if nt >= PARALLEL_FROM {
+            // The sums in pair order, whichever way the forces were made.
+            let energy = &mut self.contact_energy;
+            let onsets = &mut self.onsets;
+            let mut sum = |t: usize, o: &PairForce, force: &mut [V3], torque: &mut [V3]| {
+                let k = touching[t] as usize;
+                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                force[i] += o.force;
+                force[j] -= o.force;
+                torque[i] -= (radius[i] - o.half_delta) * o.n_cross_ft;
+                torque[j] -= (radius[j] - o.half_delta) * o.n_cross_ft;
+                *energy += o.elastic;
+                if log && o.onset {
+                    let v_rel = vel[i] - vel[j];
+                    let dd = pos[i] - pos[j];
+                    let nrm = dd / dd.norm();
+                    let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
+                    onsets.push(Onset {
+                        kind: ContactKind::Bead,
+                        // SAFETY: no other reference to the state is live here.
+                        vn: unsafe { (*states.get().add(k)).onset_vn },
+                        vt,
+                        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                    });
+                }
+            };
+            if nt >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
+                self.pair_force.resize(nt, PairForce::default());
                 self.pair_force
                     .par_chunks_mut(CHUNK)
                     .enumerate()
@@ -670,36 +703,16 @@ impl MillSim {
                             eval(c * CHUNK + j, o);
                         }
                     });
-            } else {
-                for (t, o) in self.pair_force.iter_mut().enumerate() {
-                    eval(t, o);
+                for (t, o) in self.pair_force.iter().enumerate() {
+                    sum(t, o, force, torque);
                 }
-            }
-        }
-        self.contact_energy = 0.0;
-        {
-            let p = &mut self.particles;
-            for (t, &k) in self.touching.iter().enumerate() {
-                let (i, j) = self.neighbors.pairs[k as usize];
-                let (i, j) = (i as usize, j as usize);
-                let o = &self.pair_force[t];
-                p.force[i] += o.force;
-                p.force[j] -= o.force;
-                p.torque[i] -= (p.radius[i] - o.half_delta) * o.n_cross_ft;
-                p.torque[j] -= (p.radius[j] - o.half_delta) * o.n_cross_ft;
-                self.contact_energy += o.elastic;
-                if log && o.onset {
-                    let s = &self.pair_state[k as usize];
-                    let v_rel = p.vel[i] - p.vel[j];
-                    let dd = p.pos[i] - p.pos[j];
-                    let nrm = dd / dd.norm();
-                    let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
-                    self.onsets.push(Onset {
-                        kind: ContactKind::Bead,
-                        vn: s.onset_vn,
-                        vt,
-                        m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                    });
+            } else {
+                // One thread: each pair's force is summed as soon as it is made (the same
+                // arithmetic in the same order), without the buffer.
+                let mut o = PairForce::default();
+                for t in 0..nt {
+                    eval(t, &mut o);
+                    sum(t, &o, force, torque);
                 }
             }
         }
@@ -726,6 +739,7 @@ impl MillSim {
                 );
             }
             let clear_grids = &self.clear_grids;
+            let flat = &self.flat_meshes;
             let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
                             slots: &mut [WallSlot; MAX_WALL_CONTACTS],
@@ -753,10 +767,7 @@ impl MillSim {
                     return;
                 }
                 meta.busy = 1;
-                out.tz = [0.0; 2];
-                out.n_onsets = 0;
-                out.n_ended = 0;
-                out.dropped = 0;
+                let mut dropped = 0u8;
                 let mut found = [MeshContact {
                     region: 0,
                     normal: V3::zeros(),
@@ -796,13 +807,13 @@ impl MillSim {
                         if nc == u8::MAX {
                             body.grid.touch(&xb, r, o)
                         } else {
-                            body.grid.touch_entries(&xb, r, &cb[..nc as usize], o)
+                            flat[b].touch_entries(&body.grid, &xb, r, &cb[..nc as usize], o)
                         }
                     };
                     let room = MAX_WALL_CONTACTS - nf;
                     if room == 0 {
                         let mut spare = [found[0]; 1];
-                        out.dropped += query(&mut spare) as u8;
+                        dropped += query(&mut spare) as u8;
                         continue;
                     }
                     let m = query(&mut found[nf..]);
@@ -813,6 +824,11 @@ impl MillSim {
                     return;
                 }
                 meta.busy = 2;
+                out.tz = [0.0; 2];
+                out.n_onsets = 0;
+                out.n_ended = 0;
+                out.dropped = dropped;
+                let held = meta.held as usize;
                 let mut fresh = [WallSlot::default(); MAX_WALL_CONTACTS];
                 let mut f_sum = V3::zeros();
                 let mut t_sum = V3::zeros();
@@ -835,7 +851,7 @@ impl MillSim {
                             w_lever: (r - 0.5 * fc.delta_m) * om[k],
                         };
                         let key = ((b as u32) << 24) | fc.region;
-                        let mut st = slots
+                        let mut st = slots[..held]
                             .iter()
                             .find(|w| w.key == key)
                             .map(|w| w.state)
@@ -879,7 +895,11 @@ impl MillSim {
                         out.n_ended += 1;
                     }
                 }
-                *slots = fresh;
+                // Only the slots in use change (the rest stay empty).
+                slots[..q].copy_from_slice(&fresh[..q]);
+                for w in slots.iter_mut().take(held).skip(q) {
+                    *w = WallSlot::default();
+                }
                 meta.held = q as u8;
                 if q > 0 {
                     // SAFETY: each bead index k is visited by exactly one task.
@@ -889,7 +909,15 @@ impl MillSim {
                     }
                 }
             };
-            if n >= PARALLEL_FROM {
+            let mut acc = WallSums {
+                torque_z: [0.0; 2],
+                visits: 0,
+                dropped: 0,
+                log,
+                onsets: &mut self.onsets,
+                ended: &mut self.ended,
+            };
+            if n >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
                 self.wall_slots
                     .par_chunks_mut(CHUNK)
                     .zip(self.wall_out.par_chunks_mut(CHUNK))
@@ -907,47 +935,28 @@ impl MillSim {
                             per_bead(c * CHUNK + j, s, o, m, a);
                         }
                     });
-            } else {
                 for k in 0..n {
+                    acc.add(self.wall_meta[k].busy, &self.wall_out[k], mass[k]);
+                }
+            } else {
+                // One thread: each bead's output is summed as soon as it is made (the same
+                // order, so the same sums), from one scratch entry that stays in cache.
+                let mut o = BeadWallOut::default();
+                for k in 0..n {
+                    let m = &mut self.wall_meta[k];
                     per_bead(
                         k,
                         &mut self.wall_slots[k],
-                        &mut self.wall_out[k],
-                        &mut self.wall_meta[k],
+                        &mut o,
+                        m,
                         &mut self.wall_cand[k],
                     );
+                    acc.add(m.busy, &o, mass[k]);
                 }
             }
-            self.body_torque_z = [0.0; 2];
-            for k in 0..n {
-                let busy = self.wall_meta[k].busy;
-                self.wall_bead_visits += (busy > 0) as u64;
-                if busy < 2 {
-                    continue;
-                }
-                let o = &self.wall_out[k];
-                self.body_torque_z[0] += o.tz[0];
-                self.body_torque_z[1] += o.tz[1];
-                self.dropped_wall_contacts += o.dropped as u64;
-                if log {
-                    for &(kind, vn, vt) in &o.onsets[..o.n_onsets as usize] {
-                        self.onsets.push(Onset {
-                            kind: kind_of(kind),
-                            vn,
-                            vt,
-                            m_eff: self.particles.mass[k],
-                        });
-                    }
-                    for &(kind, md, st, vn) in &o.ended[..o.n_ended as usize] {
-                        self.ended.push(Ended {
-                            kind: kind_of(kind),
-                            max_delta: md,
-                            steps: st,
-                            onset_vn: vn,
-                        });
-                    }
-                }
-            }
+            self.body_torque_z = acc.torque_z;
+            self.wall_bead_visits += acc.visits;
+            self.dropped_wall_contacts += acc.dropped;
         }
         self.timing[2] += t2.elapsed().as_secs_f64();
     }
@@ -1056,6 +1065,48 @@ impl MillSim {
             .iter()
             .map(|v| v.norm())
             .fold(0.0, f64::max)
+    }
+}
+
+/// The wall phase's sums over the beads, in bead order.
+struct WallSums<'a> {
+    torque_z: [f64; 2],
+    visits: u64,
+    dropped: u64,
+    log: bool,
+    onsets: &'a mut Vec<Onset>,
+    ended: &'a mut Vec<Ended>,
+}
+
+impl WallSums<'_> {
+    /// Adds one bead's wall output (`busy` as [`WallMeta::busy`]; `mass_kg` its mass).
+    #[inline]
+    fn add(&mut self, busy: u8, o: &BeadWallOut, mass_kg: f64) {
+        self.visits += (busy > 0) as u64;
+        if busy < 2 {
+            return;
+        }
+        self.torque_z[0] += o.tz[0];
+        self.torque_z[1] += o.tz[1];
+        self.dropped += o.dropped as u64;
+        if self.log {
+            for &(kind, vn, vt) in &o.onsets[..o.n_onsets as usize] {
+                self.onsets.push(Onset {
+                    kind: kind_of(kind),
+                    vn,
+                    vt,
+                    m_eff: mass_kg,
+                });
+            }
+            for &(kind, md, st, vn) in &o.ended[..o.n_ended as usize] {
+                self.ended.push(Ended {
+                    kind: kind_of(kind),
+                    max_delta: md,
+                    steps: st,
+                    onset_vn: vn,
+                });
+            }
+        }
     }
 }
 

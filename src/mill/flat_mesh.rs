@@ -1,0 +1,189 @@
+//! A flat copy of a [`MeshGrid`]'s triangles for the mill's per-bead wall query: every triangle
+//! with its bounding box and unit normal in one contiguous array, so that a bead's candidate
+//! triangles are read without chasing each region's vectors (the mill's wall phase was bound by
+//! those cache misses).
+//!
+//! [`FlatMesh::touch_entries`] gives what [`MeshGrid::touch_entries`] gives, bit for bit: the same
+//! bounding-box cull, the same closest point ([`closest_point_on_triangle`]) and the same choice
+//! of the closest triangle per region; when that triangle's closest feature is its face, the
+//! contact is the plane contact, computed here from the same normal (the formula of
+//! `dem::mesh`); on an edge or a vertex (region boundaries, shared features) it asks the region
+//! itself ([`crate::dem::mesh::MeshRegion::touch_among`]) over the same candidates. Why not in
+//! `src/dem`: the engine's mesh keeps its own layout; this is the mill's hot path only.
+
+use crate::dem::mesh::{closest_point_on_triangle, Feature, Triangle};
+use crate::dem::mesh_grid::{MeshContact, MeshGrid};
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// One triangle with what the query reads of it.
+#[derive(Debug, Clone, Copy)]
+struct FlatTri {
+    /// Vertices (m, body frame).
+    tri: Triangle,
+    /// Bounding box, lower and upper corner (m).
+    lo: [f64; 3],
+    hi: [f64; 3],
+    /// Unit normal, right-handed from the vertex order (as `dem::mesh`).
+    normal: V3,
+}
+
+/// The triangles of a [`MeshGrid`] in one array, indexed by region start + triangle.
+#[derive(Debug, Clone)]
+pub struct FlatMesh {
+    /// Index of each region's first triangle in `tris`.
+    start: Vec<u32>,
+    tris: Vec<FlatTri>,
+}
+
+impl FlatMesh {
+    /// The flat copy of `grid`'s regions.
+    pub fn new(grid: &MeshGrid) -> Self {
+        let mut start = Vec::with_capacity(grid.regions.len());
+        let mut tris = Vec::with_capacity(grid.n_triangles);
+        for reg in &grid.regions {
+            start.push(tris.len() as u32);
+            for t in &reg.triangles {
+                let lo = [0, 1, 2].map(|a| t[0][a].min(t[1][a]).min(t[2][a]));
+                let hi = [0, 1, 2].map(|a| t[0][a].max(t[1][a]).max(t[2][a]));
+                tris.push(FlatTri {
+                    tri: *t,
+                    lo,
+                    hi,
+                    normal: (t[1] - t[0]).cross(&(t[2] - t[0])).normalize(),
+                });
+            }
+        }
+        Self { start, tris }
+    }
+
+    /// As [`MeshGrid::touch_entries`] of `grid` (the mesh this was made from): the contacts of a
+    /// sphere at `x` of radius `r` (m, body frame) among `list` ((region, triangle), increasing,
+    /// holding every triangle within `r` of `x`), written to `out`; returns their count.
+    #[inline]
+    pub fn touch_entries(
+        &self,
+        grid: &MeshGrid,
+        x: &V3,
+        r: f64,
+        list: &[(u32, u32)],
+        out: &mut [MeshContact],
+    ) -> usize {
+        let mut n = 0;
+        let mut k = 0;
+        while k < list.len() && n < out.len() {
+            let g = list[k].0;
+            let mut e = k;
+            while e < list.len() && list[e].0 == g {
+                e += 1;
+            }
+            let base = self.start[g as usize] as usize;
+            // The region's closest triangle among the candidates (first on ties), as
+            // `MeshRegion::touch_among`.
+            let mut best: Option<(f64, usize, Feature)> = None;
+            for &(_, t) in &list[k..e] {
+                let ft = &self.tris[base + t as usize];
+                if (0..3).any(|a| x[a] + r < ft.lo[a] || x[a] - r > ft.hi[a]) {
+                    continue;
+                }
+                let (cp, f) = closest_point_on_triangle(x, &ft.tri);
+                let d2 = (x - cp).norm_squared();
+                if d2 < r * r && best.is_none_or(|b| d2 < b.0) {
+                    best = Some((d2, t as usize, f));
+                }
+            }
+            let hit = match best {
+                None => None,
+                Some((_, t, Feature::Face)) => {
+                    // Exactly the plane contact.
+                    let ft = &self.tris[base + t];
+                    let nr = ft.normal;
+                    let s = (x - ft.tri[0]).dot(&nr);
+                    let (nr, dist) = if s >= 0.0 { (nr, s) } else { (-nr, -s) };
+                    (r - dist > 0.0).then_some((nr, r - dist))
+                }
+                Some(_) => grid.regions[g as usize].touch_among(
+                    x,
+                    r,
+                    list[k..e].iter().map(|&(_, t)| t as usize),
+                ),
+            };
+            if let Some((normal, delta_m)) = hit {
+                out[n] = MeshContact {
+                    region: g,
+                    normal,
+                    delta_m,
+                };
+                n += 1;
+            }
+            k = e;
+        }
+        n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mill::geometry::AnalyticGeometry;
+
+    #[test]
+    fn flat_mesh_query_is_the_grid_query_bit_for_bit() {
+        // The analytic stirrer (shaft, discs: faces, rims, edges, shared features) against
+        // random spheres near it: the same contacts, normals and overlaps as the grid's own
+        // query over the same candidate lists.
+        let geo = AnalyticGeometry {
+            chamber_diameter_m: 0.08,
+            chamber_length_m: 0.04,
+            shaft_diameter_m: 0.02,
+            disc_diameter_m: 0.064,
+            disc_thickness_m: 0.005,
+            disc_z_m: vec![0.0125, 0.0275],
+            n_theta: 32,
+        };
+        let r = 0.001;
+        for tris in [geo.stirrer(), geo.chamber()] {
+            let grid = MeshGrid::new(&tris, r, r).unwrap();
+            let wide = grid.with_reach(1.5 * r);
+            let flat = FlatMesh::new(&grid);
+            let zero = MeshContact {
+                region: 0,
+                normal: V3::zeros(),
+                delta_m: 0.0,
+            };
+            let mut s = 7u64;
+            let mut rnd = || {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut hits = 0;
+            for _ in 0..20000 {
+                let x = V3::new(
+                    0.084 * rnd() - 0.042,
+                    0.084 * rnd() - 0.042,
+                    0.042 * rnd() - 0.001,
+                );
+                let mut cand = [(0u32, 0u32); 64];
+                let Some(m) = wide.gather(&x, 1.5 * r, &mut cand) else {
+                    continue;
+                };
+                let (mut a, mut b) = ([zero; 6], [zero; 6]);
+                let na = grid.touch_entries(&x, r, &cand[..m], &mut a);
+                let nb = flat.touch_entries(&grid, &x, r, &cand[..m], &mut b);
+                assert_eq!(na, nb, "at {x:?}");
+                for (c, d) in a[..na].iter().zip(&b[..nb]) {
+                    assert_eq!(
+                        (c.region, c.normal, c.delta_m),
+                        (d.region, d.normal, d.delta_m)
+                    );
+                }
+                hits += na;
+            }
+            // The spheres hit faces, edges and corners often enough to test every branch.
+            assert!(hits > 1000, "{hits} contacts");
+        }
+    }
+}
