@@ -27,6 +27,9 @@ struct FlatTri {
     hi: [f64; 3],
     /// Unit normal, right-handed from the vertex order (as `dem::mesh`).
     normal: V3,
+    /// Region of the grid, and the triangle's index within it.
+    region: u32,
+    local: u32,
 }
 
 /// The triangles of a [`MeshGrid`] in one array, indexed by region start + triangle.
@@ -42,9 +45,9 @@ impl FlatMesh {
     pub fn new(grid: &MeshGrid) -> Self {
         let mut start = Vec::with_capacity(grid.regions.len());
         let mut tris = Vec::with_capacity(grid.n_triangles);
-        for reg in &grid.regions {
+        for (g, reg) in grid.regions.iter().enumerate() {
             start.push(tris.len() as u32);
-            for t in &reg.triangles {
+            for (k, t) in reg.triangles.iter().enumerate() {
                 let lo = [0, 1, 2].map(|a| t[0][a].min(t[1][a]).min(t[2][a]));
                 let hi = [0, 1, 2].map(|a| t[0][a].max(t[1][a]).max(t[2][a]));
                 tris.push(FlatTri {
@@ -52,52 +55,60 @@ impl FlatMesh {
                     lo,
                     hi,
                     normal: (t[1] - t[0]).cross(&(t[2] - t[0])).normalize(),
+                    region: g as u32,
+                    local: k as u32,
                 });
             }
         }
         Self { start, tris }
     }
 
+    /// The flat index of triangle `t` of region `g`.
+    #[inline]
+    pub fn index(&self, g: u32, t: u32) -> u32 {
+        self.start[g as usize] + t
+    }
+
     /// As [`MeshGrid::touch_entries`] of `grid` (the mesh this was made from): the contacts of a
-    /// sphere at `x` of radius `r` (m, body frame) among `list` ((region, triangle), increasing,
-    /// holding every triangle within `r` of `x`), written to `out`; returns their count.
+    /// sphere at `x` of radius `r` (m, body frame) among `list` (flat indices, see
+    /// [`FlatMesh::index`], increasing, holding every triangle within `r` of `x`), written to `out`; returns their count.
     #[inline]
     pub fn touch_entries(
         &self,
         grid: &MeshGrid,
         x: &V3,
         r: f64,
-        list: &[(u32, u32)],
+        list: &[u32],
         out: &mut [MeshContact],
     ) -> usize {
         let mut n = 0;
         let mut k = 0;
         while k < list.len() && n < out.len() {
-            let g = list[k].0;
+            let g = self.tris[list[k] as usize].region;
             let mut e = k;
-            while e < list.len() && list[e].0 == g {
-                e += 1;
-            }
-            let base = self.start[g as usize] as usize;
             // The region's closest triangle among the candidates (first on ties), as
             // `MeshRegion::touch_among`.
             let mut best: Option<(f64, usize, Feature)> = None;
-            for &(_, t) in &list[k..e] {
-                let ft = &self.tris[base + t as usize];
+            while e < list.len() {
+                let ft = &self.tris[list[e] as usize];
+                if ft.region != g {
+                    break;
+                }
+                e += 1;
                 if (0..3).any(|a| x[a] + r < ft.lo[a] || x[a] - r > ft.hi[a]) {
                     continue;
                 }
                 let (cp, f) = closest_point_on_triangle(x, &ft.tri);
                 let d2 = (x - cp).norm_squared();
                 if d2 < r * r && best.is_none_or(|b| d2 < b.0) {
-                    best = Some((d2, t as usize, f));
+                    best = Some((d2, list[e - 1] as usize, f));
                 }
             }
             let hit = match best {
                 None => None,
                 Some((_, t, Feature::Face)) => {
                     // Exactly the plane contact.
-                    let ft = &self.tris[base + t];
+                    let ft = &self.tris[t];
                     let nr = ft.normal;
                     let s = (x - ft.tri[0]).dot(&nr);
                     let (nr, dist) = if s >= 0.0 { (nr, s) } else { (-nr, -s) };
@@ -106,7 +117,9 @@ impl FlatMesh {
                 Some(_) => grid.regions[g as usize].touch_among(
                     x,
                     r,
-                    list[k..e].iter().map(|&(_, t)| t as usize),
+                    list[k..e]
+                        .iter()
+                        .map(|&t| self.tris[t as usize].local as usize),
                 ),
             };
             if let Some((normal, delta_m)) = hit {
@@ -172,7 +185,8 @@ mod tests {
                 };
                 let (mut a, mut b) = ([zero; 6], [zero; 6]);
                 let na = grid.touch_entries(&x, r, &cand[..m], &mut a);
-                let nb = flat.touch_entries(&grid, &x, r, &cand[..m], &mut b);
+                let idx: Vec<u32> = cand[..m].iter().map(|&(g, t)| flat.index(g, t)).collect();
+                let nb = flat.touch_entries(&grid, &x, r, &idx, &mut b);
                 assert_eq!(na, nb, "at {x:?}");
                 for (c, d) in a[..na].iter().zip(&b[..nb]) {
                     assert_eq!(

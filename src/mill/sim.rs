@@ -34,10 +34,27 @@ pub const MAX_WALL_CONTACTS: usize = 6;
 /// the grid cell every step instead.
 const WALL_CANDIDATES: usize = 10;
 
-/// A bead's candidate triangles of one body, (region, triangle) increasing: every triangle
-/// within the bead radius plus the wall skin of where the bead was when the list was made (body
-/// frame).
-type WallCandidates = [(u32, u32); WALL_CANDIDATES];
+/// A bead's wall contact keys and candidate triangles, read only for beads near a wall; one
+/// cache line for the keys and the chamber's candidates, a second for the stirrer's.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[repr(C, align(64))]
+struct WallLists {
+    /// Per held contact (slot): `body << 24 | region`, `u32::MAX` when empty.
+    keys: [u32; MAX_WALL_CONTACTS],
+    /// Per body: candidate triangles (flat indices of [`FlatMesh`], increasing): every triangle
+    /// within the bead radius plus the wall skin of where the bead was when the list was made
+    /// (body frame).
+    cand: [[u32; WALL_CANDIDATES]; 2],
+}
+
+impl Default for WallLists {
+    fn default() -> Self {
+        Self {
+            keys: [u32::MAX; MAX_WALL_CONTACTS],
+            cand: [[0; WALL_CANDIDATES]; 2],
+        }
+    }
+}
 
 /// What the wall phase reads of every bead every step, kept small (the per-bead contact slots
 /// and candidate lists are read only for beads near a wall).
@@ -135,8 +152,9 @@ pub struct Body {
     pub kind: ContactKind,
 }
 
-/// State of one contact (bead-bead or bead-wall) kept for its lifetime.
+/// State of one contact (bead-bead or bead-wall) kept for its lifetime; one cache line.
 #[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
 pub struct ContactState {
     /// Tangential history.
     pub hist: ContactHistory,
@@ -148,24 +166,6 @@ pub struct ContactState {
     pub max_delta: f64,
     /// Step of onset.
     pub onset_step: u64,
-}
-
-/// A wall contact slot of a bead: which body and region, and the contact state.
-#[derive(Debug, Clone, Copy)]
-pub struct WallSlot {
-    /// `body << 24 | region`, or `u32::MAX` when empty.
-    pub key: u32,
-    /// State.
-    pub state: ContactState,
-}
-
-impl Default for WallSlot {
-    fn default() -> Self {
-        Self {
-            key: u32::MAX,
-            state: ContactState::default(),
-        }
-    }
 }
 
 /// An onset: a contact that began this step, with its relative velocities (m/s).
@@ -244,12 +244,13 @@ pub struct MillSim {
     pair_touch: Vec<u8>,
     touching: Vec<u32>,
     pair_force: Vec<PairForce>,
-    wall_slots: Vec<[WallSlot; MAX_WALL_CONTACTS]>,
+    /// Per bead: the states of its wall contacts (slots, keys in `wall_lists`).
+    wall_states: Vec<[ContactState; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,
     /// Per bead: clearances, candidate counts, contacts held.
     wall_meta: Vec<WallMeta>,
-    /// Per bead and body: the candidate triangles.
-    wall_cand: Vec<[WallCandidates; 2]>,
+    /// Per bead: wall contact keys and candidate triangles.
+    wall_lists: Vec<WallLists>,
     /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
     clear_grids: Vec<MeshGrid>,
     /// Per body: its triangles in one array, for the per-bead queries.
@@ -334,10 +335,10 @@ impl MillSim {
             pair_touch: Vec::new(),
             touching: Vec::new(),
             pair_force: Vec::new(),
-            wall_slots: vec![[WallSlot::default(); MAX_WALL_CONTACTS]; n],
+            wall_states: vec![[ContactState::default(); MAX_WALL_CONTACTS]; n],
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
-            wall_cand: vec![[[(0, 0); WALL_CANDIDATES]; 2]; n],
+            wall_lists: vec![WallLists::default(); n],
             clear_grids,
             flat_meshes,
             wall_skin_m,
@@ -399,9 +400,9 @@ impl MillSim {
         apply(&mut q.radius, &perm);
         apply(&mut q.mass, &perm);
         apply(&mut q.motion, &perm);
-        apply(&mut self.wall_slots, &perm);
+        apply(&mut self.wall_states, &perm);
         apply(&mut self.wall_meta, &perm);
-        apply(&mut self.wall_cand, &perm);
+        apply(&mut self.wall_lists, &perm);
         apply(&mut self.ids, &perm);
         // Pair states under the new indices, sorted, so the rebuild's merge finds them.
         let mut moved: Vec<((u32, u32), ContactState, u32)> = self
@@ -700,7 +701,11 @@ impl MillSim {
                     .enumerate()
                     .for_each(|(c, outs)| {
                         for (j, o) in outs.iter_mut().enumerate() {
-                            eval(c * CHUNK + j, o);
+                            let t = c * CHUNK + j;
+                            if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
+                                prefetch(states.get().wrapping_add(k as usize));
+                            }
+                            eval(t, o);
                         }
                     });
                 for (t, o) in self.pair_force.iter().enumerate() {
@@ -711,6 +716,9 @@ impl MillSim {
                 // arithmetic in the same order), without the buffer.
                 let mut o = PairForce::default();
                 for t in 0..nt {
+                    if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
+                        prefetch(states.get().wrapping_add(k as usize));
+                    }
                     eval(t, &mut o);
                     sum(t, &o, force, torque);
                 }
@@ -742,10 +750,10 @@ impl MillSim {
             let flat = &self.flat_meshes;
             let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
-                            slots: &mut [WallSlot; MAX_WALL_CONTACTS],
+                            states: &mut [ContactState; MAX_WALL_CONTACTS],
                             out: &mut BeadWallOut,
                             meta: &mut WallMeta,
-                            cand: &mut [WallCandidates; 2]| {
+                            lists: &mut WallLists| {
                 meta.busy = 0;
                 let x = pos[k];
                 let r = radius[k];
@@ -787,8 +795,12 @@ impl MillSim {
                         V3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z)
                     };
                     if renew[b] {
-                        match clear_grids[b].gather(&xb, r + skin_w, &mut cand[b]) {
+                        let mut gc = [(0u32, 0u32); WALL_CANDIDATES];
+                        match clear_grids[b].gather(&xb, r + skin_w, &mut gc) {
                             Some(m) => {
+                                for (c, &(g, t)) in lists.cand[b].iter_mut().zip(&gc[..m]) {
+                                    *c = flat[b].index(g, t);
+                                }
                                 meta.n_cand[b] = m as u8;
                                 meta.clear[b] = skin_w;
                             }
@@ -802,7 +814,7 @@ impl MillSim {
                     if nc == 0 {
                         continue;
                     }
-                    let cb = &cand[b];
+                    let cb = &lists.cand[b];
                     let query = |o: &mut [MeshContact]| {
                         if nc == u8::MAX {
                             body.grid.touch(&xb, r, o)
@@ -829,7 +841,8 @@ impl MillSim {
                 out.n_ended = 0;
                 out.dropped = dropped;
                 let held = meta.held as usize;
-                let mut fresh = [WallSlot::default(); MAX_WALL_CONTACTS];
+                let mut fresh_key = [u32::MAX; MAX_WALL_CONTACTS];
+                let mut fresh = [ContactState::default(); MAX_WALL_CONTACTS];
                 let mut f_sum = V3::zeros();
                 let mut t_sum = V3::zeros();
                 let mut q = 0;
@@ -851,10 +864,10 @@ impl MillSim {
                             w_lever: (r - 0.5 * fc.delta_m) * om[k],
                         };
                         let key = ((b as u32) << 24) | fc.region;
-                        let mut st = slots[..held]
+                        let mut st = lists.keys[..held]
                             .iter()
-                            .find(|w| w.key == key)
-                            .map(|w| w.state)
+                            .position(|&w| w == key)
+                            .map(|i| states[i])
                             .unwrap_or_default();
                         if !st.hist.is_active() {
                             let vn = -g.v_rel.dot(&nrm);
@@ -874,31 +887,29 @@ impl MillSim {
                         t_sum -= (r - 0.5 * fc.delta_m) * nrm.cross(&cf.tangential);
                         // Torque on the body about the origin from the force on it at cp.
                         out.tz[b] += -(cp.x * cf.force.y - cp.y * cf.force.x);
-                        fresh[q] = WallSlot { key, state: st };
+                        fresh_key[q] = key;
+                        fresh[q] = st;
                         q += 1;
                     }
                 }
                 // Contacts that ended.
-                for w in &slots[..meta.held as usize] {
-                    if w.key == u32::MAX {
+                for (&w, ws) in lists.keys[..held].iter().zip(&states[..held]) {
+                    if w == u32::MAX {
                         break;
                     }
-                    if !fresh[..q].iter().any(|f| f.key == w.key) {
+                    if !fresh_key[..q].contains(&w) {
                         let i = out.n_ended as usize;
-                        let kind = bodies[(w.key >> 24) as usize].kind as u8;
-                        out.ended[i] = (
-                            kind,
-                            w.state.max_delta,
-                            step - w.state.onset_step,
-                            w.state.onset_vn,
-                        );
+                        let kind = bodies[(w >> 24) as usize].kind as u8;
+                        out.ended[i] = (kind, ws.max_delta, step - ws.onset_step, ws.onset_vn);
                         out.n_ended += 1;
                     }
                 }
                 // Only the slots in use change (the rest stay empty).
-                slots[..q].copy_from_slice(&fresh[..q]);
-                for w in slots.iter_mut().take(held).skip(q) {
-                    *w = WallSlot::default();
+                lists.keys[..q].copy_from_slice(&fresh_key[..q]);
+                states[..q].copy_from_slice(&fresh[..q]);
+                for i in q..held {
+                    lists.keys[i] = u32::MAX;
+                    states[i] = ContactState::default();
                 }
                 meta.held = q as u8;
                 if q > 0 {
@@ -918,11 +929,11 @@ impl MillSim {
                 ended: &mut self.ended,
             };
             if n >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
-                self.wall_slots
+                self.wall_states
                     .par_chunks_mut(CHUNK)
                     .zip(self.wall_out.par_chunks_mut(CHUNK))
                     .zip(self.wall_meta.par_chunks_mut(CHUNK))
-                    .zip(self.wall_cand.par_chunks_mut(CHUNK))
+                    .zip(self.wall_lists.par_chunks_mut(CHUNK))
                     .enumerate()
                     .for_each(|(c, (((sl, ou), me), ca))| {
                         for (j, (((s, o), m), a)) in sl
@@ -943,13 +954,22 @@ impl MillSim {
                 // order, so the same sums), from one scratch entry that stays in cache.
                 let mut o = BeadWallOut::default();
                 for k in 0..n {
+                    if let Some(m) = self.wall_meta.get(k + PREFETCH_AHEAD) {
+                        let a = k + PREFETCH_AHEAD;
+                        if m.n_cand != [0, 0] || m.clear[0] <= 0.0 || m.clear[1] <= 0.0 {
+                            prefetch(self.wall_lists.as_ptr().wrapping_add(a));
+                        }
+                        if m.held > 0 {
+                            prefetch(self.wall_states.as_ptr().wrapping_add(a));
+                        }
+                    }
                     let m = &mut self.wall_meta[k];
                     per_bead(
                         k,
-                        &mut self.wall_slots[k],
+                        &mut self.wall_states[k],
                         &mut o,
                         m,
-                        &mut self.wall_cand[k],
+                        &mut self.wall_lists[k],
                     );
                     acc.add(m.busy, &o, mass[k]);
                 }
@@ -1108,6 +1128,22 @@ impl WallSums<'_> {
             }
         }
     }
+}
+
+/// Items ahead of the current one whose scattered data (contact states, wall lists) the loops
+/// ask the cache for.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Asks the cache for the line at `p` (a hint: no effect on results, never faults).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing architecturally and does not fault on any address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 fn kind_of(k: u8) -> ContactKind {
