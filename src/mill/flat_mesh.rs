@@ -32,12 +32,19 @@ struct FlatTri {
     local: u32,
 }
 
-/// The triangles of a [`MeshGrid`] in one array, indexed by region start + triangle.
+/// The triangles of a [`MeshGrid`] in one array, indexed by region start + triangle, and the
+/// mesh's profile about the z axis.
 #[derive(Debug, Clone)]
 pub struct FlatMesh {
     /// Index of each region's first triangle in `tris`.
     start: Vec<u32>,
     tris: Vec<FlatTri>,
+    /// Profile about the z axis: the lowest bin's lower edge and the bin height (m).
+    prof_z0: f64,
+    prof_dz: f64,
+    /// Per z bin: the largest distance from the z axis of any triangle reaching into the bin
+    /// (m; negative for none).
+    prof_r: Vec<f64>,
 }
 
 impl FlatMesh {
@@ -60,7 +67,57 @@ impl FlatMesh {
                 });
             }
         }
-        Self { start, tris }
+        // Bins of half a grid cell along z; a triangle's largest distance from the axis is at
+        // a vertex (the distance is convex).
+        let (mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for t in &tris {
+            z0 = z0.min(t.lo[2]);
+            z1 = z1.max(t.hi[2]);
+        }
+        let dz = 0.5 * grid.cell_m();
+        let bins = (((z1 - z0) / dz).floor() as usize + 1).min(1 << 20);
+        let mut prof_r = vec![-1.0f64; bins];
+        for t in &tris {
+            let rv = t.tri.iter().map(|v| v.x.hypot(v.y)).fold(0.0, f64::max);
+            let b0 = (((t.lo[2] - z0) / dz).floor() as usize).min(bins - 1);
+            let b1 = (((t.hi[2] - z0) / dz).floor() as usize).min(bins - 1);
+            for r in &mut prof_r[b0..=b1] {
+                *r = r.max(rv);
+            }
+        }
+        Self {
+            start,
+            tris,
+            prof_z0: z0,
+            prof_dz: dz,
+            prof_r,
+        }
+    }
+
+    /// A lower bound (m) of the distance from a point at distance `rho` from the z axis and at
+    /// height `z` (m, body frame) to every triangle, from the mesh's profile about the axis, up
+    /// to `cap` (m; returned when the mesh is farther). It does not change when the mesh turns
+    /// about the z axis.
+    pub fn axial_clearance(&self, rho: f64, z: f64, cap: f64) -> f64 {
+        let (z0, dz) = (self.prof_z0, self.prof_dz);
+        let nb = self.prof_r.len();
+        let lo = ((z - cap - z0) / dz).floor().max(0.0);
+        let hi = ((z + cap - z0) / dz).floor();
+        if !(hi >= 0.0 && lo < nb as f64) {
+            return cap;
+        }
+        let (lo, hi) = (lo as usize, (hi as usize).min(nb - 1));
+        let mut d2 = cap * cap;
+        for (b, &rb) in self.prof_r.iter().enumerate().take(hi + 1).skip(lo) {
+            if rb < 0.0 {
+                continue;
+            }
+            let zb = z0 + b as f64 * dz;
+            let ez = (zb - z).max(z - (zb + dz)).max(0.0);
+            let er = (rho - rb).max(0.0);
+            d2 = d2.min(er * er + ez * ez);
+        }
+        d2.sqrt()
     }
 
     /// The flat index of triangle `t` of region `g`.
@@ -198,6 +255,27 @@ mod tests {
             }
             // The spheres hit faces, edges and corners often enough to test every branch.
             assert!(hits > 1000, "{hits} contacts");
+            // The axial clearance is a lower bound of the distance to every triangle, however
+            // the mesh is turned about z (checked against the closest points of all triangles).
+            for _ in 0..300 {
+                let x = V3::new(
+                    0.09 * rnd() - 0.045,
+                    0.09 * rnd() - 0.045,
+                    0.05 * rnd() - 0.005,
+                );
+                let rho = x.x.hypot(x.y);
+                let c = flat.axial_clearance(rho, x.z, 0.01);
+                for turn in [0.0, 0.3, 2.0] {
+                    let (cs, sn) = (f64::cos(turn), f64::sin(turn));
+                    let xb = V3::new(cs * x.x + sn * x.y, -sn * x.x + cs * x.y, x.z);
+                    let d = tris
+                        .iter()
+                        .map(|t| (xb - closest_point_on_triangle(&xb, t).0).norm())
+                        .fold(f64::INFINITY, f64::min);
+                    // 1e-12 m: round-off of the rotation and the hypot.
+                    assert!(c <= d + 1e-12, "clearance {c} > distance {d} at {x:?}");
+                }
+            }
         }
     }
 }

@@ -65,6 +65,9 @@ struct WallMeta {
     clear: [f64; 2],
     /// Per body: candidates in use; `u8::MAX` = too many, query the grid cell.
     n_cand: [u8; 2],
+    /// Per body: `clear` is from the body's profile about its axis, so its turning does not
+    /// use it up (see [`FlatMesh::axial_clearance`]).
+    axial: [bool; 2],
     /// Wall contacts held (slots in use).
     held: u8,
     /// This step: 0 = skipped every mesh, 1 = looked without contact or event, 2 = its
@@ -257,8 +260,10 @@ pub struct MillSim {
     flat_meshes: Vec<FlatMesh>,
     /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
     /// where it was (body frame) and looks only at them until it has moved this far relative to
-    /// the body; a bead without any skips the body. Skipped triangles could not touch: the
-    /// results do not change.
+    /// the body; a bead without any skips the body. A bead farther than the skin from a
+    /// turning body's profile about its axis skips it until it has moved that far (the turning
+    /// does not count). Skipped triangles could not touch: the results do not change. Zero
+    /// turns both off (every bead queries every mesh every step).
     pub wall_skin_m: f64,
     /// Time step (s).
     pub dt: f64,
@@ -765,7 +770,12 @@ impl MillSim {
                 let mut renew = [false; 2];
                 let mut any = false;
                 for (b, body) in bodies.iter().enumerate() {
-                    meta.clear[b] -= moved + body.omega_z.abs() * dt * rho;
+                    let turn = if meta.axial[b] {
+                        0.0
+                    } else {
+                        body.omega_z.abs() * dt * rho
+                    };
+                    meta.clear[b] -= moved + turn;
                     renew[b] = meta.clear[b] <= 0.0;
                     any |= renew[b] || meta.n_cand[b] > 0;
                 }
@@ -794,7 +804,23 @@ impl MillSim {
                     } else {
                         V3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z)
                     };
+                    // A bead far from a turning body's profile about its axis keeps clear of it
+                    // for as long as it moves less than that distance: no gather, no turn.
+                    // (A zero skin turns every shortcut off: the reference of the tests.)
+                    let ax = if renew[b] && body.omega_z != 0.0 && skin_w > 0.0 {
+                        // 1e-9 m covers round-off.
+                        flat[b].axial_clearance(rho, x.z, r + AXIAL_CAP_M) - r - 1e-9
+                    } else {
+                        0.0
+                    };
+                    if renew[b] && ax > skin_w {
+                        meta.n_cand[b] = 0;
+                        meta.clear[b] = ax;
+                        meta.axial[b] = true;
+                        continue;
+                    }
                     if renew[b] {
+                        meta.axial[b] = false;
                         let mut gc = [(0u32, 0u32); WALL_CANDIDATES];
                         match clear_grids[b].gather(&xb, r + skin_w, &mut gc) {
                             Some(m) => {
@@ -1129,6 +1155,9 @@ impl WallSums<'_> {
         }
     }
 }
+
+/// Farthest clearance (m) taken from a turning body's axial profile.
+const AXIAL_CAP_M: f64 = 0.005;
 
 /// Items ahead of the current one whose scattered data (contact states, wall lists) the loops
 /// ask the cache for.
