@@ -933,9 +933,9 @@ impl MillSim {
                 // Only the slots in use change (the rest stay empty).
                 lists.keys[..q].copy_from_slice(&fresh_key[..q]);
                 states[..q].copy_from_slice(&fresh[..q]);
-                for i in q..held {
-                    lists.keys[i] = u32::MAX;
-                    states[i] = ContactState::default();
+                for (w, ws) in lists.keys[q..held].iter_mut().zip(&mut states[q..held]) {
+                    *w = u32::MAX;
+                    *ws = ContactState::default();
                 }
                 meta.held = q as u8;
                 if q > 0 {
@@ -972,14 +972,14 @@ impl MillSim {
                             per_bead(c * CHUNK + j, s, o, m, a);
                         }
                     });
-                for k in 0..n {
-                    acc.add(self.wall_meta[k].busy, &self.wall_out[k], mass[k]);
+                for (k, &mk) in mass.iter().enumerate() {
+                    acc.add(self.wall_meta[k].busy, &self.wall_out[k], mk);
                 }
             } else {
                 // One thread: each bead's output is summed as soon as it is made (the same
                 // order, so the same sums), from one scratch entry that stays in cache.
                 let mut o = BeadWallOut::default();
-                for k in 0..n {
+                for (k, &mk) in mass.iter().enumerate() {
                     if let Some(m) = self.wall_meta.get(k + PREFETCH_AHEAD) {
                         let a = k + PREFETCH_AHEAD;
                         if m.n_cand != [0, 0] || m.clear[0] <= 0.0 || m.clear[1] <= 0.0 {
@@ -997,7 +997,7 @@ impl MillSim {
                         m,
                         &mut self.wall_lists[k],
                     );
-                    acc.add(m.busy, &o, mass[k]);
+                    acc.add(m.busy, &o, mk);
                 }
             }
             self.body_torque_z = acc.torque_z;
