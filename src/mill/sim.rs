@@ -933,7 +933,8 @@ impl MillSim {
                 // Only the slots in use change (the rest stay empty).
                 lists.keys[..q].copy_from_slice(&fresh_key[..q]);
                 states[..q].copy_from_slice(&fresh[..q]);
-                for (w, ws) in lists.keys[q..held].iter_mut().zip(&mut states[q..held]) {
+                let old = lists.keys.iter_mut().zip(states.iter_mut());
+                for (w, ws) in old.take(held).skip(q) {
                     *w = u32::MAX;
                     *ws = ContactState::default();
                 }
