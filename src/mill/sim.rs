@@ -247,6 +247,8 @@ pub struct MillSim {
     pair_touch: Vec<u8>,
     touching: Vec<u32>,
     pair_force: Vec<PairForce>,
+    /// Scratch of the neighbour rebuild (pairs, states, last samples; empty between rebuilds).
+    spare_pair_lists: (Vec<(u32, u32)>, Vec<ContactState>, Vec<u32>),
     /// Per bead: the states of its wall contacts (slots, keys in `wall_lists`).
     wall_states: Vec<[ContactState; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,
@@ -340,6 +342,7 @@ impl MillSim {
             pair_touch: Vec::new(),
             touching: Vec::new(),
             pair_force: Vec::new(),
+            spare_pair_lists: Default::default(),
             wall_states: vec![[ContactState::default(); MAX_WALL_CONTACTS]; n],
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
@@ -440,9 +443,14 @@ impl MillSim {
     }
 
     fn rebuild_neighbors(&mut self) {
-        let old_pairs = std::mem::take(&mut self.neighbors.pairs);
-        let old_state = std::mem::take(&mut self.pair_state);
-        let old_sample = std::mem::take(&mut self.pair_last_sample);
+        // The previous lists become the spares of the next rebuild: no allocation once the
+        // buffers have grown to the bed's pair count.
+        let (sp, ss, sl) = std::mem::take(&mut self.spare_pair_lists);
+        let mut old_pairs = std::mem::replace(&mut self.neighbors.pairs, sp);
+        let mut old_state = std::mem::replace(&mut self.pair_state, ss);
+        let mut old_sample = std::mem::replace(&mut self.pair_last_sample, sl);
+        self.pair_state.clear();
+        self.pair_last_sample.clear();
         let p = &self.particles;
         self.neighbors.rebuild(&p.pos, &p.radius, |_, _| false);
         // Both lists are sorted: carry the states over by a merge.
@@ -465,6 +473,10 @@ impl MillSim {
         self.pair_touch.clear();
         self.pair_touch
             .extend(self.pair_state.iter().map(|s| s.hist.is_active() as u8));
+        old_pairs.clear();
+        old_state.clear();
+        old_sample.clear();
+        self.spare_pair_lists = (old_pairs, old_state, old_sample);
     }
 
     /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a
