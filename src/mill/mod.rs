@@ -11,6 +11,7 @@
 
 pub mod checkpoint;
 pub mod contact;
+pub mod flat_mesh;
 pub mod geometry;
 pub mod scene;
 pub mod sim;

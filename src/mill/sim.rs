@@ -13,6 +13,7 @@
 //! fixed order.
 
 use super::contact::LeanHertz;
+use super::flat_mesh::FlatMesh;
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -33,10 +34,27 @@ pub const MAX_WALL_CONTACTS: usize = 6;
 /// the grid cell every step instead.
 const WALL_CANDIDATES: usize = 10;
 
-/// A bead's candidate triangles of one body, (region, triangle) increasing: every triangle
-/// within the bead radius plus the wall skin of where the bead was when the list was made (body
-/// frame).
-type WallCandidates = [(u32, u32); WALL_CANDIDATES];
+/// A bead's wall contact keys and candidate triangles, read only for beads near a wall; one
+/// cache line for the keys and the chamber's candidates, a second for the stirrer's.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[repr(C, align(64))]
+struct WallLists {
+    /// Per held contact (slot): `body << 24 | region`, `u32::MAX` when empty.
+    keys: [u32; MAX_WALL_CONTACTS],
+    /// Per body: candidate triangles (flat indices of [`FlatMesh`], increasing): every triangle
+    /// within the bead radius plus the wall skin of where the bead was when the list was made
+    /// (body frame).
+    cand: [[u32; WALL_CANDIDATES]; 2],
+}
+
+impl Default for WallLists {
+    fn default() -> Self {
+        Self {
+            keys: [u32::MAX; MAX_WALL_CONTACTS],
+            cand: [[0; WALL_CANDIDATES]; 2],
+        }
+    }
+}
 
 /// What the wall phase reads of every bead every step, kept small (the per-bead contact slots
 /// and candidate lists are read only for beads near a wall).
@@ -47,6 +65,9 @@ struct WallMeta {
     clear: [f64; 2],
     /// Per body: candidates in use; `u8::MAX` = too many, query the grid cell.
     n_cand: [u8; 2],
+    /// Per body: `clear` is from the body's profile about its axis, so its turning does not
+    /// use it up (see [`FlatMesh::axial_clearance`]).
+    axial: [bool; 2],
     /// Wall contacts held (slots in use).
     held: u8,
     /// This step: 0 = skipped every mesh, 1 = looked without contact or event, 2 = its
@@ -134,8 +155,9 @@ pub struct Body {
     pub kind: ContactKind,
 }
 
-/// State of one contact (bead-bead or bead-wall) kept for its lifetime.
+/// State of one contact (bead-bead or bead-wall) kept for its lifetime; one cache line.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
+#[repr(align(64))]
 pub struct ContactState {
     /// Tangential history.
     pub hist: ContactHistory,
@@ -147,24 +169,6 @@ pub struct ContactState {
     pub max_delta: f64,
     /// Step of onset.
     pub onset_step: u64,
-}
-
-/// A wall contact slot of a bead: which body and region, and the contact state.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-pub struct WallSlot {
-    /// `body << 24 | region`, or `u32::MAX` when empty.
-    pub key: u32,
-    /// State.
-    pub state: ContactState,
-}
-
-impl Default for WallSlot {
-    fn default() -> Self {
-        Self {
-            key: u32::MAX,
-            state: ContactState::default(),
-        }
-    }
 }
 
 /// An onset: a contact that began this step, with its relative velocities (m/s).
@@ -245,18 +249,26 @@ pub struct MillSim {
     touching: Vec<u32>,
     #[serde(skip)]
     pair_force: Vec<PairForce>,
-    wall_slots: Vec<[WallSlot; MAX_WALL_CONTACTS]>,
+    /// Scratch of the neighbour rebuild (pairs, states, last samples; empty between rebuilds).
+    #[serde(skip)]
+    spare_pair_lists: (Vec<(u32, u32)>, Vec<ContactState>, Vec<u32>),
+    /// Per bead: the states of its wall contacts (slots, keys in `wall_lists`).
+    wall_states: Vec<[ContactState; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,
     /// Per bead: clearances, candidate counts, contacts held.
     wall_meta: Vec<WallMeta>,
-    /// Per bead and body: the candidate triangles.
-    wall_cand: Vec<[WallCandidates; 2]>,
+    /// Per bead: wall contact keys and candidate triangles.
+    wall_lists: Vec<WallLists>,
     /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
     clear_grids: Vec<MeshGrid>,
+    /// Per body: its triangles in one array, for the per-bead queries.
+    flat_meshes: Vec<FlatMesh>,
     /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
     /// where it was (body frame) and looks only at them until it has moved this far relative to
-    /// the body; a bead without any skips the body. Skipped triangles could not touch: the
-    /// results do not change.
+    /// the body; a bead without any skips the body. A bead farther than the skin from a
+    /// turning body's profile about its axis skips it until it has moved that far (the turning
+    /// does not count). Skipped triangles could not touch: the results do not change. Zero
+    /// turns both off (every bead queries every mesh every step).
     pub wall_skin_m: f64,
     /// Time step (s).
     pub dt: f64,
@@ -313,6 +325,7 @@ impl MillSim {
             .iter()
             .map(|b| b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m)))
             .collect();
+        let flat_meshes = bodies.iter().map(|b| FlatMesh::new(&b.grid)).collect();
         let omega_stirrer = bodies
             .iter()
             .find(|b| b.kind == ContactKind::Stirrer)
@@ -332,11 +345,13 @@ impl MillSim {
             pair_touch: Vec::new(),
             touching: Vec::new(),
             pair_force: Vec::new(),
-            wall_slots: vec![[WallSlot::default(); MAX_WALL_CONTACTS]; n],
+            spare_pair_lists: Default::default(),
+            wall_states: vec![[ContactState::default(); MAX_WALL_CONTACTS]; n],
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
-            wall_cand: vec![[[(0, 0); WALL_CANDIDATES]; 2]; n],
+            wall_lists: vec![WallLists::default(); n],
             clear_grids,
+            flat_meshes,
             wall_skin_m,
             dt,
             step: 0,
@@ -396,9 +411,9 @@ impl MillSim {
         apply(&mut q.radius, &perm);
         apply(&mut q.mass, &perm);
         apply(&mut q.motion, &perm);
-        apply(&mut self.wall_slots, &perm);
+        apply(&mut self.wall_states, &perm);
         apply(&mut self.wall_meta, &perm);
-        apply(&mut self.wall_cand, &perm);
+        apply(&mut self.wall_lists, &perm);
         apply(&mut self.ids, &perm);
         // Pair states under the new indices, sorted, so the rebuild's merge finds them.
         let mut moved: Vec<((u32, u32), ContactState, u32)> = self
@@ -431,9 +446,14 @@ impl MillSim {
     }
 
     fn rebuild_neighbors(&mut self) {
-        let old_pairs = std::mem::take(&mut self.neighbors.pairs);
-        let old_state = std::mem::take(&mut self.pair_state);
-        let old_sample = std::mem::take(&mut self.pair_last_sample);
+        // The previous lists become the spares of the next rebuild: no allocation once the
+        // buffers have grown to the bed's pair count.
+        let (sp, ss, sl) = std::mem::take(&mut self.spare_pair_lists);
+        let mut old_pairs = std::mem::replace(&mut self.neighbors.pairs, sp);
+        let mut old_state = std::mem::replace(&mut self.pair_state, ss);
+        let mut old_sample = std::mem::replace(&mut self.pair_last_sample, sl);
+        self.pair_state.clear();
+        self.pair_last_sample.clear();
         let p = &self.particles;
         self.neighbors.rebuild(&p.pos, &p.radius, |_, _| false);
         // Both lists are sorted: carry the states over by a merge.
@@ -456,6 +476,10 @@ impl MillSim {
         self.pair_touch.clear();
         self.pair_touch
             .extend(self.pair_state.iter().map(|s| s.hist.is_active() as u8));
+        old_pairs.clear();
+        old_state.clear();
+        old_sample.clear();
+        self.spare_pair_lists = (old_pairs, old_state, old_sample);
     }
 
     /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a
@@ -599,19 +623,22 @@ impl MillSim {
             }
         }
         let nt = self.touching.len();
-        self.pair_force.resize(nt, PairForce::default());
+        self.contact_energy = 0.0;
         {
-            let (pairs, p, touching) = (&self.neighbors.pairs, &self.particles, &self.touching);
+            let (pairs, touching) = (&self.neighbors.pairs, &self.touching);
+            let p = &mut self.particles;
+            let (pos, vel, omg, radius, mass) = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass);
+            let (force, torque) = (&mut p.force, &mut p.torque);
             let contact = self.contact;
             let wet = self.wet;
             let e_dry = self.restitution;
             let lean = LeanHertz::new(&contact);
             // One bead size and mass (the reference case): the pair's effective radius and mass
             // once, the same expressions as per pair.
-            let p0 = (p.radius.first().copied(), p.mass.first().copied());
+            let p0 = (radius.first().copied(), mass.first().copied());
             let uniform = match p0 {
                 (Some(r0), Some(m0))
-                    if p.radius.iter().all(|&r| r == r0) && p.mass.iter().all(|&m| m == m0) =>
+                    if radius.iter().all(|&r| r == r0) && mass.iter().all(|&m| m == m0) =>
                 {
                     Some((r0 * r0 / (r0 + r0), m0 * m0 / (m0 + m0)))
                 }
@@ -623,14 +650,14 @@ impl MillSim {
                 // SAFETY: `touching` holds distinct pair indices, each visited by one task.
                 let s = unsafe { &mut *states.get().add(k) };
                 let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = p.pos[i] - p.pos[j];
-                let rs = p.radius[i] + p.radius[j];
+                let d = pos[i] - pos[j];
+                let rs = radius[i] + radius[j];
                 let r = d.norm();
                 let nrm = d / r;
                 let (r_eff, m_eff) = uniform.unwrap_or_else(|| {
                     (
-                        p.radius[i] * p.radius[j] / rs,
-                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                        radius[i] * radius[j] / rs,
+                        mass[i] * mass[j] / (mass[i] + mass[j]),
                     )
                 });
                 let g = PairGeometry {
@@ -638,17 +665,16 @@ impl MillSim {
                     delta: rs - r,
                     r_eff,
                     m_eff,
-                    v_rel: p.vel[i] - p.vel[j],
+                    v_rel: vel[i] - vel[j],
                     // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
-                    w_lever: (p.radius[i] - 0.5 * (rs - r)) * p.omega[i]
-                        + (p.radius[j] - 0.5 * (rs - r)) * p.omega[j],
+                    w_lever: (radius[i] - 0.5 * (rs - r)) * omg[i]
+                        + (radius[j] - 0.5 * (rs - r)) * omg[j],
                 };
                 let onset = !s.hist.is_active();
                 if onset {
                     let vn = -g.v_rel.dot(&nrm);
-                    let rho = p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3));
-                    s.beta =
-                        Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * p.radius[i], vn);
+                    let rho = mass[i] / (4.0 / 3.0 * std::f64::consts::PI * radius[i].powi(3));
+                    s.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * radius[i], vn);
                     s.onset_vn = vn;
                     s.onset_step = step;
                     s.max_delta = 0.0;
@@ -663,45 +689,58 @@ impl MillSim {
                     onset,
                 };
             };
-            if nt >= PARALLEL_FROM {
+            // The sums in pair order, whichever way the forces were made.
+            let energy = &mut self.contact_energy;
+            let onsets = &mut self.onsets;
+            let mut sum = |t: usize, o: &PairForce, force: &mut [V3], torque: &mut [V3]| {
+                let k = touching[t] as usize;
+                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                force[i] += o.force;
+                force[j] -= o.force;
+                torque[i] -= (radius[i] - o.half_delta) * o.n_cross_ft;
+                torque[j] -= (radius[j] - o.half_delta) * o.n_cross_ft;
+                *energy += o.elastic;
+                if log && o.onset {
+                    let v_rel = vel[i] - vel[j];
+                    let dd = pos[i] - pos[j];
+                    let nrm = dd / dd.norm();
+                    let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
+                    onsets.push(Onset {
+                        kind: ContactKind::Bead,
+                        // SAFETY: no other reference to the state is live here.
+                        vn: unsafe { (*states.get().add(k)).onset_vn },
+                        vt,
+                        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                    });
+                }
+            };
+            if nt >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
+                self.pair_force.resize(nt, PairForce::default());
                 self.pair_force
                     .par_chunks_mut(CHUNK)
                     .enumerate()
                     .for_each(|(c, outs)| {
                         for (j, o) in outs.iter_mut().enumerate() {
-                            eval(c * CHUNK + j, o);
+                            let t = c * CHUNK + j;
+                            if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
+                                prefetch(states.get().wrapping_add(k as usize));
+                            }
+                            eval(t, o);
                         }
                     });
-            } else {
-                for (t, o) in self.pair_force.iter_mut().enumerate() {
-                    eval(t, o);
+                for (t, o) in self.pair_force.iter().enumerate() {
+                    sum(t, o, force, torque);
                 }
-            }
-        }
-        self.contact_energy = 0.0;
-        {
-            let p = &mut self.particles;
-            for (t, &k) in self.touching.iter().enumerate() {
-                let (i, j) = self.neighbors.pairs[k as usize];
-                let (i, j) = (i as usize, j as usize);
-                let o = &self.pair_force[t];
-                p.force[i] += o.force;
-                p.force[j] -= o.force;
-                p.torque[i] -= (p.radius[i] - o.half_delta) * o.n_cross_ft;
-                p.torque[j] -= (p.radius[j] - o.half_delta) * o.n_cross_ft;
-                self.contact_energy += o.elastic;
-                if log && o.onset {
-                    let s = &self.pair_state[k as usize];
-                    let v_rel = p.vel[i] - p.vel[j];
-                    let dd = p.pos[i] - p.pos[j];
-                    let nrm = dd / dd.norm();
-                    let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
-                    self.onsets.push(Onset {
-                        kind: ContactKind::Bead,
-                        vn: s.onset_vn,
-                        vt,
-                        m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                    });
+            } else {
+                // One thread: each pair's force is summed as soon as it is made (the same
+                // arithmetic in the same order), without the buffer.
+                let mut o = PairForce::default();
+                for t in 0..nt {
+                    if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
+                        prefetch(states.get().wrapping_add(k as usize));
+                    }
+                    eval(t, &mut o);
+                    sum(t, &o, force, torque);
                 }
             }
         }
@@ -728,12 +767,13 @@ impl MillSim {
                 );
             }
             let clear_grids = &self.clear_grids;
+            let flat = &self.flat_meshes;
             let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
-                            slots: &mut [WallSlot; MAX_WALL_CONTACTS],
+                            states: &mut [ContactState; MAX_WALL_CONTACTS],
                             out: &mut BeadWallOut,
                             meta: &mut WallMeta,
-                            cand: &mut [WallCandidates; 2]| {
+                            lists: &mut WallLists| {
                 meta.busy = 0;
                 let x = pos[k];
                 let r = radius[k];
@@ -745,7 +785,12 @@ impl MillSim {
                 let mut renew = [false; 2];
                 let mut any = false;
                 for (b, body) in bodies.iter().enumerate() {
-                    meta.clear[b] -= moved + body.omega_z.abs() * dt * rho;
+                    let turn = if meta.axial[b] {
+                        0.0
+                    } else {
+                        body.omega_z.abs() * dt * rho
+                    };
+                    meta.clear[b] -= moved + turn;
                     renew[b] = meta.clear[b] <= 0.0;
                     any |= renew[b] || meta.n_cand[b] > 0;
                 }
@@ -755,10 +800,7 @@ impl MillSim {
                     return;
                 }
                 meta.busy = 1;
-                out.tz = [0.0; 2];
-                out.n_onsets = 0;
-                out.n_ended = 0;
-                out.dropped = 0;
+                let mut dropped = 0u8;
                 let mut found = [MeshContact {
                     region: 0,
                     normal: V3::zeros(),
@@ -777,9 +819,29 @@ impl MillSim {
                     } else {
                         V3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z)
                     };
+                    // A bead far from a turning body's profile about its axis keeps clear of it
+                    // for as long as it moves less than that distance: no gather, no turn.
+                    // (A zero skin turns every shortcut off: the reference of the tests.)
+                    let ax = if renew[b] && body.omega_z != 0.0 && skin_w > 0.0 {
+                        // 1e-9 m covers round-off.
+                        flat[b].axial_clearance(rho, x.z, r + AXIAL_CAP_M) - r - 1e-9
+                    } else {
+                        0.0
+                    };
+                    if renew[b] && ax > skin_w {
+                        meta.n_cand[b] = 0;
+                        meta.clear[b] = ax;
+                        meta.axial[b] = true;
+                        continue;
+                    }
                     if renew[b] {
-                        match clear_grids[b].gather(&xb, r + skin_w, &mut cand[b]) {
+                        meta.axial[b] = false;
+                        let mut gc = [(0u32, 0u32); WALL_CANDIDATES];
+                        match clear_grids[b].gather(&xb, r + skin_w, &mut gc) {
                             Some(m) => {
+                                for (c, &(g, t)) in lists.cand[b].iter_mut().zip(&gc[..m]) {
+                                    *c = flat[b].index(g, t);
+                                }
                                 meta.n_cand[b] = m as u8;
                                 meta.clear[b] = skin_w;
                             }
@@ -793,18 +855,18 @@ impl MillSim {
                     if nc == 0 {
                         continue;
                     }
-                    let cb = &cand[b];
+                    let cb = &lists.cand[b];
                     let query = |o: &mut [MeshContact]| {
                         if nc == u8::MAX {
                             body.grid.touch(&xb, r, o)
                         } else {
-                            body.grid.touch_entries(&xb, r, &cb[..nc as usize], o)
+                            flat[b].touch_entries(&body.grid, &xb, r, &cb[..nc as usize], o)
                         }
                     };
                     let room = MAX_WALL_CONTACTS - nf;
                     if room == 0 {
                         let mut spare = [found[0]; 1];
-                        out.dropped += query(&mut spare) as u8;
+                        dropped += query(&mut spare) as u8;
                         continue;
                     }
                     let m = query(&mut found[nf..]);
@@ -815,7 +877,13 @@ impl MillSim {
                     return;
                 }
                 meta.busy = 2;
-                let mut fresh = [WallSlot::default(); MAX_WALL_CONTACTS];
+                out.tz = [0.0; 2];
+                out.n_onsets = 0;
+                out.n_ended = 0;
+                out.dropped = dropped;
+                let held = meta.held as usize;
+                let mut fresh_key = [u32::MAX; MAX_WALL_CONTACTS];
+                let mut fresh = [ContactState::default(); MAX_WALL_CONTACTS];
                 let mut f_sum = V3::zeros();
                 let mut t_sum = V3::zeros();
                 let mut q = 0;
@@ -837,10 +905,10 @@ impl MillSim {
                             w_lever: (r - 0.5 * fc.delta_m) * om[k],
                         };
                         let key = ((b as u32) << 24) | fc.region;
-                        let mut st = slots
+                        let mut st = lists.keys[..held]
                             .iter()
-                            .find(|w| w.key == key)
-                            .map(|w| w.state)
+                            .position(|&w| w == key)
+                            .map(|i| states[i])
                             .unwrap_or_default();
                         if !st.hist.is_active() {
                             let vn = -g.v_rel.dot(&nrm);
@@ -860,28 +928,31 @@ impl MillSim {
                         t_sum -= (r - 0.5 * fc.delta_m) * nrm.cross(&cf.tangential);
                         // Torque on the body about the origin from the force on it at cp.
                         out.tz[b] += -(cp.x * cf.force.y - cp.y * cf.force.x);
-                        fresh[q] = WallSlot { key, state: st };
+                        fresh_key[q] = key;
+                        fresh[q] = st;
                         q += 1;
                     }
                 }
                 // Contacts that ended.
-                for w in &slots[..meta.held as usize] {
-                    if w.key == u32::MAX {
+                for (&w, ws) in lists.keys[..held].iter().zip(&states[..held]) {
+                    if w == u32::MAX {
                         break;
                     }
-                    if !fresh[..q].iter().any(|f| f.key == w.key) {
+                    if !fresh_key[..q].contains(&w) {
                         let i = out.n_ended as usize;
-                        let kind = bodies[(w.key >> 24) as usize].kind as u8;
-                        out.ended[i] = (
-                            kind,
-                            w.state.max_delta,
-                            step - w.state.onset_step,
-                            w.state.onset_vn,
-                        );
+                        let kind = bodies[(w >> 24) as usize].kind as u8;
+                        out.ended[i] = (kind, ws.max_delta, step - ws.onset_step, ws.onset_vn);
                         out.n_ended += 1;
                     }
                 }
-                *slots = fresh;
+                // Only the slots in use change (the rest stay empty).
+                lists.keys[..q].copy_from_slice(&fresh_key[..q]);
+                states[..q].copy_from_slice(&fresh[..q]);
+                let old = lists.keys.iter_mut().zip(states.iter_mut());
+                for (w, ws) in old.take(held).skip(q) {
+                    *w = u32::MAX;
+                    *ws = ContactState::default();
+                }
                 meta.held = q as u8;
                 if q > 0 {
                     // SAFETY: each bead index k is visited by exactly one task.
@@ -891,12 +962,20 @@ impl MillSim {
                     }
                 }
             };
-            if n >= PARALLEL_FROM {
-                self.wall_slots
+            let mut acc = WallSums {
+                torque_z: [0.0; 2],
+                visits: 0,
+                dropped: 0,
+                log,
+                onsets: &mut self.onsets,
+                ended: &mut self.ended,
+            };
+            if n >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
+                self.wall_states
                     .par_chunks_mut(CHUNK)
                     .zip(self.wall_out.par_chunks_mut(CHUNK))
                     .zip(self.wall_meta.par_chunks_mut(CHUNK))
-                    .zip(self.wall_cand.par_chunks_mut(CHUNK))
+                    .zip(self.wall_lists.par_chunks_mut(CHUNK))
                     .enumerate()
                     .for_each(|(c, (((sl, ou), me), ca))| {
                         for (j, (((s, o), m), a)) in sl
@@ -909,47 +988,37 @@ impl MillSim {
                             per_bead(c * CHUNK + j, s, o, m, a);
                         }
                     });
+                for (k, &mk) in mass.iter().enumerate() {
+                    acc.add(self.wall_meta[k].busy, &self.wall_out[k], mk);
+                }
             } else {
-                for k in 0..n {
+                // One thread: each bead's output is summed as soon as it is made (the same
+                // order, so the same sums), from one scratch entry that stays in cache.
+                let mut o = BeadWallOut::default();
+                for (k, &mk) in mass.iter().enumerate() {
+                    if let Some(m) = self.wall_meta.get(k + PREFETCH_AHEAD) {
+                        let a = k + PREFETCH_AHEAD;
+                        if m.n_cand != [0, 0] || m.clear[0] <= 0.0 || m.clear[1] <= 0.0 {
+                            prefetch(self.wall_lists.as_ptr().wrapping_add(a));
+                        }
+                        if m.held > 0 {
+                            prefetch(self.wall_states.as_ptr().wrapping_add(a));
+                        }
+                    }
+                    let m = &mut self.wall_meta[k];
                     per_bead(
                         k,
-                        &mut self.wall_slots[k],
-                        &mut self.wall_out[k],
-                        &mut self.wall_meta[k],
-                        &mut self.wall_cand[k],
+                        &mut self.wall_states[k],
+                        &mut o,
+                        m,
+                        &mut self.wall_lists[k],
                     );
+                    acc.add(m.busy, &o, mk);
                 }
             }
-            self.body_torque_z = [0.0; 2];
-            for k in 0..n {
-                let busy = self.wall_meta[k].busy;
-                self.wall_bead_visits += (busy > 0) as u64;
-                if busy < 2 {
-                    continue;
-                }
-                let o = &self.wall_out[k];
-                self.body_torque_z[0] += o.tz[0];
-                self.body_torque_z[1] += o.tz[1];
-                self.dropped_wall_contacts += o.dropped as u64;
-                if log {
-                    for &(kind, vn, vt) in &o.onsets[..o.n_onsets as usize] {
-                        self.onsets.push(Onset {
-                            kind: kind_of(kind),
-                            vn,
-                            vt,
-                            m_eff: self.particles.mass[k],
-                        });
-                    }
-                    for &(kind, md, st, vn) in &o.ended[..o.n_ended as usize] {
-                        self.ended.push(Ended {
-                            kind: kind_of(kind),
-                            max_delta: md,
-                            steps: st,
-                            onset_vn: vn,
-                        });
-                    }
-                }
-            }
+            self.body_torque_z = acc.torque_z;
+            self.wall_bead_visits += acc.visits;
+            self.dropped_wall_contacts += acc.dropped;
         }
         self.timing[2] += t2.elapsed().as_secs_f64();
     }
@@ -1059,6 +1128,67 @@ impl MillSim {
             .map(|v| v.norm())
             .fold(0.0, f64::max)
     }
+}
+
+/// The wall phase's sums over the beads, in bead order.
+struct WallSums<'a> {
+    torque_z: [f64; 2],
+    visits: u64,
+    dropped: u64,
+    log: bool,
+    onsets: &'a mut Vec<Onset>,
+    ended: &'a mut Vec<Ended>,
+}
+
+impl WallSums<'_> {
+    /// Adds one bead's wall output (`busy` as [`WallMeta::busy`]; `mass_kg` its mass).
+    #[inline]
+    fn add(&mut self, busy: u8, o: &BeadWallOut, mass_kg: f64) {
+        self.visits += (busy > 0) as u64;
+        if busy < 2 {
+            return;
+        }
+        self.torque_z[0] += o.tz[0];
+        self.torque_z[1] += o.tz[1];
+        self.dropped += o.dropped as u64;
+        if self.log {
+            for &(kind, vn, vt) in &o.onsets[..o.n_onsets as usize] {
+                self.onsets.push(Onset {
+                    kind: kind_of(kind),
+                    vn,
+                    vt,
+                    m_eff: mass_kg,
+                });
+            }
+            for &(kind, md, st, vn) in &o.ended[..o.n_ended as usize] {
+                self.ended.push(Ended {
+                    kind: kind_of(kind),
+                    max_delta: md,
+                    steps: st,
+                    onset_vn: vn,
+                });
+            }
+        }
+    }
+}
+
+/// Farthest clearance (m) taken from a turning body's axial profile.
+const AXIAL_CAP_M: f64 = 0.005;
+
+/// Items ahead of the current one whose scattered data (contact states, wall lists) the loops
+/// ask the cache for.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Asks the cache for the line at `p` (a hint: no effect on results, never faults).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing architecturally and does not fault on any address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 fn kind_of(k: u8) -> ContactKind {
