@@ -418,6 +418,7 @@ fn wet_restitution_follows_the_stokes_number() {
         disc_radius_m: 0.03,
         chamber_radius_m: 0.04,
         wet_restitution: true,
+        lubrication: None,
     });
     sim.log_contacts = true;
     let mut v_in = None;

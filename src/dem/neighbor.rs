@@ -44,6 +44,20 @@ impl NeighborList {
             .any(|(p, q)| (p - q).norm_squared() > lim)
     }
 
+    /// True if some sphere moved more than `(skin - margin) / 2` since the last build: the rule
+    /// that keeps every pair with a surface gap below `margin` (m) in the list (for interactions
+    /// that act before contact, such as lubrication). `margin = 0` is [`Self::needs_rebuild`].
+    pub fn needs_rebuild_within(&self, pos: &[Vector3<f64>], margin: f64) -> bool {
+        if self.built_at.len() != pos.len() {
+            return true;
+        }
+        let half = 0.5 * (self.skin - margin).max(0.0);
+        let lim = half * half;
+        pos.iter()
+            .zip(&self.built_at)
+            .any(|(p, q)| (p - q).norm_squared() > lim)
+    }
+
     /// Rebuilds the pair list; `exclude(i, j)` drops pairs that never interact by contact.
     pub fn rebuild(
         &mut self,

@@ -12,6 +12,7 @@
 pub mod checkpoint;
 pub mod contact;
 pub mod geometry;
+pub mod lubrication;
 pub mod scene;
 pub mod sim;
 pub mod stats;
@@ -24,6 +25,7 @@ use crate::dem::mesh::Triangle;
 use crate::dem::mesh_grid::MeshGrid;
 use crate::dem::particles::Particles;
 use crate::error::{Error, Result};
+use lubrication::Lubrication;
 use nalgebra::Vector3;
 use serde::Serialize;
 use sim::Body;
@@ -470,7 +472,38 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
             disc_radius_m: tip_r,
             chamber_radius_m: rc,
             wet_restitution: f.wet_restitution,
+            lubrication: f.lubrication.then_some(Lubrication {
+                viscosity_pa_s: f.viscosity_pa_s,
+                range_over_radius: f.lubrication_range_over_radius,
+                cutoff_over_radius: f.lubrication_cutoff_over_radius,
+            }),
         });
+        if let Some(l) = sim.wet.and_then(|w| w.lubrication) {
+            let p = &sim.particles;
+            let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+            // Pairs within the lubrication range must stay in the pair list between rebuilds.
+            if scene.skin_m < 2.0 * l.range_m(r_max) {
+                return Err(Error::input(format!(
+                    "skin_m = {:e} m: lubrication needs a skin of at least twice its range, \
+                     {:e} m (fluid.lubrication_range_over_radius = {})",
+                    scene.skin_m,
+                    2.0 * l.range_m(r_max),
+                    l.range_over_radius
+                )));
+            }
+            // The stiffest pair (at the cut-off gap) must be damped stably by the explicit step.
+            let worst = (0..p.len())
+                .map(|k| l.stability_number(p.radius[k], p.mass[k], dt))
+                .fold(0.0, f64::max);
+            if worst > 0.5 {
+                return Err(Error::input(format!(
+                    "time.dt_s = {dt:e} s: the lubrication force at the cut-off gap \
+                     (fluid.lubrication_cutoff_over_radius = {}) damps {:.2} of the approach \
+                     speed per step (at most 0.5); lower dt_s or raise the cut-off",
+                    l.cutoff_over_radius, worst
+                )));
+            }
+        }
         // Explicit drag is stable below 2 tau of the fastest-relaxing bead (rotation: 0.3 of
         // the translational relaxation time).
         let p = &sim.particles;

@@ -154,6 +154,23 @@ pub struct FluidSpec {
     /// Reduce the restitution per collision by exp(-35/St) (DESIGN 3.4).
     #[serde(default = "default_true")]
     pub wet_restitution: bool,
+    /// Squeeze-film lubrication between approaching beads before contact
+    /// (`src/mill/lubrication.rs`).
+    #[serde(default = "default_true")]
+    pub lubrication: bool,
+    /// Gap below which lubrication acts, over the pair's mean radius (-).
+    #[serde(default = "default_lub_range")]
+    pub lubrication_range_over_radius: f64,
+    /// Gap at which the lubrication force is cut off (roughness), over the mean radius (-).
+    #[serde(default = "default_lub_cutoff")]
+    pub lubrication_cutoff_over_radius: f64,
+}
+
+fn default_lub_range() -> f64 {
+    super::lubrication::Lubrication::DEFAULT_RANGE
+}
+fn default_lub_cutoff() -> f64 {
+    super::lubrication::Lubrication::DEFAULT_CUTOFF
 }
 
 fn default_swirl() -> f64 {
@@ -370,6 +387,16 @@ impl MillScene {
                 return Err(Error::input(format!(
                     "fluid.swirl_fraction = {}: must be in [0, 1]",
                     f.swirl_fraction
+                )));
+            }
+            let (hr, hc) = (
+                f.lubrication_range_over_radius,
+                f.lubrication_cutoff_over_radius,
+            );
+            if !(hc > 0.0 && hc < hr && hr <= 0.5) {
+                return Err(Error::input(format!(
+                    "fluid.lubrication_range_over_radius = {hr}, \
+                     fluid.lubrication_cutoff_over_radius = {hc}: need 0 < cutoff < range <= 0.5"
                 )));
             }
         }

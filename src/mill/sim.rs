@@ -13,6 +13,7 @@
 //! fixed order.
 
 use super::contact::LeanHertz;
+use super::lubrication::Lubrication;
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -82,6 +83,8 @@ pub struct WetModel {
     pub chamber_radius_m: f64,
     /// Reduce the restitution per collision by `exp(-35/St)` (DESIGN 3.4).
     pub wet_restitution: bool,
+    /// Squeeze-film lubrication between approaching beads before contact (`None`: off).
+    pub lubrication: Option<Lubrication>,
 }
 
 impl WetModel {
@@ -245,6 +248,9 @@ pub struct MillSim {
     touching: Vec<u32>,
     #[serde(skip)]
     pair_force: Vec<PairForce>,
+    /// Lubrication force on the first bead of each candidate pair (scratch).
+    #[serde(skip)]
+    lub_force: Vec<Option<[f64; 3]>>,
     wall_slots: Vec<[WallSlot; MAX_WALL_CONTACTS]>,
     wall_out: Vec<BeadWallOut>,
     /// Per bead: clearances, candidate counts, contacts held.
@@ -332,6 +338,7 @@ impl MillSim {
             pair_touch: Vec::new(),
             touching: Vec::new(),
             pair_force: Vec::new(),
+            lub_force: Vec::new(),
             wall_slots: vec![[WallSlot::default(); MAX_WALL_CONTACTS]; n],
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
@@ -484,7 +491,14 @@ impl MillSim {
     /// Computes all forces at the current state.
     pub fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
-        if self.neighbors.needs_rebuild(&self.particles.pos) {
+        let lub = self.wet.and_then(|w| w.lubrication);
+        let margin = lub.map_or(0.0, |l| {
+            l.range_m(self.particles.radius.iter().copied().fold(0.0, f64::max))
+        });
+        if self
+            .neighbors
+            .needs_rebuild_within(&self.particles.pos, margin)
+        {
             let due = self.sort_every > 0
                 && self
                     .last_sort
@@ -704,6 +718,9 @@ impl MillSim {
                     });
                 }
             }
+        }
+        if let Some(l) = lub {
+            self.add_lubrication(&l);
         }
         let t2 = std::time::Instant::now();
         self.timing[1] += (t2 - t1).as_secs_f64();
@@ -1019,6 +1036,51 @@ impl MillSim {
         let t1 = std::time::Instant::now();
         self.kick_drift(false);
         self.timing[3] += t1.elapsed().as_secs_f64();
+    }
+
+    /// Adds the squeeze-film force of every candidate pair that is near but not touching:
+    /// per pair in parallel, then summed in pair order (the same for any thread count).
+    fn add_lubrication(&mut self, lub: &Lubrication) {
+        let np = self.neighbors.pairs.len();
+        self.lub_force.resize(np, None);
+        {
+            let (pairs, p, touch) = (&self.neighbors.pairs, &self.particles, &self.pair_touch);
+            let eval = |k: usize| {
+                if touch[k] & 1 != 0 {
+                    return None;
+                }
+                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                let d = p.pos[i] - p.pos[j];
+                let v = p.vel[i] - p.vel[j];
+                lub.force([d.x, d.y, d.z], p.radius[i], p.radius[j], [v.x, v.y, v.z])
+            };
+            if np >= PARALLEL_FROM {
+                self.lub_force
+                    .par_chunks_mut(4 * CHUNK)
+                    .enumerate()
+                    .for_each(|(c, out)| {
+                        for (j, o) in out.iter_mut().enumerate() {
+                            *o = eval(c * 4 * CHUNK + j);
+                        }
+                    });
+            } else {
+                for (k, o) in self.lub_force.iter_mut().enumerate() {
+                    *o = eval(k);
+                }
+            }
+        }
+        let p = &mut self.particles;
+        for (k, f) in self.lub_force.iter().enumerate() {
+            if let Some(f) = f {
+                let (i, j) = (
+                    self.neighbors.pairs[k].0 as usize,
+                    self.neighbors.pairs[k].1 as usize,
+                );
+                let f = V3::new(f[0], f[1], f[2]);
+                p.force[i] += f;
+                p.force[j] -= f;
+            }
+        }
     }
 
     /// Runs `n` steps.
