@@ -252,7 +252,10 @@ pub struct MillSim {
     touching: Vec<u32>,
     #[serde(skip)]
     pair_force: Vec<PairForce>,
-    /// Lubrication force on the first bead of each candidate pair (scratch).
+    /// Pairs near but not touching this step, in pair order (lubrication; scratch).
+    #[serde(skip)]
+    near: Vec<u32>,
+    /// Lubrication force on the first bead of each near pair (scratch).
     #[serde(skip)]
     lub_force: Vec<Option<[f64; 3]>>,
     /// Scratch of the neighbour rebuild (pairs, states, last samples; empty between rebuilds).
@@ -351,6 +354,7 @@ impl MillSim {
             pair_touch: Vec::new(),
             touching: Vec::new(),
             pair_force: Vec::new(),
+            near: Vec::new(),
             lub_force: Vec::new(),
             spare_pair_lists: Default::default(),
             wall_states: vec![[ContactState::default(); MAX_WALL_CONTACTS]; n],
@@ -594,12 +598,16 @@ impl MillSim {
         // Bead-bead: which pairs touch (parallel), then the touching ones (parallel), then the
         // sums in pair order.
         let np = self.neighbors.pairs.len();
+        // Bit 2: near but not touching, within the lubrication reach bound (never when dry).
+        let loose2 = lub.map_or(1.0, |l| (1.0 + 0.5 * l.range_over_radius).powi(2));
         {
             let (pairs, p) = (&self.neighbors.pairs, &self.particles);
             let flag = |k: usize| {
                 let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
                 let rs = p.radius[i] + p.radius[j];
-                ((p.pos[i] - p.pos[j]).norm_squared() < rs * rs) as u8
+                let d2 = (p.pos[i] - p.pos[j]).norm_squared();
+                let touch = d2 < rs * rs;
+                touch as u8 | (((!touch) & (d2 < rs * rs * loose2)) as u8) << 2
             };
             if np >= PARALLEL_FROM {
                 self.pair_touch
@@ -617,11 +625,15 @@ impl MillSim {
             }
         }
         self.touching.clear();
+        self.near.clear();
         for k in 0..np {
             let f = self.pair_touch[k];
+            if f & 4 != 0 {
+                self.near.push(k as u32);
+            }
             if f & 1 != 0 {
                 self.touching.push(k as u32);
-            } else if f != 0 {
+            } else if f & 2 != 0 {
                 debug_assert!(self.pair_state[k].hist.is_active());
                 // Contact ended.
                 let s = self.pair_state[k];
@@ -1107,47 +1119,48 @@ impl MillSim {
         self.timing[3] += t1.elapsed().as_secs_f64();
     }
 
-    /// Adds the squeeze-film force of every candidate pair that is near but not touching:
-    /// per pair in parallel, then summed in pair order (the same for any thread count).
+    /// Adds the squeeze-film force of the candidate pairs flagged near but not touching, in
+    /// pair order (on several threads: per pair in parallel, then summed in pair order; the
+    /// same numbers for any thread count).
     fn add_lubrication(&mut self, lub: &Lubrication) {
-        let np = self.neighbors.pairs.len();
-        self.lub_force.resize(np, None);
-        {
-            let (pairs, p, touch) = (&self.neighbors.pairs, &self.particles, &self.pair_touch);
-            let eval = |k: usize| {
-                if touch[k] & 1 != 0 {
-                    return None;
-                }
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = p.pos[i] - p.pos[j];
-                let v = p.vel[i] - p.vel[j];
-                lub.force([d.x, d.y, d.z], p.radius[i], p.radius[j], [v.x, v.y, v.z])
-            };
-            if np >= PARALLEL_FROM {
-                self.lub_force
-                    .par_chunks_mut(4 * CHUNK)
-                    .enumerate()
-                    .for_each(|(c, out)| {
-                        for (j, o) in out.iter_mut().enumerate() {
-                            *o = eval(c * 4 * CHUNK + j);
-                        }
-                    });
-            } else {
-                for (k, o) in self.lub_force.iter_mut().enumerate() {
-                    *o = eval(k);
+        let nn = self.near.len();
+        let (pairs, near) = (&self.neighbors.pairs, &self.near);
+        let eval = |p: &Particles, k: u32| {
+            let (i, j) = (pairs[k as usize].0 as usize, pairs[k as usize].1 as usize);
+            let d = p.pos[i] - p.pos[j];
+            let v = p.vel[i] - p.vel[j];
+            lub.force([d.x, d.y, d.z], p.radius[i], p.radius[j], [v.x, v.y, v.z])
+                .map(|f| (i, j, f))
+        };
+        if nn >= PARALLEL_FROM {
+            self.lub_force.resize(nn, None);
+            let p = &self.particles;
+            self.lub_force
+                .par_chunks_mut(CHUNK)
+                .zip(near.par_chunks(CHUNK))
+                .for_each(|(out, ks)| {
+                    for (o, &k) in out.iter_mut().zip(ks) {
+                        *o = eval(p, k).map(|(_, _, f)| f);
+                    }
+                });
+            let p = &mut self.particles;
+            for (t, f) in self.lub_force.iter().enumerate() {
+                if let Some(f) = f {
+                    let k = near[t] as usize;
+                    let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                    let f = V3::new(f[0], f[1], f[2]);
+                    p.force[i] += f;
+                    p.force[j] -= f;
                 }
             }
-        }
-        let p = &mut self.particles;
-        for (k, f) in self.lub_force.iter().enumerate() {
-            if let Some(f) = f {
-                let (i, j) = (
-                    self.neighbors.pairs[k].0 as usize,
-                    self.neighbors.pairs[k].1 as usize,
-                );
-                let f = V3::new(f[0], f[1], f[2]);
-                p.force[i] += f;
-                p.force[j] -= f;
+        } else {
+            // Few near pairs: each force is added as soon as it is made (same order, no buffer).
+            for &k in near {
+                if let Some((i, j, f)) = eval(&self.particles, k) {
+                    let f = V3::new(f[0], f[1], f[2]);
+                    self.particles.force[i] += f;
+                    self.particles.force[j] -= f;
+                }
             }
         }
     }
