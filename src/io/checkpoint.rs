@@ -80,6 +80,23 @@ fn hex(b: &[u8]) -> String {
     b.iter().map(|x| format!("{x:02x}")).collect()
 }
 
+/// What was checkpointed in a run (`liggghts run`, `mill`), for its summary.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CheckpointReport {
+    /// The checkpoint file.
+    pub path: PathBuf,
+    /// Checkpoints written by this run.
+    pub written: u64,
+    /// Step of the last one written (the script's LIGGGHTS step for `liggghts run`), with its
+    /// size and write time.
+    pub last: Option<(u64, Written)>,
+    /// Step the run resumed from.
+    pub resumed_from_step: Option<u64>,
+    /// True when the run stopped at its `--max-steps` with only a checkpoint (`mill`; its
+    /// outputs are not written).
+    pub stopped: bool,
+}
+
 /// Size and duration of one checkpoint write.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Written {

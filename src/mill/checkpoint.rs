@@ -13,7 +13,8 @@ use super::sim::MillSim;
 use super::stats::LogHist;
 use super::{build, run_built, MillOptions, MillScene, MillSummary, Profile};
 use crate::error::Result;
-use crate::io::checkpoint::{self as ck, Header, Schedule, Written};
+pub use crate::io::checkpoint::CheckpointReport;
+use crate::io::checkpoint::{self as ck, Header, Schedule};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -102,21 +103,6 @@ pub struct MillCheckpoint {
     pub resume: bool,
     /// Say on stderr when a checkpoint is written or read.
     pub say: bool,
-}
-
-/// What was checkpointed in a mill run.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct CheckpointReport {
-    /// The checkpoint file.
-    pub path: PathBuf,
-    /// Checkpoints written by this run.
-    pub written: u64,
-    /// Step of the last one written, with its size and write time.
-    pub last: Option<(u64, Written)>,
-    /// Step the run resumed from.
-    pub resumed_from_step: Option<u64>,
-    /// True when the run stopped at `stop_at_step` (its outputs are not written).
-    pub stopped: bool,
 }
 
 /// Checkpoint control handed to the time loop.

@@ -11,8 +11,8 @@
 
 use super::{finish_script, fresh_interp, words, Interp, RunOptions, ScriptResult};
 use crate::error::{Error, Result};
-use crate::io::checkpoint::{self as ck, Header, Schedule, Written};
-use serde::Serialize;
+pub use crate::io::checkpoint::CheckpointReport;
+use crate::io::checkpoint::{self as ck, Header, Schedule};
 use std::path::{Path, PathBuf};
 
 /// Kind of run in the checkpoint header.
@@ -30,19 +30,6 @@ pub struct CheckpointOptions {
     pub resume: bool,
     /// Say on stderr when a checkpoint is written.
     pub say: bool,
-}
-
-/// What was checkpointed in a run.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct CheckpointReport {
-    /// The checkpoint file.
-    pub path: PathBuf,
-    /// Checkpoints written by this run.
-    pub written: u64,
-    /// LIGGGHTS step of the last one written, with its size and write time.
-    pub last: Option<(u64, Written)>,
-    /// LIGGGHTS step the run resumed from.
-    pub resumed_from_step: Option<u64>,
 }
 
 /// Checkpoint writing state of a run (not itself checkpointed).
