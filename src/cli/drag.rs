@@ -88,13 +88,13 @@ pub struct DragArgs {
 
 /// Largest relative error on Rh of RPY against LBM measured by `comminute bench drag --parts
 /// methods --method-resolution 2` (kf 1.3, seed 1, N 32 ... 256; largest: Df 2.5 N 32 -2.55 %,
-/// -3.29 % at 3 units per radius; N 64 ... 256 -0.35 ... -2.15 %) and the Df 1.4 chain of
+/// -3.29 % at 3 units per radius; N 64 ... 256 -2.15 ... +0.22 %) and the Df 1.4 chain of
 /// `tests/drag_aggregate.rs` (-1.0 %), rounded up. Used by `--method auto`.
 pub const RPY_RH_ERROR: f64 = 0.04;
 /// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
 /// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 %, -15.6 % at N 32, 64, 128, 256;
-/// Df 2.1 down to -13.4 %, Df 1.8 to -10.3 %, chain -4.8 %), rounded up likewise (measured for
-/// N <= 128, and N = 256 at Df 2.5).
+/// Df 2.1 down to -13.4 %, Df 1.8 to -11.3 % at N 128, chain -4.8 %), rounded up likewise
+/// (measured for N <= 128, and N = 256 at Df 2.5).
 pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Runs `comminute drag`.
