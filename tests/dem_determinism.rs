@@ -7,6 +7,7 @@ use nalgebra::Vector3;
 
 fn fcc_impact(steps: u64) -> (Vec<Vector3<f64>>, usize, f64) {
     let mut sim = fcc_impact_scene(8);
+    sim.parallel_from_items = 0;
     sim.run(steps);
     (
         sim.particles.pos.clone(),
@@ -36,14 +37,16 @@ fn one_and_two_threads_give_the_same_numbers() {
     assert_eq!(one.2, two.2);
 }
 
-/// Positions, breaks (step, i, j) and energy budget of a 500-sphere block (2430 bonds, so the
-/// pair and bond phases run in parallel on two threads) hitting the plane at 10 m/s with weak
+/// Positions, breaks (step, i, j) and energy budget of a 500-sphere block (2430 bonds; the
+/// pair and bond phases are forced onto the parallel path on two threads) hitting the plane at 10 m/s with weak
 /// bonds (0.1 MPa), so that bonds break while the threads share the work.
 /// Positions, breaks as (step, i, j), energies.
 type Outcome = (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]);
 
 fn breaking_block() -> Outcome {
     let mut sim = fcc_impact_scene(5);
+    // The parallel force phases on every block size (by default they start at 20 000 items).
+    sim.parallel_from_items = 0;
     for v in &mut sim.particles.vel {
         *v = Vector3::new(0.0, 0.0, -10.0);
     }

@@ -87,17 +87,22 @@ pub struct Timing {
     pub integrate_s: f64,
 }
 
-/// Items (pairs or bonds) from which a force phase runs on several threads, when rayon has
-/// more than one: below, the serial loop (one pass, forces added as they are computed) is
-/// faster than the two passes of the parallel one.
-const PARALLEL_FROM: usize = 1024;
+/// Default of [`Simulation::parallel_from_items`]: items (pairs or bonds) from which a force
+/// phase runs on several threads, when rayon has more than one. Below, the serial loop (one
+/// pass, forces added as they are computed) is faster than the two passes of the parallel one.
+/// Two threads on the FCC blocks (2430 / 10 800 / 38 088 bonds, `comminute --threads 2 bench
+/// dem-fcc --cells 5,8,12`, quiet machine), against one thread in the same session: from 1024
+/// items 4.80e6 / 3.72e6 / 4.93e6 against 5.13e6 / 4.70e6 / 4.43e6 particle-steps/s; from
+/// 30 000 items 5.29e6 / 4.16e6 / 5.05e6 against 5.36e6 / 4.75e6 / 4.41e6 (the 2048 block is
+/// still slower on two threads through the other phases).
+pub const PARALLEL_FROM: usize = 30_000;
 
 /// Items per task of a parallel force phase.
 const CHUNK: usize = PAIR_GROUP;
 
-/// True when a phase of `items` items runs on several threads.
-fn run_parallel(items: usize) -> bool {
-    items >= PARALLEL_FROM && rayon::current_num_threads() > 1
+/// True when a phase of `items` items runs on several threads (from `from` items on).
+fn run_parallel(items: usize, from: usize) -> bool {
+    items >= from && rayon::current_num_threads() > 1
 }
 
 /// For each sphere, the items (pairs or bonds) that act on it, in item order, as
@@ -216,6 +221,9 @@ pub struct Simulation<B: BondLaw> {
     /// step (default). Off, those stay zero and the force phases skip the energy terms: for
     /// scenes that do not ask for the budget (an observer that costs nothing when unused).
     pub track_energy: bool,
+    /// Pairs or bonds from which a force phase runs on several threads ([`PARALLEL_FROM`] by
+    /// default; the results are the same either way, only the speed differs).
+    pub parallel_from_items: usize,
     /// Bonded pairs skip the contact law (LIGGGHTS `disableNormalContact 1`); the exclusion is
     /// refreshed at neighbour rebuilds, as in LIGGGHTS.
     pub disable_bonded_contact: bool,
@@ -270,6 +278,7 @@ impl<B: BondLaw> Simulation<B> {
             bond_incidence: Incidence::default(),
             chunk_broke: Vec::new(),
             track_energy: true,
+            parallel_from_items: PARALLEL_FROM,
             disable_bonded_contact: false,
             dt,
             step: 0,
@@ -522,7 +531,10 @@ impl<B: BondLaw> Simulation<B> {
         }
         // Sphere-sphere contacts, their forces added in pair order (whatever the thread count).
         self.contact_energy = 0.0;
-        match (self.track_energy, run_parallel(self.neighbors.pairs.len())) {
+        match (
+            self.track_energy,
+            run_parallel(self.neighbors.pairs.len(), self.parallel_from_items),
+        ) {
             (true, false) => self.pairs_serial::<true>(),
             (false, false) => self.pairs_serial::<false>(),
             (e, true) => self.pairs_parallel(e),
@@ -574,7 +586,10 @@ impl<B: BondLaw> Simulation<B> {
         lap(&mut self.timing.wall_s, &mut since);
         // Bonds, their forces added in bond order (whatever the thread count).
         self.bond_energy = 0.0;
-        match (self.track_energy, run_parallel(self.bonds.len())) {
+        match (
+            self.track_energy,
+            run_parallel(self.bonds.len(), self.parallel_from_items),
+        ) {
             (true, false) => self.bonds_serial::<true>(),
             (false, false) => self.bonds_serial::<false>(),
             (e, true) => self.bonds_parallel(e),
