@@ -279,6 +279,8 @@ pub struct MillSim {
     /// does not count). Skipped triangles could not touch: the results do not change. Zero
     /// turns both off (every bead queries every mesh every step).
     pub wall_skin_m: f64,
+    /// Largest bead radius (m), fixed with the beads.
+    r_max_m: f64,
     /// Time step (s).
     pub dt: f64,
     /// Steps taken.
@@ -364,6 +366,7 @@ impl MillSim {
             clear_grids,
             flat_meshes,
             wall_skin_m,
+            r_max_m: r_max,
             dt,
             step: 0,
             time: 0.0,
@@ -520,9 +523,7 @@ impl MillSim {
     pub fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
         let lub = self.wet.and_then(|w| w.lubrication);
-        let margin = lub.map_or(0.0, |l| {
-            l.range_m(self.particles.radius.iter().copied().fold(0.0, f64::max))
-        });
+        let margin = lub.map_or(0.0, |l| l.range_m(self.r_max_m));
         if self
             .neighbors
             .needs_rebuild_within(&self.particles.pos, margin)
