@@ -71,7 +71,7 @@ fn case_a_two_sphere_tension() {
     while sim.breaks.is_empty() && sim.step < 60_000 {
         sim.step();
         let gap = (sim.particles.pos[1].x - sim.particles.pos[0].x) - d;
-        if sim.breaks.is_empty() && (sim.step + 1) % 10 == 0 {
+        if sim.breaks.is_empty() && (sim.step + 1).is_multiple_of(10) {
             samples.push((gap, sim.recorded_force[0].x));
         }
     }

@@ -63,7 +63,7 @@ fn compare(case: &str) {
     while c.sim.breaks.is_empty() && c.sim.step < c.first_break.1 + 50_000 {
         c.sim.step();
         let closure = -c.sim.walls[1].displacement.z + c.sim.walls[0].displacement.z;
-        if c.sim.step % 100 == 0 {
+        if c.sim.step.is_multiple_of(100) {
             ours.push((closure, c.sim.walls[1].force.z));
         }
     }

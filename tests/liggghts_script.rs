@@ -104,7 +104,7 @@ fn case_c3_stl_plates_reproduce_the_plane_walls() {
     while sim.breaks.is_empty() && sim.step < 80_000 {
         sim.step();
         // Our step k is LIGGGHTS step k + 1.
-        if (sim.step + 1) % 100 == 0 {
+        if (sim.step + 1).is_multiple_of(100) {
             plane_force.push((sim.step + 1, sim.walls[1].force.z));
         }
     }

@@ -654,7 +654,7 @@ impl Interp<'_> {
     }
 
     fn model_options_off(&self, rest: &[String]) -> bool {
-        rest.len() % 2 == 0
+        rest.len().is_multiple_of(2)
             && rest.chunks(2).all(|c| {
                 matches!(c[0].as_str(), "rolling_friction" | "cohesion" | "surface")
                     && matches!(c[1].as_str(), "off" | "default")
@@ -852,7 +852,7 @@ impl Interp<'_> {
             return Err(self.err(format!("no atom {who}")));
         }
         let mut k = 3;
-        if w.len() < 5 || (w.len() - 3) % 2 != 0 {
+        if w.len() < 5 || !(w.len() - 3).is_multiple_of(2) {
             return Err(self.err("set needs KEYWORD VALUE pairs"));
         }
         while k + 1 < w.len() {
@@ -1279,7 +1279,7 @@ impl Interp<'_> {
     }
 
     fn trailing_wall_options(&self, rest: &[String]) -> Result<()> {
-        if rest.len() % 2 == 0
+        if rest.len().is_multiple_of(2)
             && rest
                 .chunks(2)
                 .all(|c| c[0] == "store_force" && matches!(c[1].as_str(), "yes" | "no"))
@@ -1391,7 +1391,7 @@ impl Interp<'_> {
             return Err(self.err("only 'velocity G set vx vy vz' is supported"));
         }
         let rest = &w[6..];
-        let ok = rest.len() % 2 == 0
+        let ok = rest.len().is_multiple_of(2)
             && rest
                 .chunks(2)
                 .all(|c| (c[0] == "units" && c[1] == "box") || (c[0] == "sum" && c[1] == "no"));
@@ -1559,7 +1559,7 @@ impl Interp<'_> {
             }
             self.sim.as_mut().expect("built").step();
             self.lig_step += 1;
-            if self.lig_step % self.opts.sample_every == 0 {
+            if self.lig_step.is_multiple_of(self.opts.sample_every) {
                 self.sample();
             }
             since_tick += 1;

@@ -127,7 +127,7 @@ impl Ctl {
     #[inline]
     pub(super) fn due(&self, s: u64) -> bool {
         self.stop_at == Some(s)
-            || (s % 200 == 0
+            || (s.is_multiple_of(200)
                 && self
                     .schedule
                     .as_ref()

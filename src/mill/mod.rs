@@ -889,7 +889,7 @@ fn run_built(
             );
             (acc_tq, acc_tc, acc_n, acc_ke, acc_kr, acc_kn) = (0.0, 0.0, 0, 0.0, 0.0, 0);
         }
-        if in_meas && (s - n_spin) % l.profile_every_steps as u64 == 0 {
+        if in_meas && (s - n_spin).is_multiple_of(l.profile_every_steps as u64) {
             prof_samples += 1;
             let p = &sim.particles;
             for k in 0..n {
