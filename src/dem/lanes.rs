@@ -1,5 +1,6 @@
-//! Three-vectors on four f64 lanes (`wide::f64x4`) for the batched force kernels of the DEM
-//! engine (bonds in `bond::gran_lanes`, contacts in `contact::hertz_lanes`): each operation in
+//! Three-vectors on packs of f64 lanes ([`Lanes`]: four `wide::f64x4` lanes for the contacts
+//! in `contact::hertz_lanes`, eight [`crate::dem::lanes8::F`] lanes for the bonds in
+//! `bond::gran_lanes`): each operation in
 //! the order nalgebra does it on one `Vector3<f64>`, so a lane gets the numbers of the one-item
 //! code to the last bit (IEEE add, mul, div, sqrt per lane; no FMA).
 //!
@@ -7,71 +8,67 @@
 //! without relying on the auto-vectoriser. Its negation is `0 - x`, which turns -0 into +0, so
 //! [`neg`] flips the sign bit instead.
 
+use std::ops::{Add, Mul, Sub};
 use wide::f64x4 as F;
 
-/// A 3-vector on four lanes: components x, y, z.
-#[derive(Clone, Copy)]
-pub struct V(pub [F; 3]);
-
-/// Loads four lanes.
-#[inline(always)]
-pub fn load(a: &[f64; 4]) -> F {
-    F::from(*a)
+/// A pack of f64 lanes with IEEE arithmetic per lane: `wide::f64x4` here, and the eight lanes
+/// of [`crate::dem::lanes8`].
+pub trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    /// `-x` per lane, exact (sign bit flipped).
+    fn neg(self) -> Self;
 }
 
-/// Loads a 3-vector of four lanes (`[component][lane]`).
-#[inline(always)]
-pub fn load_v(a: &[[f64; 4]; 3]) -> V {
-    V([load(&a[0]), load(&a[1]), load(&a[2])])
-}
-
-/// Stores the lanes of `v` where `mask` is set, keeps the others.
-#[inline(always)]
-pub fn store_v(a: &mut [[f64; 4]; 3], v: &V, mask: F) {
-    for (a, &x) in a.iter_mut().zip(&v.0) {
-        *a = mask.blend(x, load(a)).to_array();
+impl Lanes for F {
+    #[inline(always)]
+    fn neg(self) -> F {
+        // `wide`'s `0 - x` would turn -0 into +0.
+        self ^ F::splat(-0.0)
     }
 }
 
-/// `-x`, exact (sign bit flipped; `wide`'s `0 - x` would turn -0 into +0).
+/// A 3-vector on a pack of lanes (four by default): components x, y, z.
+#[derive(Clone, Copy)]
+pub struct V<L = F>(pub [L; 3]);
+
+/// `-x`, exact (sign bit flipped).
 #[inline(always)]
-pub fn neg(x: F) -> F {
-    x ^ F::splat(-0.0)
+pub fn neg<L: Lanes>(x: L) -> L {
+    x.neg()
 }
 
 /// `a + b`.
 #[inline(always)]
-pub fn add(a: &V, b: &V) -> V {
+pub fn add<L: Lanes>(a: &V<L>, b: &V<L>) -> V<L> {
     V([a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]])
 }
 
 /// `a - b`.
 #[inline(always)]
-pub fn sub(a: &V, b: &V) -> V {
+pub fn sub<L: Lanes>(a: &V<L>, b: &V<L>) -> V<L> {
     V([a.0[0] - b.0[0], a.0[1] - b.0[1], a.0[2] - b.0[2]])
 }
 
 /// `s v`.
 #[inline(always)]
-pub fn scale(s: F, v: &V) -> V {
+pub fn scale<L: Lanes>(s: L, v: &V<L>) -> V<L> {
     V([s * v.0[0], s * v.0[1], s * v.0[2]])
 }
 
 /// `v s`, as nalgebra's `v * s`.
 #[inline(always)]
-pub fn times(v: &V, s: F) -> V {
+pub fn times<L: Lanes>(v: &V<L>, s: L) -> V<L> {
     V([v.0[0] * s, v.0[1] * s, v.0[2] * s])
 }
 
 /// `a . b` in nalgebra's order: `(a.x b.x + a.y b.y) + a.z b.z`.
 #[inline(always)]
-pub fn dot(a: &V, b: &V) -> F {
+pub fn dot<L: Lanes>(a: &V<L>, b: &V<L>) -> L {
     a.0[0] * b.0[0] + a.0[1] * b.0[1] + a.0[2] * b.0[2]
 }
 
 /// `a x b`, as nalgebra.
 #[inline(always)]
-pub fn cross(a: &V, b: &V) -> V {
+pub fn cross<L: Lanes>(a: &V<L>, b: &V<L>) -> V<L> {
     V([
         a.0[1] * b.0[2] - a.0[2] * b.0[1],
         a.0[2] * b.0[0] - a.0[0] * b.0[2],

@@ -9,6 +9,7 @@ pub mod engine;
 pub mod fluid;
 pub mod fragments;
 mod lanes;
+mod lanes8;
 pub mod lattice;
 pub mod mesh;
 pub mod mesh_grid;

@@ -1,18 +1,18 @@
 //! The LIGGGHTS `bond_style gran` law ([`super::LiggghtsGran`]) on [`LANES`] bonds at once: the
-//! same operations as [`super::BondLaw::evaluate`] of that law, in the same order, on `f64x4`
-//! lanes, so every bond gets the same numbers to the last bit (IEEE add, mul, div and sqrt are
+//! same operations as [`super::BondLaw::evaluate`] of that law, in the same order, on
+//! [`LANES`] lanes, so every bond gets the same numbers to the last bit (IEEE add, mul, div and sqrt are
 //! exact per lane; no FMA). The per-bond constants are stored one array per field in blocks of
 //! [`LANES`] bonds ([`GranTable`]), like the history ([`super::HistoryBlock`]).
 //!
-//! The lanes are `wide::f64x4` (see [`crate::dem::lanes`]).
+//! The lanes are [`crate::dem::lanes8::F`].
 
 use super::liggghts_gran::GranConstants;
 use super::{
     BlockTopology, BondResponse, BreakCriterion, ConstantTable, HistoryBlock, LiggghtsGran,
     SphereView, LANES,
 };
-use crate::dem::lanes::{add, cross, dot, load, load_v, neg, scale, store_v, sub, times, V};
-use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
+use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
+use crate::dem::lanes8::{gather_v, load, load_v, select, store_v, to_arrays, Idx, F};
 
 /// The constants of [`LANES`] consecutive bonds, one array per field (see [`GranConstants`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -111,7 +111,7 @@ impl ConstantTable<GranConstants> for GranTable {
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude (as
 /// `project_plane_keep_magnitude` of the scalar law).
 #[inline(always)]
-fn project_plane_keep_magnitude(v: &V, n: &V) -> V {
+fn project_plane_keep_magnitude(v: &V<F>, n: &V<F>) -> V<F> {
     let old2 = dot(v, v);
     let p = dot(v, n);
     let v = sub(v, &scale(p, n));
@@ -121,35 +121,17 @@ fn project_plane_keep_magnitude(v: &V, n: &V) -> V {
     times(&v, factor)
 }
 
-/// What the law reads of one bond's ends.
-#[derive(Clone, Copy)]
-struct Ends {
-    d: [f64; 3],
-    v: [f64; 3],
-    oi: [f64; 3],
-    oj: [f64; 3],
-    ri: f64,
-    rj: f64,
-    l0: f64,
-}
-
+// The bonds of a block, in lanes: lanes past the last bond repeat it (their results are dropped).
 #[inline(always)]
-fn gather(s: &SphereView<'_>, topo: &BlockTopology<'_>, k: usize) -> Ends {
-    let (a, b) = (topo.i[k] as usize, topo.j[k] as usize);
-    let (pa, pb, va, vb) = (&s.pos[a], &s.pos[b], &s.vel[a], &s.vel[b]);
-    Ends {
-        d: [pa.x - pb.x, pa.y - pb.y, pa.z - pb.z],
-        v: [va.x - vb.x, va.y - vb.y, va.z - vb.z],
-        oi: s.omega[a].into(),
-        oj: s.omega[b].into(),
-        ri: s.radius[a],
-        rj: s.radius[b],
-        l0: topo.l0[k],
-    }
+fn lane_ends(topo: &BlockTopology<'_>) -> ([u32; LANES], [u32; LANES], [f64; LANES]) {
+    let n_bonds = topo.i.len();
+    let at = |k: usize| k.min(n_bonds - 1);
+    (
+        std::array::from_fn(|k| topo.i[at(k)]),
+        std::array::from_fn(|k| topo.j[at(k)]),
+        std::array::from_fn(|k| topo.l0[at(k)]),
+    )
 }
-
-// The lanes are written out for four.
-const _: () = assert!(LANES == 4);
 
 /// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`].
 #[inline(always)]
@@ -169,24 +151,20 @@ pub(super) fn evaluate_block(
         return;
     }
     let c = &table.blocks[b0 / LANES];
-    // Gather the ends lane by lane into registers (no lane arrays through memory: four scalar
-    // stores then one vector load would stall the store forwarding); lanes past the last bond
-    // repeat it (their results are dropped).
-    let g = |k: usize| gather(s, &topo, k.min(n_bonds - 1));
-    let e = [g(0), g(1), g(2), g(3)];
-    let lanes = |f: &dyn Fn(&Ends) -> f64| F::new([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
-    let lanes_v = |f: &dyn Fn(&Ends) -> &[f64; 3]| {
-        V([
-            F::new([f(&e[0])[0], f(&e[1])[0], f(&e[2])[0], f(&e[3])[0]]),
-            F::new([f(&e[0])[1], f(&e[1])[1], f(&e[2])[1], f(&e[3])[1]]),
-            F::new([f(&e[0])[2], f(&e[1])[2], f(&e[2])[2], f(&e[3])[2]]),
-        ])
-    };
-    let on = |k: usize| if topo.active[k] { 1.0 } else { 0.0 };
-    let mask = F::new([on(0), on(1), on(2), on(3)]).cmp_gt(F::ZERO);
-    let (d, v_rel) = (lanes_v(&|e| &e.d), lanes_v(&|e| &e.v));
-    let (omega_i, omega_j) = (lanes_v(&|e| &e.oi), lanes_v(&|e| &e.oj));
-    let (r_i, r_j, l0) = (lanes(&|e| e.ri), lanes(&|e| e.rj), lanes(&|e| e.l0));
+    let (ia, ib, l0) = lane_ends(&topo);
+    let (ia, ib) = (Idx::new(ia, s.pos.len()), Idx::new(ib, s.pos.len()));
+    let mask = F::new(std::array::from_fn(
+        |k| if topo.active[k] { 1.0 } else { 0.0 },
+    ))
+    .cmp_gt(F::ZERO);
+    let d = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
+    let v_rel = sub(&gather_v(s.vel, &ia), &gather_v(s.vel, &ib));
+    let (omega_i, omega_j) = (gather_v(s.omega, &ia), gather_v(s.omega, &ib));
+    let (r_i, r_j, l0) = (
+        F::gather(s.radius, &ia),
+        F::gather(s.radius, &ib),
+        F::new(l0),
+    );
     let (kn, kt, ktor, kben) = (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
     let dt = F::splat(dt);
 
@@ -219,12 +197,7 @@ pub(super) fn evaluate_block(
             .blend(F::splat(-1.0), F::splat(f64::NAN)),
     );
     let mn_proj = scale(mn_mag * signum, &n);
-    let zero = proj.cmp_eq(F::ZERO);
-    let mn_proj = V([
-        zero.blend(F::ZERO, mn_proj.0[0]),
-        zero.blend(F::ZERO, mn_proj.0[1]),
-        zero.blend(F::ZERO, mn_proj.0[2]),
-    ]);
+    let mn_proj = select(proj.cmp_eq(F::ZERO), &V([F::ZERO; 3]), &mn_proj);
     let mn = add(&mn_proj, &times(&scale(neg(ktor), &wn), dt));
     let mt = project_plane_keep_magnitude(&load_v(&hist.mt), &n);
     let mt = add(&mt, &times(&scale(neg(kben), &wt), dt));
@@ -257,8 +230,11 @@ pub(super) fn evaluate_block(
     let torque_i = add(&add(&scale(r_i, &t), &m), &m_d);
     let torque_j = sub(&sub(&scale(r_j, &t), &m), &m_d);
 
-    let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
-    let (fi, ti, tj) = (arr(&force_i), arr(&torque_i), arr(&torque_j));
+    let (fi, ti, tj) = (
+        to_arrays(&force_i),
+        to_arrays(&torque_i),
+        to_arrays(&torque_j),
+    );
     let (sigma, tau) = (sigma.to_array(), tau.to_array());
     let (elastic, dissipated) = (elastic.to_array(), dissipated.to_array());
     for k in 0..n_bonds {

@@ -33,8 +33,8 @@ pub struct BondState {
 }
 
 /// Bonds per block of the history (and of a law's constant table): the lanes of the batched
-/// bond kernels (`f64x4`).
-pub const LANES: usize = 4;
+/// bond kernels ([`crate::dem::lanes8::F`]).
+pub const LANES: usize = crate::dem::lanes8::WIDTH;
 
 /// The history of [`LANES`] consecutive bonds, one array per component (`[component][lane]`):
 /// structure of arrays at the width of the batched kernels, so that they load and store whole
@@ -107,7 +107,7 @@ impl Bonds {
 
     /// Adds a bond between `i` and `j` with equilibrium length `l0_m`.
     pub fn push(&mut self, i: usize, j: usize, l0_m: f64) {
-        if self.i.len() % LANES == 0 {
+        if self.i.len().is_multiple_of(LANES) {
             self.history.push(HistoryBlock::default());
         }
         self.i.push(i as u32);
