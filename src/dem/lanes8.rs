@@ -258,6 +258,7 @@ mod backend {
         /// When an index is out of bounds.
         #[inline(always)]
         pub fn gather(x: &[f64], idx: &Idx) -> F {
+            assert!(idx.end <= x.len());
             F::new(std::array::from_fn(|k| x[idx.lanes[k] as usize]))
         }
 
@@ -267,6 +268,7 @@ mod backend {
         /// When an index is out of bounds.
         #[inline(always)]
         pub fn gather_component(x: &[nalgebra::Vector3<f64>], idx: &Idx, c: usize) -> F {
+            assert!(idx.end <= x.len());
             F::new(std::array::from_fn(|k| x[idx.lanes[k] as usize][c]))
         }
     }

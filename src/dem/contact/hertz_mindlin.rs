@@ -55,11 +55,13 @@ pub struct ContactHistory {
 
 impl ContactHistory {
     /// Energy stored in the tangential spring (J).
+    #[inline]
     pub fn energy(&self) -> f64 {
         0.5 * self.kt * self.shear.norm_squared()
     }
 
     /// True for a contact with history.
+    #[inline]
     pub fn is_active(&self) -> bool {
         self.kt > 0.0 || self.shear.norm_squared() > 0.0
     }
