@@ -4,6 +4,7 @@
 //! benchmark for comparing kernels (`cargo run --release --example dem_probe`).
 fn main() {
     let mut sim = comminute::bench::dem::fcc_impact_scene(8);
+    sim.track_energy = false;
     for _ in 0..300 {
         sim.step();
     }
