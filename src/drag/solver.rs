@@ -443,6 +443,9 @@ unsafe fn store_row<T: Storage, const L: usize>(
     }
 }
 
+/// Cells ahead of the batch that [`Sweep::batch`] prefetches in every direction's stream.
+const PREFETCH_CELLS: usize = 64;
+
 /// What one sweep (one time step) over the planes needs, shared by the threads.
 struct Sweep<'a, T: Storage, const L: usize> {
     d: Dims,
@@ -510,6 +513,21 @@ impl<T: Storage, const L: usize> Sweep<'_, T, L> {
         unsafe {
             for i in 0..Q {
                 let c = C[i];
+                // Software prefetch PREFETCH_CELLS ahead in each of the 19 streams: more streams
+                // than the hardware prefetcher follows. The slots written are among those read.
+                #[cfg(target_arch = "x86_64")]
+                {
+                    let ahead = x + PREFETCH_CELLS;
+                    if ahead < nx {
+                        let src = if self.odd {
+                            OPP[i] * n + zo[(1 - c[2]) as usize] + yo[(1 - c[1]) as usize]
+                        } else {
+                            i * n + row
+                        };
+                        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                        _mm_prefetch::<_MM_HINT_T0>(self.ptr.get().add(src + ahead) as *const i8);
+                    }
+                }
                 if self.odd {
                     let src = OPP[i] * n + zo[(1 - c[2]) as usize] + yo[(1 - c[1]) as usize];
                     load_row(
