@@ -1,8 +1,8 @@
 //! Three-vectors on packs of f64 lanes ([`Lanes`]: four `wide::f64x4` lanes for the contacts
 //! in `contact::hertz_lanes`, eight [`crate::dem::lanes8::F`] lanes for the bonds in
-//! `bond::gran_lanes`): each operation in
-//! the order nalgebra does it on one `Vector3<f64>`, so a lane gets the numbers of the one-item
-//! code to the last bit (IEEE add, mul, div, sqrt per lane; no FMA).
+//! `bond::gran_lanes`): each operation in the order nalgebra does it on one `Vector3<f64>`, so
+//! a lane gets the numbers of the one-item code to the last bit (IEEE add, mul, div, sqrt per
+//! lane; no FMA).
 //!
 //! Hand-written: `std::simd` is not stable, and `wide`'s `f64x4` gives the vector instructions
 //! without relying on the auto-vectoriser. Its negation is `0 - x`, which turns -0 into +0, so
