@@ -16,19 +16,19 @@ type V3 = Vector3<f64>;
 #[derive(Debug, Clone, Copy)]
 pub struct LeanHertz {
     /// `4/3 Y*` (Pa).
-    k_n: f64,
+    pub(crate) k_n: f64,
     /// `8 G*` (Pa).
-    k_t: f64,
+    pub(crate) k_t: f64,
     /// `2 Y*` (Pa).
-    s_n: f64,
+    pub(crate) s_n: f64,
     /// `-2 sqrt(5/6)` (-).
-    c: f64,
+    pub(crate) c: f64,
     /// `sqrt(4 G*/Y*)` (-).
-    t_over_n: f64,
+    pub(crate) t_over_n: f64,
     /// Coulomb friction coefficient (-).
-    friction: f64,
+    pub(crate) friction: f64,
     /// Clamp an attractive normal force to zero.
-    limit_force: bool,
+    pub(crate) limit_force: bool,
 }
 
 /// What the mill reads of a contact force.

@@ -14,6 +14,7 @@ pub mod contact;
 pub mod flat_mesh;
 pub mod geometry;
 pub mod lubrication;
+pub mod pair_lanes;
 pub mod scene;
 pub mod sim;
 pub mod stats;

@@ -15,6 +15,7 @@
 use super::contact::LeanHertz;
 use super::flat_mesh::FlatMesh;
 use super::lubrication::Lubrication;
+use super::pair_lanes::{pair_block, BeadView, PairForce, PairStep, LANES};
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -144,6 +145,29 @@ pub fn beta_of(e: f64) -> f64 {
     le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
 }
 
+/// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a bead
+/// of diameter `d` and density `rho` (m, kg/m3).
+#[inline]
+pub(crate) fn onset_beta(
+    wet: &Option<WetModel>,
+    dry_beta: f64,
+    e_dry: f64,
+    rho: f64,
+    d: f64,
+    vn: f64,
+) -> f64 {
+    match wet {
+        Some(w) if w.wet_restitution => {
+            let st = w.stokes(rho, d, vn.abs());
+            if st <= 0.0 {
+                return -1.0;
+            }
+            beta_of(e_dry * (-35.0 / st).exp())
+        }
+        _ => dry_beta,
+    }
+}
+
 /// A rigid mesh body: static (the chamber) or rotating about +z through the origin (the
 /// stirrer).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -198,16 +222,6 @@ pub struct Ended {
     pub steps: u64,
     /// Normal approach speed at onset (m/s).
     pub onset_vn: f64,
-}
-
-#[derive(Debug, Clone, Copy, Default)]
-struct PairForce {
-    force: V3,
-    n_cross_ft: V3,
-    elastic: f64,
-    half_delta: f64,
-    /// The contact began at this evaluation.
-    onset: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
@@ -496,29 +510,6 @@ impl MillSim {
         self.spare_pair_lists = (old_pairs, old_state, old_sample);
     }
 
-    /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a
-    /// bead of diameter `d` and density `rho` (m, kg/m3).
-    #[inline]
-    fn onset_beta(
-        wet: &Option<WetModel>,
-        dry_beta: f64,
-        e_dry: f64,
-        rho: f64,
-        d: f64,
-        vn: f64,
-    ) -> f64 {
-        match wet {
-            Some(w) if w.wet_restitution => {
-                let st = w.stokes(rho, d, vn.abs());
-                if st <= 0.0 {
-                    return -1.0;
-                }
-                beta_of(e_dry * (-35.0 / st).exp())
-            }
-            _ => dry_beta,
-        }
-    }
-
     /// Computes all forces at the current state.
     pub fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
@@ -656,65 +647,38 @@ impl MillSim {
             let p = &mut self.particles;
             let (pos, vel, omg, radius, mass) = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass);
             let (force, torque) = (&mut p.force, &mut p.torque);
-            let contact = self.contact;
-            let wet = self.wet;
-            let e_dry = self.restitution;
-            let lean = LeanHertz::new(&contact);
-            // One bead size and mass (the reference case): the pair's effective radius and mass
-            // once, the same expressions as per pair.
-            let p0 = (radius.first().copied(), mass.first().copied());
-            let uniform = match p0 {
-                (Some(r0), Some(m0))
-                    if radius.iter().all(|&r| r == r0) && mass.iter().all(|&m| m == m0) =>
-                {
-                    Some((r0 * r0 / (r0 + r0), m0 * m0 / (m0 + m0)))
-                }
-                _ => None,
+            let c = PairStep {
+                lean: LeanHertz::new(&self.contact),
+                dry_beta: self.contact.beta,
+                e_dry: self.restitution,
+                wet: self.wet,
+                step,
+                dt,
+                uniform: PairStep::uniform_of(radius, mass),
+            };
+            let beads = BeadView {
+                pos,
+                vel,
+                omega: omg,
+                radius,
+                mass,
             };
             let states = SyncPtr(self.pair_state.as_mut_ptr());
-            let eval = |t: usize, out: &mut PairForce| {
-                let k = touching[t] as usize;
-                // SAFETY: `touching` holds distinct pair indices, each visited by one task.
-                let s = unsafe { &mut *states.get().add(k) };
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = pos[i] - pos[j];
-                let rs = radius[i] + radius[j];
-                let r = d.norm();
-                let nrm = d / r;
-                let (r_eff, m_eff) = uniform.unwrap_or_else(|| {
-                    (
-                        radius[i] * radius[j] / rs,
-                        mass[i] * mass[j] / (mass[i] + mass[j]),
-                    )
-                });
-                let g = PairGeometry {
-                    n: nrm,
-                    delta: rs - r,
-                    r_eff,
-                    m_eff,
-                    v_rel: vel[i] - vel[j],
-                    // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
-                    w_lever: (radius[i] - 0.5 * (rs - r)) * omg[i]
-                        + (radius[j] - 0.5 * (rs - r)) * omg[j],
-                };
-                let onset = !s.hist.is_active();
-                if onset {
-                    let vn = -g.v_rel.dot(&nrm);
-                    let rho = mass[i] / (4.0 / 3.0 * std::f64::consts::PI * radius[i].powi(3));
-                    s.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * radius[i], vn);
-                    s.onset_vn = vn;
-                    s.onset_step = step;
-                    s.max_delta = 0.0;
+            // Touching pairs `t0..t0 + m` (m <= LANES) into `out`, four at a time.
+            let eval = |t0: usize, m: usize, out: &mut [PairForce; LANES]| {
+                let mut ij = [(0u32, 0u32); LANES];
+                let mut st = [ContactState::default(); LANES];
+                for l in 0..m {
+                    let k = touching[t0 + l] as usize;
+                    ij[l] = pairs[k];
+                    // SAFETY: `touching` holds distinct pair indices, each visited by one task.
+                    st[l] = unsafe { *states.get().add(k) };
                 }
-                s.max_delta = s.max_delta.max(g.delta);
-                let c = lean.force(s.beta, &g, &mut s.hist, dt);
-                *out = PairForce {
-                    force: c.force,
-                    n_cross_ft: nrm.cross(&c.tangential),
-                    elastic: c.elastic_energy,
-                    half_delta: 0.5 * g.delta,
-                    onset,
-                };
+                pair_block(&c, &beads, &ij[..m], &mut st, out);
+                for l in 0..m {
+                    // SAFETY: as above.
+                    unsafe { *states.get().add(touching[t0 + l] as usize) = st[l] };
+                }
             };
             // The sums in pair order, whichever way the forces were made.
             let energy = &mut self.contact_energy;
@@ -741,33 +705,40 @@ impl MillSim {
                     });
                 }
             };
+            let ahead = |t0: usize| {
+                for &k in touching.iter().skip(t0 + PREFETCH_AHEAD).take(LANES) {
+                    prefetch(states.get().wrapping_add(k as usize));
+                }
+            };
             if nt >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
                 self.pair_force.resize(nt, PairForce::default());
+                // CHUNK is a multiple of LANES: the blocks are those of one thread.
                 self.pair_force
                     .par_chunks_mut(CHUNK)
                     .enumerate()
                     .for_each(|(c, outs)| {
-                        for (j, o) in outs.iter_mut().enumerate() {
-                            let t = c * CHUNK + j;
-                            if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
-                                prefetch(states.get().wrapping_add(k as usize));
-                            }
-                            eval(t, o);
+                        let mut o = [PairForce::default(); LANES];
+                        for (b, os) in outs.chunks_mut(LANES).enumerate() {
+                            let t0 = c * CHUNK + b * LANES;
+                            ahead(t0);
+                            eval(t0, os.len(), &mut o);
+                            os.copy_from_slice(&o[..os.len()]);
                         }
                     });
                 for (t, o) in self.pair_force.iter().enumerate() {
                     sum(t, o, force, torque);
                 }
             } else {
-                // One thread: each pair's force is summed as soon as it is made (the same
-                // arithmetic in the same order), without the buffer.
-                let mut o = PairForce::default();
-                for t in 0..nt {
-                    if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
-                        prefetch(states.get().wrapping_add(k as usize));
+                // One thread: each block's forces are summed as soon as they are made (the
+                // same arithmetic in the same order), without the buffer.
+                let mut o = [PairForce::default(); LANES];
+                for t0 in (0..nt).step_by(LANES) {
+                    ahead(t0);
+                    let m = LANES.min(nt - t0);
+                    eval(t0, m, &mut o);
+                    for (l, o) in o[..m].iter().enumerate() {
+                        sum(t0 + l, o, force, torque);
                     }
-                    eval(t, &mut o);
-                    sum(t, &o, force, torque);
                 }
             }
         }
@@ -943,7 +914,7 @@ impl MillSim {
                         if !st.hist.is_active() {
                             let vn = -g.v_rel.dot(&nrm);
                             let rho = mass[k] / (4.0 / 3.0 * std::f64::consts::PI * r.powi(3));
-                            st.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * r, vn);
+                            st.beta = onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * r, vn);
                             st.onset_vn = vn;
                             st.onset_step = step;
                             st.max_delta = 0.0;
