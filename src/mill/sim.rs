@@ -601,7 +601,8 @@ impl MillSim {
                 let touch = d2 < rs * rs;
                 touch as u8 | (((!touch) & (d2 < rs * rs * loose2)) as u8) << 2
             };
-            if np >= PARALLEL_FROM {
+            let parallel = np >= PARALLEL_FROM && rayon::current_num_threads() > 1;
+            if parallel {
                 self.pair_touch
                     .par_chunks_mut(4 * CHUNK)
                     .enumerate()
@@ -610,35 +611,43 @@ impl MillSim {
                             *f = flag(c * 4 * CHUNK + j) | ((*f & 1) << 1);
                         }
                     });
-            } else {
-                for (k, f) in self.pair_touch.iter_mut().enumerate() {
+            }
+            // The lists in pair order; on one thread in the same pass as the flags. The
+            // touching list is written without a branch (the next slot is always written, the
+            // count moves on when the pair touches): whether a pair touches is not predictable.
+            self.touching.clear();
+            self.touching.reserve(np);
+            self.near.clear();
+            let slots = &mut self.touching.spare_capacity_mut()[..np];
+            let (states, ended, near) = (&mut self.pair_state, &mut self.ended, &mut self.near);
+            let mut nt = 0;
+            for (k, f) in self.pair_touch.iter_mut().enumerate() {
+                if !parallel {
                     *f = flag(k) | ((*f & 1) << 1);
                 }
-            }
-        }
-        self.touching.clear();
-        self.near.clear();
-        for k in 0..np {
-            let f = self.pair_touch[k];
-            if f & 4 != 0 {
-                self.near.push(k as u32);
-            }
-            if f & 1 != 0 {
-                self.touching.push(k as u32);
-            } else if f & 2 != 0 {
-                debug_assert!(self.pair_state[k].hist.is_active());
-                // Contact ended.
-                let s = self.pair_state[k];
-                if log {
-                    self.ended.push(Ended {
-                        kind: ContactKind::Bead,
-                        max_delta: s.max_delta,
-                        steps: step - s.onset_step,
-                        onset_vn: s.onset_vn,
-                    });
+                let f = *f;
+                slots[nt].write(k as u32);
+                nt += (f & 1) as usize;
+                if f & 4 != 0 {
+                    near.push(k as u32);
                 }
-                self.pair_state[k] = ContactState::default();
+                if f & 3 == 2 {
+                    debug_assert!(states[k].hist.is_active());
+                    // Contact ended.
+                    let s = states[k];
+                    if log {
+                        ended.push(Ended {
+                            kind: ContactKind::Bead,
+                            max_delta: s.max_delta,
+                            steps: step - s.onset_step,
+                            onset_vn: s.onset_vn,
+                        });
+                    }
+                    states[k] = ContactState::default();
+                }
             }
+            // SAFETY: slots 0..nt were written above (nt <= np <= the capacity).
+            unsafe { self.touching.set_len(nt) };
         }
         let nt = self.touching.len();
         self.contact_energy = 0.0;
