@@ -155,6 +155,12 @@ impl FlatMesh {
                 if (0..3).any(|a| x[a] + r < ft.lo[a] || x[a] - r > ft.hi[a]) {
                     continue;
                 }
+                // Farther from the triangle's plane than the radius: farther from the triangle
+                // too (the margin, 1e-9 of the radius, is far above the round-off of either
+                // distance, so a triangle culled here is one the closest point would reject).
+                if (x - ft.tri[0]).dot(&ft.normal).abs() > r * (1.0 + 1e-9) {
+                    continue;
+                }
                 let (cp, f) = closest_point_on_triangle(x, &ft.tri);
                 let d2 = (x - cp).norm_squared();
                 if d2 < r * r && best.is_none_or(|b| d2 < b.0) {
