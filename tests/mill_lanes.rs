@@ -141,7 +141,8 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
         // A few steps of history through both.
         for step in 0..3 {
             let mut out = [PairForce::default(); LANES];
-            pair_block(&c, &b, &pairs, &mut st, &mut out);
+            let mut refs: Vec<&mut ContactState> = st.iter_mut().take(np).collect();
+            pair_block(&c, &b, &pairs, &mut refs, &mut out);
             for l in 0..np {
                 let before = st_one[l];
                 let one = pair_force(&c, &b, pairs[l], &mut st_one[l]);

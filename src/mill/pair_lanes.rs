@@ -211,17 +211,17 @@ fn lane(a: &[[f64; LANES]; 3], l: usize) -> V3 {
 }
 
 /// [`pair_force`] of 1 to [`LANES`] touching pairs at once: `pairs[l]` with state `states[l]`
-/// (updated; lanes past `pairs.len()` are neither read nor written) into `out[l]`.
-#[inline(always)]
+/// (as many; updated in place) into `out[l]` (lanes past `pairs.len()` are not written).
+#[inline]
 pub fn pair_block(
     c: &PairStep,
     b: &BeadView<'_>,
     pairs: &[(u32, u32)],
-    states: &mut [ContactState; LANES],
+    states: &mut [&mut ContactState],
     out: &mut [PairForce; LANES],
 ) {
     let count = pairs.len();
-    assert!((1..=LANES).contains(&count));
+    assert!((1..=LANES).contains(&count) && states.len() == count);
     // Lanes past the last pair repeat it (their results are dropped).
     let at = |l: usize| pairs[l.min(count - 1)];
     let ij = [at(0), at(1), at(2), at(3)].map(|(i, j)| (i as usize, j as usize));
@@ -266,7 +266,7 @@ pub fn pair_block(
     // Onsets (scalar), then the state's lanes.
     let mut onset = [false; LANES];
     let vn_a = vn.to_array();
-    for (l, s) in states.iter_mut().enumerate().take(count) {
+    for (l, s) in states.iter_mut().enumerate() {
         if !s.hist.is_active() {
             onset[l] = true;
             c.begin(b, ij[l].0, -vn_a[l], s);
@@ -274,7 +274,7 @@ pub fn pair_block(
     }
     let (mut beta, mut shear0) = ([0.0; LANES], [[0.0; LANES]; 3]);
     for l in 0..LANES {
-        let s = &states[l.min(count - 1)];
+        let s = &*states[l.min(count - 1)];
         beta[l] = s.beta;
         for (c, &x) in shear0.iter_mut().zip(s.hist.shear.iter()) {
             c[l] = x;

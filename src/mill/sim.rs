@@ -676,17 +676,17 @@ impl MillSim {
             // Touching pairs `t0..t0 + m` (m <= LANES) into `out`, four at a time.
             let eval = |t0: usize, m: usize, out: &mut [PairForce; LANES]| {
                 let mut ij = [(0u32, 0u32); LANES];
-                let mut st = [ContactState::default(); LANES];
-                for l in 0..m {
-                    let k = touching[t0 + l] as usize;
-                    ij[l] = pairs[k];
-                    // SAFETY: `touching` holds distinct pair indices, each visited by one task.
-                    st[l] = unsafe { *states.get().add(k) };
+                for (l, p) in ij.iter_mut().enumerate().take(m) {
+                    *p = pairs[touching[t0 + l] as usize];
                 }
-                pair_block(&c, &beads, &ij[..m], &mut st, out);
-                for l in 0..m {
-                    // SAFETY: as above.
-                    unsafe { *states.get().add(touching[t0 + l] as usize) = st[l] };
+                // SAFETY: `touching` holds distinct pair indices, each visited by one task: the
+                // references (one per pair of the block) do not alias.
+                let at = |l: usize| unsafe { &mut *states.get().add(touching[t0 + l] as usize) };
+                match m {
+                    4 => pair_block(&c, &beads, &ij, &mut [at(0), at(1), at(2), at(3)], out),
+                    3 => pair_block(&c, &beads, &ij[..3], &mut [at(0), at(1), at(2)], out),
+                    2 => pair_block(&c, &beads, &ij[..2], &mut [at(0), at(1)], out),
+                    _ => pair_block(&c, &beads, &ij[..1], &mut [at(0)], out),
                 }
             };
             // The sums in pair order, whichever way the forces were made.
