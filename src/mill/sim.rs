@@ -594,13 +594,16 @@ impl MillSim {
         let loose2 = lub.map_or(1.0, |l| (1.0 + 0.5 * l.range_over_radius).powi(2));
         {
             let (pairs, p) = (&self.neighbors.pairs, &self.particles);
-            let flag = |k: usize| {
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+            /// Bits 0 (touching) and 2 (near, see above) of pair `(i, j)`'s flag.
+            #[inline(always)]
+            fn flag_of(p: &Particles, (i, j): (u32, u32), loose2: f64) -> u8 {
+                let (i, j) = (i as usize, j as usize);
                 let rs = p.radius[i] + p.radius[j];
                 let d2 = (p.pos[i] - p.pos[j]).norm_squared();
                 let touch = d2 < rs * rs;
                 touch as u8 | (((!touch) & (d2 < rs * rs * loose2)) as u8) << 2
-            };
+            }
+            let flag = |k: usize| flag_of(p, pairs[k], loose2);
             let parallel = np >= PARALLEL_FROM && rayon::current_num_threads() > 1;
             if parallel {
                 self.pair_touch
