@@ -45,6 +45,15 @@ pub struct FlatMesh {
     /// Per z bin: the largest distance from the z axis of any triangle reaching into the bin
     /// (m; negative for none).
     prof_r: Vec<f64>,
+    /// Candidate grid of [`FlatMesh::gather`]: lower corner (m), inverse cell size (1/m), cells
+    /// per axis, each cell's first entry, the entries (flat indices, increasing per cell) and
+    /// the reach (m) the cells hold every triangle within.
+    g_lo: [f64; 3],
+    g_inv: f64,
+    g_dims: [usize; 3],
+    g_start: Vec<u32>,
+    g_entries: Vec<u32>,
+    g_reach: f64,
 }
 
 impl FlatMesh {
@@ -85,13 +94,61 @@ impl FlatMesh {
                 *r = r.max(rv);
             }
         }
+        let (g_lo, g_inv, g_dims, g_start, g_entries) =
+            gather_grid(&tris, grid.reach_m, grid.cell_m());
         Self {
             start,
             tris,
             prof_z0: z0,
             prof_dz: dz,
             prof_r,
+            g_lo,
+            g_inv,
+            g_dims,
+            g_start,
+            g_entries,
+            g_reach: grid.reach_m,
         }
+    }
+
+    /// As [`MeshGrid::gather`] of the grid this was made from (the same reach): every triangle
+    /// within `q <= reach_m` (m) of `x` (plus 1e-9 m for round-off), as flat indices in
+    /// increasing order, written to `out`; `None` when there are more than `out.len()`. The same
+    /// tests in the same order (bounding box, closest point), from this table's contiguous
+    /// triangles and boxes, with a plane cull before the closest point; the same set.
+    pub fn gather(&self, x: &V3, q: f64, out: &mut [u32]) -> Option<usize> {
+        debug_assert!(q <= self.g_reach);
+        let q2 = (q + 1e-9) * (q + 1e-9);
+        let mut c = 0;
+        for a in (0..3).rev() {
+            let f = ((x[a] - self.g_lo[a]) * self.g_inv).floor();
+            if !(f >= 0.0 && f < self.g_dims[a] as f64) {
+                return Some(0);
+            }
+            c = c * self.g_dims[a] + f as usize;
+        }
+        let list = &self.g_entries[self.g_start[c] as usize..self.g_start[c + 1] as usize];
+        let mut n = 0;
+        for &t in list {
+            let ft = &self.tris[t as usize];
+            if (0..3).any(|a| x[a] + q < ft.lo[a] || x[a] - q > ft.hi[a]) {
+                continue;
+            }
+            // Farther from the plane than `q + 1e-9` (with a relative 1e-9 above the round-off):
+            // farther from the triangle.
+            if (x - ft.tri[0]).dot(&ft.normal).abs() > (q + 1e-9) * (1.0 + 1e-9) {
+                continue;
+            }
+            let (cp, _) = closest_point_on_triangle(x, &ft.tri);
+            if (x - cp).norm_squared() < q2 {
+                if n == out.len() {
+                    return None;
+                }
+                out[n] = t;
+                n += 1;
+            }
+        }
+        Some(n)
     }
 
     /// A lower bound (m) of the distance from a point at distance `rho` from the z axis and at
@@ -199,6 +256,82 @@ impl FlatMesh {
     }
 }
 
+/// The cells of [`FlatMesh::gather`] (the rule of [`MeshGrid`]'s own cells): over the
+/// triangles' box grown by `reach + cell`, cells of `cell` (m; grown by half until there are at
+/// most ~4e6), each listing the triangles within `reach` plus its half diagonal of its centre.
+#[allow(clippy::type_complexity)]
+fn gather_grid(
+    tris: &[FlatTri],
+    reach: f64,
+    cell_m: f64,
+) -> ([f64; 3], f64, [usize; 3], Vec<u32>, Vec<u32>) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for t in tris {
+        for a in 0..3 {
+            lo[a] = lo[a].min(t.lo[a]);
+            hi[a] = hi[a].max(t.hi[a]);
+        }
+    }
+    if tris.is_empty() {
+        return ([0.0; 3], 1.0, [1; 3], vec![0, 0], Vec::new());
+    }
+    for a in 0..3 {
+        lo[a] -= reach + cell_m;
+        hi[a] += reach + cell_m;
+    }
+    let mut cell = cell_m;
+    while (0..3)
+        .map(|a| ((hi[a] - lo[a]) / cell).ceil())
+        .product::<f64>()
+        > 4.0e6
+    {
+        cell *= 1.5;
+    }
+    let dims = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / cell).ceil() as usize).max(1));
+    let n_cells = dims[0] * dims[1] * dims[2];
+    let mut count = vec![0u32; n_cells + 1];
+    let half_diag = 0.5 * 3f64.sqrt() * cell;
+    // Two passes (count, then fill) over each triangle's cells, in triangle order, so that every
+    // cell's list is increasing.
+    let cells_of = |t: &FlatTri, f: &mut dyn FnMut(usize)| {
+        // One cell more on each side: a bead's cell is found by a product with `1 / cell`.
+        let ia =
+            [0, 1, 2].map(|d| ((t.lo[d] - reach - lo[d]) / cell).floor().max(1.0) as usize - 1);
+        let ib = [0, 1, 2]
+            .map(|d| ((((t.hi[d] + reach - lo[d]) / cell).floor() as usize) + 1).min(dims[d] - 1));
+        for z in ia[2]..=ib[2] {
+            for y in ia[1]..=ib[1] {
+                for x in ia[0]..=ib[0] {
+                    let c = V3::new(
+                        lo[0] + (x as f64 + 0.5) * cell,
+                        lo[1] + (y as f64 + 0.5) * cell,
+                        lo[2] + (z as f64 + 0.5) * cell,
+                    );
+                    let (q, _) = closest_point_on_triangle(&c, &t.tri);
+                    if (c - q).norm() <= reach + half_diag + 1e-9 {
+                        f((z * dims[1] + y) * dims[0] + x);
+                    }
+                }
+            }
+        }
+    };
+    for t in tris {
+        cells_of(t, &mut |c| count[c + 1] += 1);
+    }
+    for c in 0..n_cells {
+        count[c + 1] += count[c];
+    }
+    let mut fill = count.clone();
+    let mut entries = vec![0u32; count[n_cells] as usize];
+    for (k, t) in tris.iter().enumerate() {
+        cells_of(t, &mut |c| {
+            entries[fill[c] as usize] = k as u32;
+            fill[c] += 1;
+        });
+    }
+    (lo, 1.0 / cell, dims, count, entries)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,6 +355,7 @@ mod tests {
         for tris in [geo.stirrer(), geo.chamber()] {
             let grid = MeshGrid::new(&tris, r, r).unwrap();
             let wide = grid.with_reach(1.5 * r);
+            let wide_flat = FlatMesh::new(&wide);
             let flat = FlatMesh::new(&grid);
             let zero = MeshContact {
                 region: 0,
@@ -236,6 +370,7 @@ mod tests {
                 (s >> 11) as f64 / (1u64 << 53) as f64
             };
             let mut hits = 0;
+            let mut gathered = 0;
             for _ in 0..20000 {
                 let x = V3::new(
                     0.084 * rnd() - 0.042,
@@ -243,9 +378,18 @@ mod tests {
                     0.042 * rnd() - 0.001,
                 );
                 let mut cand = [(0u32, 0u32); 64];
+                let mut fc = [0u32; 64];
+                let got = wide_flat.gather(&x, 1.5 * r, &mut fc);
                 let Some(m) = wide.gather(&x, 1.5 * r, &mut cand) else {
+                    assert_eq!(got, None);
                     continue;
                 };
+                // The flat gather finds the same triangles (flat indices, same order).
+                assert_eq!(got, Some(m), "at {x:?}");
+                for (&(g, t), &f) in cand[..m].iter().zip(&fc[..m]) {
+                    assert_eq!(flat.index(g, t), f);
+                }
+                gathered += m;
                 let (mut a, mut b) = ([zero; 6], [zero; 6]);
                 let na = grid.touch_entries(&x, r, &cand[..m], &mut a);
                 let idx: Vec<u32> = cand[..m].iter().map(|&(g, t)| flat.index(g, t)).collect();
@@ -261,6 +405,7 @@ mod tests {
             }
             // The spheres hit faces, edges and corners often enough to test every branch.
             assert!(hits > 1000, "{hits} contacts");
+            assert!(gathered > hits, "{gathered} gathered");
             // The axial clearance is a lower bound of the distance to every triangle, however
             // the mesh is turned about z (checked against the closest points of all triangles).
             for _ in 0..300 {

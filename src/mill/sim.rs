@@ -282,9 +282,8 @@ pub struct MillSim {
     wall_meta: Vec<WallMeta>,
     /// Per bead: wall contact keys and candidate triangles.
     wall_lists: Vec<WallLists>,
-    /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
-    clear_grids: Vec<MeshGrid>,
-    /// Per body: its triangles in one array, for the per-bead queries.
+    /// Per body: its triangles in one array, for the per-bead queries, with a candidate grid
+    /// reaching `r_max + wall_skin_m`.
     flat_meshes: Vec<FlatMesh>,
     /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
     /// where it was (body frame) and looks only at them until it has moved this far relative to
@@ -346,11 +345,12 @@ impl MillSim {
         );
         let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
         let wall_skin_m = 0.5 * r_max;
-        let clear_grids = bodies
+        // The flat tables from the mesh again with a reach of `r_max + wall_skin_m` (same
+        // regions and triangles), for the candidate gathers.
+        let flat_meshes = bodies
             .iter()
-            .map(|b| b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m)))
+            .map(|b| FlatMesh::new(&b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m))))
             .collect();
-        let flat_meshes = bodies.iter().map(|b| FlatMesh::new(&b.grid)).collect();
         let omega_stirrer = bodies
             .iter()
             .find(|b| b.kind == ContactKind::Stirrer)
@@ -377,7 +377,6 @@ impl MillSim {
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
             wall_lists: vec![WallLists::default(); n],
-            clear_grids,
             flat_meshes,
             wall_skin_m,
             r_max_m: r_max,
@@ -779,7 +778,6 @@ impl MillSim {
                     body.omega_z == 0.0 && body.angle == 0.0,
                 );
             }
-            let clear_grids = &self.clear_grids;
             let flat = &self.flat_meshes;
             let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
@@ -849,12 +847,8 @@ impl MillSim {
                     }
                     if renew[b] {
                         meta.axial[b] = false;
-                        let mut gc = [(0u32, 0u32); WALL_CANDIDATES];
-                        match clear_grids[b].gather(&xb, r + skin_w, &mut gc) {
+                        match flat[b].gather(&xb, r + skin_w, &mut lists.cand[b]) {
                             Some(m) => {
-                                for (c, &(g, t)) in lists.cand[b].iter_mut().zip(&gc[..m]) {
-                                    *c = flat[b].index(g, t);
-                                }
                                 meta.n_cand[b] = m as u8;
                                 meta.clear[b] = skin_w;
                             }
