@@ -15,6 +15,7 @@
 use super::contact::LeanHertz;
 use super::flat_mesh::FlatMesh;
 use super::lubrication::Lubrication;
+use super::pair_lanes::{pair_block, BeadView, PairForce, PairStep, LANES};
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
@@ -144,6 +145,29 @@ pub fn beta_of(e: f64) -> f64 {
     le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
 }
 
+/// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a bead
+/// of diameter `d` and density `rho` (m, kg/m3).
+#[inline]
+pub(crate) fn onset_beta(
+    wet: &Option<WetModel>,
+    dry_beta: f64,
+    e_dry: f64,
+    rho: f64,
+    d: f64,
+    vn: f64,
+) -> f64 {
+    match wet {
+        Some(w) if w.wet_restitution => {
+            let st = w.stokes(rho, d, vn.abs());
+            if st <= 0.0 {
+                return -1.0;
+            }
+            beta_of(e_dry * (-35.0 / st).exp())
+        }
+        _ => dry_beta,
+    }
+}
+
 /// A rigid mesh body: static (the chamber) or rotating about +z through the origin (the
 /// stirrer).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -198,16 +222,6 @@ pub struct Ended {
     pub steps: u64,
     /// Normal approach speed at onset (m/s).
     pub onset_vn: f64,
-}
-
-#[derive(Debug, Clone, Copy, Default)]
-struct PairForce {
-    force: V3,
-    n_cross_ft: V3,
-    elastic: f64,
-    half_delta: f64,
-    /// The contact began at this evaluation.
-    onset: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
@@ -268,9 +282,8 @@ pub struct MillSim {
     wall_meta: Vec<WallMeta>,
     /// Per bead: wall contact keys and candidate triangles.
     wall_lists: Vec<WallLists>,
-    /// Per body: the mesh again (same regions), with a grid reaching `r_max + wall_skin_m`.
-    clear_grids: Vec<MeshGrid>,
-    /// Per body: its triangles in one array, for the per-bead queries.
+    /// Per body: its triangles in one array, for the per-bead queries, with a candidate grid
+    /// reaching `r_max + wall_skin_m`.
     flat_meshes: Vec<FlatMesh>,
     /// Wall skin (m): each bead keeps, per body, the triangles within its radius plus this of
     /// where it was (body frame) and looks only at them until it has moved this far relative to
@@ -332,11 +345,12 @@ impl MillSim {
         );
         let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
         let wall_skin_m = 0.5 * r_max;
-        let clear_grids = bodies
+        // The flat tables from the mesh again with a reach of `r_max + wall_skin_m` (same
+        // regions and triangles), for the candidate gathers.
+        let flat_meshes = bodies
             .iter()
-            .map(|b| b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m)))
+            .map(|b| FlatMesh::new(&b.grid.with_reach((r_max + wall_skin_m).max(b.grid.reach_m))))
             .collect();
-        let flat_meshes = bodies.iter().map(|b| FlatMesh::new(&b.grid)).collect();
         let omega_stirrer = bodies
             .iter()
             .find(|b| b.kind == ContactKind::Stirrer)
@@ -363,7 +377,6 @@ impl MillSim {
             wall_out: vec![BeadWallOut::default(); n],
             wall_meta: vec![WallMeta::default(); n],
             wall_lists: vec![WallLists::default(); n],
-            clear_grids,
             flat_meshes,
             wall_skin_m,
             r_max_m: r_max,
@@ -496,29 +509,6 @@ impl MillSim {
         self.spare_pair_lists = (old_pairs, old_state, old_sample);
     }
 
-    /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a
-    /// bead of diameter `d` and density `rho` (m, kg/m3).
-    #[inline]
-    fn onset_beta(
-        wet: &Option<WetModel>,
-        dry_beta: f64,
-        e_dry: f64,
-        rho: f64,
-        d: f64,
-        vn: f64,
-    ) -> f64 {
-        match wet {
-            Some(w) if w.wet_restitution => {
-                let st = w.stokes(rho, d, vn.abs());
-                if st <= 0.0 {
-                    return -1.0;
-                }
-                beta_of(e_dry * (-35.0 / st).exp())
-            }
-            _ => dry_beta,
-        }
-    }
-
     /// Computes all forces at the current state.
     pub fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
@@ -603,14 +593,18 @@ impl MillSim {
         let loose2 = lub.map_or(1.0, |l| (1.0 + 0.5 * l.range_over_radius).powi(2));
         {
             let (pairs, p) = (&self.neighbors.pairs, &self.particles);
-            let flag = |k: usize| {
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+            /// Bits 0 (touching) and 2 (near, see above) of pair `(i, j)`'s flag.
+            #[inline(always)]
+            fn flag_of(p: &Particles, (i, j): (u32, u32), loose2: f64) -> u8 {
+                let (i, j) = (i as usize, j as usize);
                 let rs = p.radius[i] + p.radius[j];
                 let d2 = (p.pos[i] - p.pos[j]).norm_squared();
                 let touch = d2 < rs * rs;
                 touch as u8 | (((!touch) & (d2 < rs * rs * loose2)) as u8) << 2
-            };
-            if np >= PARALLEL_FROM {
+            }
+            let flag = |k: usize| flag_of(p, pairs[k], loose2);
+            let parallel = np >= PARALLEL_FROM && rayon::current_num_threads() > 1;
+            if parallel {
                 self.pair_touch
                     .par_chunks_mut(4 * CHUNK)
                     .enumerate()
@@ -619,35 +613,43 @@ impl MillSim {
                             *f = flag(c * 4 * CHUNK + j) | ((*f & 1) << 1);
                         }
                     });
-            } else {
-                for (k, f) in self.pair_touch.iter_mut().enumerate() {
+            }
+            // The lists in pair order; on one thread in the same pass as the flags. The
+            // touching list is written without a branch (the next slot is always written, the
+            // count moves on when the pair touches): whether a pair touches is not predictable.
+            self.touching.clear();
+            self.touching.reserve(np);
+            self.near.clear();
+            let slots = &mut self.touching.spare_capacity_mut()[..np];
+            let (states, ended, near) = (&mut self.pair_state, &mut self.ended, &mut self.near);
+            let mut nt = 0;
+            for (k, f) in self.pair_touch.iter_mut().enumerate() {
+                if !parallel {
                     *f = flag(k) | ((*f & 1) << 1);
                 }
-            }
-        }
-        self.touching.clear();
-        self.near.clear();
-        for k in 0..np {
-            let f = self.pair_touch[k];
-            if f & 4 != 0 {
-                self.near.push(k as u32);
-            }
-            if f & 1 != 0 {
-                self.touching.push(k as u32);
-            } else if f & 2 != 0 {
-                debug_assert!(self.pair_state[k].hist.is_active());
-                // Contact ended.
-                let s = self.pair_state[k];
-                if log {
-                    self.ended.push(Ended {
-                        kind: ContactKind::Bead,
-                        max_delta: s.max_delta,
-                        steps: step - s.onset_step,
-                        onset_vn: s.onset_vn,
-                    });
+                let f = *f;
+                slots[nt].write(k as u32);
+                nt += (f & 1) as usize;
+                if f & 4 != 0 {
+                    near.push(k as u32);
                 }
-                self.pair_state[k] = ContactState::default();
+                if f & 3 == 2 {
+                    debug_assert!(states[k].hist.is_active());
+                    // Contact ended.
+                    let s = states[k];
+                    if log {
+                        ended.push(Ended {
+                            kind: ContactKind::Bead,
+                            max_delta: s.max_delta,
+                            steps: step - s.onset_step,
+                            onset_vn: s.onset_vn,
+                        });
+                    }
+                    states[k] = ContactState::default();
+                }
             }
+            // SAFETY: slots 0..nt were written above (nt <= np <= the capacity).
+            unsafe { self.touching.set_len(nt) };
         }
         let nt = self.touching.len();
         self.contact_energy = 0.0;
@@ -656,65 +658,38 @@ impl MillSim {
             let p = &mut self.particles;
             let (pos, vel, omg, radius, mass) = (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass);
             let (force, torque) = (&mut p.force, &mut p.torque);
-            let contact = self.contact;
-            let wet = self.wet;
-            let e_dry = self.restitution;
-            let lean = LeanHertz::new(&contact);
-            // One bead size and mass (the reference case): the pair's effective radius and mass
-            // once, the same expressions as per pair.
-            let p0 = (radius.first().copied(), mass.first().copied());
-            let uniform = match p0 {
-                (Some(r0), Some(m0))
-                    if radius.iter().all(|&r| r == r0) && mass.iter().all(|&m| m == m0) =>
-                {
-                    Some((r0 * r0 / (r0 + r0), m0 * m0 / (m0 + m0)))
-                }
-                _ => None,
+            let c = PairStep {
+                lean: LeanHertz::new(&self.contact),
+                dry_beta: self.contact.beta,
+                e_dry: self.restitution,
+                wet: self.wet,
+                step,
+                dt,
+                uniform: PairStep::uniform_of(radius, mass),
+            };
+            let beads = BeadView {
+                pos,
+                vel,
+                omega: omg,
+                radius,
+                mass,
             };
             let states = SyncPtr(self.pair_state.as_mut_ptr());
-            let eval = |t: usize, out: &mut PairForce| {
-                let k = touching[t] as usize;
-                // SAFETY: `touching` holds distinct pair indices, each visited by one task.
-                let s = unsafe { &mut *states.get().add(k) };
-                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
-                let d = pos[i] - pos[j];
-                let rs = radius[i] + radius[j];
-                let r = d.norm();
-                let nrm = d / r;
-                let (r_eff, m_eff) = uniform.unwrap_or_else(|| {
-                    (
-                        radius[i] * radius[j] / rs,
-                        mass[i] * mass[j] / (mass[i] + mass[j]),
-                    )
-                });
-                let g = PairGeometry {
-                    n: nrm,
-                    delta: rs - r,
-                    r_eff,
-                    m_eff,
-                    v_rel: vel[i] - vel[j],
-                    // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
-                    w_lever: (radius[i] - 0.5 * (rs - r)) * omg[i]
-                        + (radius[j] - 0.5 * (rs - r)) * omg[j],
-                };
-                let onset = !s.hist.is_active();
-                if onset {
-                    let vn = -g.v_rel.dot(&nrm);
-                    let rho = mass[i] / (4.0 / 3.0 * std::f64::consts::PI * radius[i].powi(3));
-                    s.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * radius[i], vn);
-                    s.onset_vn = vn;
-                    s.onset_step = step;
-                    s.max_delta = 0.0;
+            // Touching pairs `t0..t0 + m` (m <= LANES) into `out`, four at a time.
+            let eval = |t0: usize, m: usize, out: &mut [PairForce; LANES]| {
+                let mut ij = [(0u32, 0u32); LANES];
+                for (l, p) in ij.iter_mut().enumerate().take(m) {
+                    *p = pairs[touching[t0 + l] as usize];
                 }
-                s.max_delta = s.max_delta.max(g.delta);
-                let c = lean.force(s.beta, &g, &mut s.hist, dt);
-                *out = PairForce {
-                    force: c.force,
-                    n_cross_ft: nrm.cross(&c.tangential),
-                    elastic: c.elastic_energy,
-                    half_delta: 0.5 * g.delta,
-                    onset,
-                };
+                // SAFETY: `touching` holds distinct pair indices, each visited by one task: the
+                // references (one per pair of the block) do not alias.
+                let at = |l: usize| unsafe { &mut *states.get().add(touching[t0 + l] as usize) };
+                match m {
+                    4 => pair_block(&c, &beads, &ij, &mut [at(0), at(1), at(2), at(3)], out),
+                    3 => pair_block(&c, &beads, &ij[..3], &mut [at(0), at(1), at(2)], out),
+                    2 => pair_block(&c, &beads, &ij[..2], &mut [at(0), at(1)], out),
+                    _ => pair_block(&c, &beads, &ij[..1], &mut [at(0)], out),
+                }
             };
             // The sums in pair order, whichever way the forces were made.
             let energy = &mut self.contact_energy;
@@ -741,33 +716,40 @@ impl MillSim {
                     });
                 }
             };
+            let ahead = |t0: usize| {
+                for &k in touching.iter().skip(t0 + PREFETCH_AHEAD).take(LANES) {
+                    prefetch(states.get().wrapping_add(k as usize));
+                }
+            };
             if nt >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
                 self.pair_force.resize(nt, PairForce::default());
+                // CHUNK is a multiple of LANES: the blocks are those of one thread.
                 self.pair_force
                     .par_chunks_mut(CHUNK)
                     .enumerate()
                     .for_each(|(c, outs)| {
-                        for (j, o) in outs.iter_mut().enumerate() {
-                            let t = c * CHUNK + j;
-                            if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
-                                prefetch(states.get().wrapping_add(k as usize));
-                            }
-                            eval(t, o);
+                        let mut o = [PairForce::default(); LANES];
+                        for (b, os) in outs.chunks_mut(LANES).enumerate() {
+                            let t0 = c * CHUNK + b * LANES;
+                            ahead(t0);
+                            eval(t0, os.len(), &mut o);
+                            os.copy_from_slice(&o[..os.len()]);
                         }
                     });
                 for (t, o) in self.pair_force.iter().enumerate() {
                     sum(t, o, force, torque);
                 }
             } else {
-                // One thread: each pair's force is summed as soon as it is made (the same
-                // arithmetic in the same order), without the buffer.
-                let mut o = PairForce::default();
-                for t in 0..nt {
-                    if let Some(&k) = touching.get(t + PREFETCH_AHEAD) {
-                        prefetch(states.get().wrapping_add(k as usize));
+                // One thread: each block's forces are summed as soon as they are made (the
+                // same arithmetic in the same order), without the buffer.
+                let mut o = [PairForce::default(); LANES];
+                for t0 in (0..nt).step_by(LANES) {
+                    ahead(t0);
+                    let m = LANES.min(nt - t0);
+                    eval(t0, m, &mut o);
+                    for (l, o) in o[..m].iter().enumerate() {
+                        sum(t0 + l, o, force, torque);
                     }
-                    eval(t, &mut o);
-                    sum(t, &o, force, torque);
                 }
             }
         }
@@ -796,7 +778,6 @@ impl MillSim {
                     body.omega_z == 0.0 && body.angle == 0.0,
                 );
             }
-            let clear_grids = &self.clear_grids;
             let flat = &self.flat_meshes;
             let skin_w = self.wall_skin_m;
             let per_bead = |k: usize,
@@ -866,12 +847,8 @@ impl MillSim {
                     }
                     if renew[b] {
                         meta.axial[b] = false;
-                        let mut gc = [(0u32, 0u32); WALL_CANDIDATES];
-                        match clear_grids[b].gather(&xb, r + skin_w, &mut gc) {
+                        match flat[b].gather(&xb, r + skin_w, &mut lists.cand[b]) {
                             Some(m) => {
-                                for (c, &(g, t)) in lists.cand[b].iter_mut().zip(&gc[..m]) {
-                                    *c = flat[b].index(g, t);
-                                }
                                 meta.n_cand[b] = m as u8;
                                 meta.clear[b] = skin_w;
                             }
@@ -943,7 +920,7 @@ impl MillSim {
                         if !st.hist.is_active() {
                             let vn = -g.v_rel.dot(&nrm);
                             let rho = mass[k] / (4.0 / 3.0 * std::f64::consts::PI * r.powi(3));
-                            st.beta = Self::onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * r, vn);
+                            st.beta = onset_beta(&wet, contact.beta, e_dry, rho, 2.0 * r, vn);
                             st.onset_vn = vn;
                             st.onset_step = step;
                             st.max_delta = 0.0;
