@@ -8,7 +8,7 @@ pub mod contact;
 pub mod engine;
 pub mod fluid;
 pub mod fragments;
-mod lanes;
+pub(crate) mod lanes;
 mod lanes8;
 pub mod lattice;
 pub mod mesh;

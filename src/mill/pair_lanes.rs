@@ -12,6 +12,7 @@
 use super::contact::LeanHertz;
 use super::sim::{ContactState, WetModel};
 use crate::dem::contact::PairGeometry;
+use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
 use nalgebra::Vector3;
 use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
 
@@ -146,59 +147,8 @@ pub fn pair_force(
     }
 }
 
-/// A 3-vector on four lanes: components x, y, z. The helpers below are those of the engine's
-/// private `dem::lanes` (copied: that module is not public and `src/dem` is not the mill's), each
-/// in the order nalgebra computes it on one `Vector3<f64>`.
-#[derive(Clone, Copy)]
-struct V([F; 3]);
-
-/// `-x`, exact (sign bit flipped; `wide`'s `0 - x` would turn -0 into +0).
-#[inline(always)]
-fn neg(x: F) -> F {
-    x ^ F::splat(-0.0)
-}
-
-/// `a + b`.
-#[inline(always)]
-fn add(a: &V, b: &V) -> V {
-    V([a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]])
-}
-
-/// `a - b`.
-#[inline(always)]
-fn sub(a: &V, b: &V) -> V {
-    V([a.0[0] - b.0[0], a.0[1] - b.0[1], a.0[2] - b.0[2]])
-}
-
-/// `s v`.
-#[inline(always)]
-fn scale(s: F, v: &V) -> V {
-    V([s * v.0[0], s * v.0[1], s * v.0[2]])
-}
-
-/// `v s`, as nalgebra's `v * s`.
-#[inline(always)]
-fn times(v: &V, s: F) -> V {
-    V([v.0[0] * s, v.0[1] * s, v.0[2] * s])
-}
-
-/// `a . b` in nalgebra's order: `(a.x b.x + a.y b.y) + a.z b.z`.
-#[inline(always)]
-fn dot(a: &V, b: &V) -> F {
-    a.0[0] * b.0[0] + a.0[1] * b.0[1] + a.0[2] * b.0[2]
-}
-
-/// `a x b`, as nalgebra.
-#[inline(always)]
-fn cross(a: &V, b: &V) -> V {
-    V([
-        a.0[1] * b.0[2] - a.0[2] * b.0[1],
-        a.0[2] * b.0[0] - a.0[0] * b.0[2],
-        a.0[0] * b.0[1] - a.0[1] * b.0[0],
-    ])
-}
-
-/// `v / s` per component (nalgebra's `v / s`: three divisions).
+/// `v / s` per component (nalgebra's `v / s`: three divisions; the engine multiplies by the
+/// reciprocal instead).
 #[inline(always)]
 fn over(v: &V, s: F) -> V {
     V([v.0[0] / s, v.0[1] / s, v.0[2] / s])
