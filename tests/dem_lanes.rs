@@ -34,7 +34,7 @@ fn same_v(a: &Vector3<f64>, b: &Vector3<f64>, what: &str) {
 fn four_bonds_at_once_give_the_one_bond_numbers() {
     let law = LiggghtsGran::REFERENCE_CASES;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let (mut breaks, mut evaluated) = (0, 0);
+    let (mut breaks, mut evaluated, mut skipped) = (0, 0, 0);
     for trial in 0..400 {
         // 1..=LANES bonds between 2 LANES spheres of radius 0.4-0.6 mm.
         let nb = 1 + trial % LANES;
@@ -129,8 +129,14 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
             same_v(&res.force_i, &one.force_i, "force");
             same_v(&res.torque_i, &one.torque_i, "torque i");
             same_v(&res.torque_j, &one.torque_j, "torque j");
-            same(res.sigma, one.sigma, "sigma");
-            same(res.tau, one.tau, "tau");
+            // The lanes skip the stresses (NaN) only for a block proved far from breaking.
+            if res.sigma.is_nan() {
+                assert!(res.tau.is_nan() && res.broke.is_none(), "stresses skipped");
+                skipped += 1;
+            } else {
+                same(res.sigma, one.sigma, "sigma");
+                same(res.tau, one.tau, "tau");
+            }
             same(res.elastic_energy, one.elastic_energy, "elastic energy");
             same(res.dissipated, one.dissipated, "dissipated");
             assert_eq!(res.broke, one.broke);
@@ -146,11 +152,132 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
             assert_eq!(block.get(k), before.get(k), "lane {k} not evaluated");
         }
     }
-    // Both outcomes were exercised.
+    // Both outcomes were exercised, and both paths of the stresses.
     assert!(
         breaks > 20 && breaks < evaluated - 20,
         "{breaks} of {evaluated} broke"
     );
+    assert!(
+        skipped >= LANES && skipped < evaluated - 20,
+        "stresses skipped for {skipped} of {evaluated}"
+    );
+}
+
+/// The square-root-free test of the batched law (`far_from_breaking`) never decides otherwise
+/// than the one-bond law: strengths set to the bond's own stress and a few units in the last
+/// place around it, where only the exact stresses can decide.
+#[test]
+fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
+    let base = LiggghtsGran::REFERENCE_CASES;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut broke, mut held) = (0, 0);
+    for trial in 0..200 {
+        let n = 2 * LANES;
+        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
+        let mass: Vec<f64> = radius.iter().map(|r| 2500.0 * 4.19 * r * r * r).collect();
+        let pos: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1e-3)).collect();
+        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
+        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
+        let mut table = <LiggghtsGran as BondLaw>::Table::default();
+        let mut block = HistoryBlock::default();
+        for k in 0..LANES {
+            let (i, j) = (2 * k, 2 * k + 1);
+            let r = (pos[i] - pos[j]).norm();
+            let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
+            bi.push(i as u32);
+            bj.push(j as u32);
+            l0.push(len);
+            table.push_bond(base.constants(radius[i], radius[j], mass[i], mass[j], len));
+            block.set(
+                k,
+                &BondState {
+                    ft: vec3(&mut rng, 1.0),
+                    mn: vec3(&mut rng, 1e-4),
+                    mt: vec3(&mut rng, 1e-4),
+                    n_prev: Vector3::zeros(),
+                },
+            );
+        }
+        let spheres = SphereView {
+            pos: &pos,
+            vel: &vel,
+            omega: &omega,
+            radius: &radius,
+        };
+        // The one-bond stresses of lane 0 (thresholds far away: never broken).
+        let far = LiggghtsGran {
+            sigma_max_pa: f64::INFINITY,
+            tau_max_pa: f64::INFINITY,
+            ..base
+        };
+        let k = 0;
+        let ends = BondEnds {
+            d: pos[bi[k] as usize] - pos[bj[k] as usize],
+            v_rel: vel[bi[k] as usize] - vel[bj[k] as usize],
+            omega_i: omega[bi[k] as usize],
+            omega_j: omega[bj[k] as usize],
+            r_i: radius[bi[k] as usize],
+            r_j: radius[bj[k] as usize],
+        };
+        let state = block.get(k);
+        let one = |law: &LiggghtsGran| {
+            let mut s = state;
+            law.evaluate(
+                &table.get(k),
+                &ends,
+                BondHistory {
+                    l0: l0[k],
+                    ft: &mut s.ft,
+                    mn: &mut s.mn,
+                    mt: &mut s.mt,
+                    n_prev: &mut s.n_prev,
+                },
+                1e-8,
+            )
+        };
+        let stresses = one(&far);
+        // Lane 0 alone, so the block's test is that bond's; the strength on sigma or on tau.
+        let ulps = (trial % 7) as i64 - 3;
+        let at = |x: f64| f64::from_bits((x.to_bits() as i64 + ulps) as u64);
+        let law = if trial % 2 == 0 {
+            LiggghtsGran {
+                sigma_max_pa: at(stresses.sigma),
+                tau_max_pa: f64::INFINITY,
+                ..base
+            }
+        } else {
+            LiggghtsGran {
+                sigma_max_pa: f64::INFINITY,
+                tau_max_pa: at(stresses.tau),
+                ..base
+            }
+        };
+        let expected = one(&law);
+        let mut active = [false; LANES];
+        active[0] = true;
+        let topo = BlockTopology {
+            i: &bi,
+            j: &bj,
+            l0: &l0,
+            active,
+        };
+        let mut got = None;
+        let mut b = block;
+        law.evaluate_block(&table, 0, topo, &spheres, &mut b, 1e-8, |_, r| {
+            got = Some(*r)
+        });
+        let got = got.expect("lane 0 evaluated");
+        assert_eq!(got.broke, expected.broke, "trial {trial}, {ulps} ulp");
+        if got.broke.is_some() {
+            same(got.sigma, expected.sigma, "sigma at break");
+            same(got.tau, expected.tau, "tau at break");
+            broke += 1;
+        } else {
+            held += 1;
+        }
+    }
+    assert!(broke > 50 && held > 50, "{broke} broke, {held} held");
 }
 
 #[test]

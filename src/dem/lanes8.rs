@@ -154,6 +154,18 @@ mod backend {
         pub fn blend(self, t: F, f: F) -> F {
             F(unsafe { _mm512_mask_blend_pd(self.0, f.0, t.0) })
         }
+
+        /// Lanes set in both masks.
+        #[inline(always)]
+        pub fn and(self, o: M) -> M {
+            M(self.0 & o.0)
+        }
+
+        /// Bit `k` set where lane `k` is set.
+        #[inline(always)]
+        pub fn bits(self) -> u8 {
+            self.0
+        }
     }
 
     macro_rules! binary {
@@ -281,6 +293,18 @@ mod backend {
                 self.0[0].blend(t.0[0], f.0[0]),
                 self.0[1].blend(t.0[1], f.0[1]),
             ])
+        }
+
+        /// Lanes set in both masks.
+        #[inline(always)]
+        pub fn and(self, o: M) -> M {
+            M([self.0[0] & o.0[0], self.0[1] & o.0[1]])
+        }
+
+        /// Bit `k` set where lane `k` is set.
+        #[inline(always)]
+        pub fn bits(self) -> u8 {
+            (self.0[0].move_mask() | (self.0[1].move_mask() << 4)) as u8
         }
     }
 

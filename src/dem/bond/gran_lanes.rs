@@ -1,7 +1,9 @@
 //! The LIGGGHTS `bond_style gran` law ([`super::LiggghtsGran`]) on [`LANES`] bonds at once: the
 //! same operations as [`super::BondLaw::evaluate`] of that law, in the same order, on
 //! [`LANES`] lanes, so every bond gets the same numbers to the last bit (IEEE add, mul, div and sqrt are
-//! exact per lane; no FMA). The per-bond constants are stored one array per field in blocks of
+//! exact per lane; no FMA), and the same breaks. One shortcut: a block whose bonds are all
+//! provably below both strengths skips the square roots of the stresses, which are then NaN
+//! ([`far_from_breaking`]). The per-bond constants are stored one array per field in blocks of
 //! [`LANES`] bonds ([`GranTable`]), like the history ([`super::HistoryBlock`]).
 //!
 //! The lanes are [`crate::dem::lanes8::F`].
@@ -133,6 +135,42 @@ fn lane_ends(topo: &BlockTopology<'_>) -> ([u32; LANES], [u32; LANES], [f64; LAN
     )
 }
 
+/// Relative margin of [`far_from_breaking`]: far larger than the rounding of the stresses
+/// (a few units of 1.1e-16), so a bond it calls safe is one whose stresses, computed as the
+/// one-bond law does, are below the strengths.
+const BREAK_MARGIN: f64 = 1e-9;
+
+/// Whether every active lane is provably below both strengths, tested without square roots:
+/// `sigma = axial + 2 lever |Mt| <= sigma_max` is `4 lever^2 |Mt|^2 < (sigma_max - axial)^2`
+/// with `sigma_max - axial > 0`, and `tau = |Ft| / A + lever |Mn|` is at most
+/// `sqrt(2 (|Ft|^2 / A^2 + lever^2 |Mn|^2))`. Each bound carries [`BREAK_MARGIN`]. When it holds,
+/// the one-bond law's test would not break any of these bonds either, so skipping the three
+/// square roots of the stresses leaves the breaks as they are; otherwise the stresses are
+/// computed exactly. NaN stresses are never safe.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn far_from_breaking(
+    law: &LiggghtsGran,
+    axial: F,
+    ft2: F,
+    mn2: F,
+    mt2: F,
+    inv_a: F,
+    lever: F,
+    active: crate::dem::lanes8::M,
+) -> bool {
+    let sigma_room = F::splat(law.sigma_max_pa * (1.0 - BREAK_MARGIN)) - axial;
+    let tau_max = F::splat(law.tau_max_pa * (1.0 - BREAK_MARGIN));
+    let lever2 = lever * lever;
+    let safe_sigma = sigma_room
+        .cmp_gt(F::ZERO)
+        .and((F::splat(4.0) * lever2 * mt2).cmp_lt(sigma_room * sigma_room));
+    let safe_tau =
+        (F::splat(2.0) * (ft2 * (inv_a * inv_a) + mn2 * lever2)).cmp_lt(tau_max * tau_max);
+    let need = active.bits();
+    safe_sigma.and(safe_tau).bits() & need == need
+}
+
 /// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -219,8 +257,15 @@ pub(super) fn evaluate_block(
     let m = add(&mn, &mt);
     let (inv_a, lever) = (load(&c.inv_a), load(&c.lever_over_j));
     let (ft2, mn2, mt2) = (dot(&ft, &ft), dot(&mn, &mn), dot(&mt, &mt));
-    let sigma = (kn * stretch).abs() * inv_a + F::splat(2.0) * mt2.sqrt() * lever;
-    let tau = ft2.sqrt() * inv_a + mn2.sqrt() * lever;
+    let axial = (kn * stretch).abs() * inv_a;
+    let (sigma, tau) = if far_from_breaking(law, axial, ft2, mn2, mt2, inv_a, lever, mask) {
+        // Not needed: the stresses are read only for a bond that breaks.
+        ([f64::NAN; LANES], [f64::NAN; LANES])
+    } else {
+        let sigma = axial + F::splat(2.0) * mt2.sqrt() * lever;
+        let tau = ft2.sqrt() * inv_a + mn2.sqrt() * lever;
+        (sigma.to_array(), tau.to_array())
+    };
     let elastic = F::splat(0.5) * kn * (stretch * stretch)
         + ft2 * load(&c.half_inv_kt)
         + mn2 * load(&c.half_inv_ktor)
@@ -235,7 +280,6 @@ pub(super) fn evaluate_block(
         to_arrays(&torque_i),
         to_arrays(&torque_j),
     );
-    let (sigma, tau) = (sigma.to_array(), tau.to_array());
     let (elastic, dissipated) = (elastic.to_array(), dissipated.to_array());
     for k in 0..n_bonds {
         if !topo.active[k] {

@@ -143,9 +143,10 @@ pub struct BondResponse {
     pub torque_j: Vector3<f64>,
     /// Set when the bond broke in this evaluation (its forces are still applied).
     pub broke: Option<BreakCriterion>,
-    /// Normal stress used by the criterion (Pa).
+    /// Normal stress used by the criterion (Pa). Always given when `broke` is set; a batched
+    /// kernel may give NaN for a bond it has proved far from breaking.
     pub sigma: f64,
-    /// Shear stress used by the criterion (Pa).
+    /// Shear stress used by the criterion (Pa); NaN as `sigma`.
     pub tau: f64,
     /// Elastic energy stored in the bond after the update (J).
     pub elastic_energy: f64,
@@ -212,7 +213,7 @@ pub trait BondLaw: Sync {
     /// `b0 = block * LANES`) for a step of `dt` seconds, updates their history and hands each
     /// response to `sink(lane, response)` in lane (bond) order. The default evaluates them one by
     /// one with [`BondLaw::evaluate`]; a law may override it with a batched kernel that gives the
-    /// same numbers.
+    /// same numbers and breaks (the stresses of a bond that does not break may be NaN).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn evaluate_block(
