@@ -473,7 +473,10 @@ pub struct DragBenchArgs {
 /// Runs `comminute bench drag`.
 pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
     use std::fmt::Write;
-    let p = RunParams::default();
+    let p = RunParams {
+        progress: drag::solver::convergence_bar(out.quiet),
+        ..RunParams::default()
+    };
     let mut doc = serde_json::Map::new();
     doc.insert("bench".into(), "drag".into());
     let threads = rayon::current_num_threads();
@@ -510,7 +513,10 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 let mut rows = Vec::new();
                 for &phi in &args.phis {
                     let k = |precision| {
-                        drag::sphere_array(phi, 8.0, &RunParams { precision, ..p })
+                        drag::sphere_array(phi, 8.0, &RunParams {
+                            precision,
+                            ..p.clone()
+                        })
                             .map(|s| (s.k, s.relative_error))
                     };
                     let (b, _) = k(Precision::F64)?;
@@ -649,6 +655,9 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 )))
             }
         }
+        // Cleared, and ready to show the next part's runs.
+        p.progress.finish_and_clear();
+        p.progress.reset();
         out.say(t);
     }
     out.summary(&serde_json::Value::Object(doc))

@@ -106,6 +106,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         precision: args.precision,
         boundary: args.boundary,
         accelerate: !args.no_accelerate,
+        progress: drag::solver::convergence_bar(out.quiet),
         ..RunParams::default()
     };
     p.validate()?;
@@ -138,6 +139,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
             s.run.steps,
             s.run.mlups
         ));
+        p.progress.finish_and_clear();
         return out.summary(&json!({
             "problem": "sphere_array", "K": s.k, "resolution": args.resolution, "method": "lbm",
             "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": s.run.mlups, "detail": s,
@@ -152,6 +154,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
             "single sphere a = {} in {}^3: K = {:.5}, Hasimoto K = {:.5}, unbounded drag / Stokes = {:.5}",
             s.radius, s.box_cells, s.k_box, s.k_hasimoto, s.unbounded_over_stokes
         ));
+        p.progress.finish_and_clear();
         return out.summary(&json!({
             "problem": "sphere", "K": s.k_box, "unbounded_over_stokes": s.unbounded_over_stokes,
             "resolution": args.resolution, "method": "lbm",
@@ -196,6 +199,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
                 ))
                 .unwrap_or_default()
         ));
+        p.progress.finish_and_clear();
         return out.summary(&json!({
             "problem": "doublet", "lambda_per_sphere": lam, "resolution": args.resolution,
             "method": "lbm", "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": mlups,
@@ -264,6 +268,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         rh,
         rh * pos.len() as f64 / r.iter().sum::<f64>()
     ));
+    p.progress.finish_and_clear();
     out.summary(&json!({
         "problem": "aggregate", "file": path.display().to_string(), "n": pos.len(),
         "rh_m": rh, "friction_tensor": xi, "viscosity_pa_s": mu,

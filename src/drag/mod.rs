@@ -54,6 +54,8 @@ pub fn drive(
     let mut force = [0.0; 3];
     force[axis] = DRIVE;
     let (solid, walls) = scene(dims, spheres, p);
+    p.progress
+        .set_prefix(format!("LBM {}", ["x", "y", "z"][axis]));
     let run = solve(dims, &solid, walls.as_deref(), force, p)?;
     let nu = lattice::viscosity(p.tau);
     let r_box = DRIVE * dims.cells() as f64 / (6.0 * PI * nu * run.u_superficial[axis]);
@@ -354,6 +356,8 @@ pub fn aggregate_lbm(
     for axis in 0..3 {
         let mut force = [0.0; 3];
         force[axis] = DRIVE;
+        p.progress
+            .set_prefix(format!("LBM axis {}/3, {l}^3", axis + 1));
         let run = solve(dims, &solid, walls.as_deref(), force, p)?;
         // Convention: total force f V_box on the body, superficial velocity.
         fm[(axis, axis)] = DRIVE * dims.cells() as f64;

@@ -157,7 +157,7 @@ impl Precision {
 }
 
 /// Settings of a steady-state run.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct RunParams {
     /// Symmetric relaxation time tau+ (> 1/2); viscosity (tau - 1/2)/3.
     pub tau: f64,
@@ -178,6 +178,10 @@ pub struct RunParams {
     /// extrapolated steady mean velocity (see [`MeanFlowExtrapolation`]). The steady state and
     /// the criterion are unchanged; only the transient is shortened.
     pub accelerate: bool,
+    /// Where to show the convergence of long runs (hidden by default): the bar goes from the
+    /// first check's relative change to `tolerance` on a log scale; its prefix is left to the
+    /// caller (e.g. the axis of an aggregate's run).
+    pub progress: indicatif::ProgressBar,
 }
 
 impl Default for RunParams {
@@ -191,6 +195,7 @@ impl Default for RunParams {
             precision: Precision::F32,
             boundary: Boundary::Cli,
             accelerate: true,
+            progress: indicatif::ProgressBar::hidden(),
         }
     }
 }
@@ -951,6 +956,14 @@ impl<T: Storage> Lattice<T> {
                 let cf = ((now.0 - pr.0) / now.0).abs();
                 let cu = ((now.1 - pr.1) / now.1).abs();
                 last_change = cf.max(cu);
+                show_progress(
+                    &p.progress,
+                    last_change,
+                    p.tolerance,
+                    steps,
+                    t0,
+                    self.fluid_cells,
+                );
                 if last_change < p.tolerance {
                     converged = true;
                     break;
@@ -982,6 +995,50 @@ impl<T: Storage> Lattice<T> {
             mlups: (self.fluid_cells as f64 * steps as f64) / wall.max(1e-9) / 1e6,
         }
     }
+}
+
+/// Positions of the convergence bar ([`RunParams::progress`]).
+const PROGRESS_LEN: u64 = 1000;
+
+/// Shows a check on the convergence bar: `log(change) / log(tolerance)` of the way, the change
+/// against its target, steps and speed.
+fn show_progress(
+    pb: &indicatif::ProgressBar,
+    change: f64,
+    tolerance: f64,
+    steps: usize,
+    t0: Instant,
+    fluid_cells: usize,
+) {
+    if pb.is_hidden() {
+        return;
+    }
+    let done = if change.is_finite() && change > 0.0 {
+        (change.ln() / tolerance.ln()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    pb.set_length(PROGRESS_LEN);
+    pb.set_position((done * PROGRESS_LEN as f64) as u64);
+    let mlups = fluid_cells as f64 * steps as f64 / t0.elapsed().as_secs_f64().max(1e-9) / 1e6;
+    pb.set_message(format!(
+        "change {change:.1e} -> {tolerance:.0e}, {steps} steps, {mlups:.0} MLUPS"
+    ));
+}
+
+/// A convergence bar for [`RunParams::progress`] on stderr (hidden when `quiet` or when stderr
+/// is not a terminal).
+pub fn convergence_bar(quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(PROGRESS_LEN);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{prefix:>14} [{bar:30}] {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb
 }
 
 /// Runs a steady-state problem: box `dims`, solid mask, body force per fluid cell (lattice
