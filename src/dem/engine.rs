@@ -245,6 +245,9 @@ pub struct Simulation<B: BondLaw> {
     pub recorded_force: Vec<Vector3<f64>>,
     /// True once the setup forces (before the first step) have been computed.
     set_up: bool,
+    /// Per sphere `(h / m, h / I)` of the step's first half kick (h = dt/2; 1/kg, 1/(kg m^2)),
+    /// reused by its second: the same numbers, half the divisions.
+    kick: Vec<[f64; 2]>,
     /// Where the time went.
     pub timing: Timing,
     /// The energy budget since the start.
@@ -289,6 +292,7 @@ impl<B: BondLaw> Simulation<B> {
             fluid: None,
             recorded_force: vec![Vector3::zeros(); n],
             set_up: false,
+            kick: Vec::new(),
             timing: Timing::default(),
             energy: EnergyBudget::default(),
         }
@@ -955,16 +959,25 @@ impl<B: BondLaw> Simulation<B> {
         }
     }
 
-    fn half_kick(&mut self) {
+    /// Half kick of the velocities; the first of a step computes the per-sphere factors, the
+    /// second (`again`) reuses them (masses, radii and the step cannot change in between).
+    fn half_kick(&mut self, again: bool) {
         let h = 0.5 * self.dt;
         let p = &mut self.particles;
-        for k in 0..p.len() {
+        if !again || self.kick.len() != p.len() {
+            // Resized only when the sphere count changes: no allocation in the time loop.
+            self.kick.resize(p.len(), [0.0; 2]);
+            for (k, kick) in self.kick.iter_mut().enumerate() {
+                let inv_i = 1.0 / (0.4 * p.mass[k] * p.radius[k] * p.radius[k]);
+                *kick = [h / p.mass[k], h * inv_i];
+            }
+        }
+        for (k, &[kv, kw]) in self.kick.iter().enumerate() {
             if p.motion[k] == Motion::Frozen {
                 continue;
             }
-            let inv_i = 1.0 / (0.4 * p.mass[k] * p.radius[k] * p.radius[k]);
-            p.vel[k] += h / p.mass[k] * p.force[k];
-            p.omega[k] += h * inv_i * p.torque[k];
+            p.vel[k] += kv * p.force[k];
+            p.omega[k] += kw * p.torque[k];
         }
     }
 
@@ -983,7 +996,7 @@ impl<B: BondLaw> Simulation<B> {
         self.time += self.dt;
         // Initial integrate: half kick, drift.
         let clock = std::time::Instant::now();
-        self.half_kick();
+        self.half_kick(false);
         let dt = self.dt;
         let p = &mut self.particles;
         for k in 0..p.len() {
@@ -1012,7 +1025,7 @@ impl<B: BondLaw> Simulation<B> {
         }
         // Final integrate: half kick.
         let clock = std::time::Instant::now();
-        self.half_kick();
+        self.half_kick(true);
         self.timing.integrate_s += clock.elapsed().as_secs_f64();
     }
 
