@@ -294,6 +294,12 @@ pub struct MethodRow {
     pub rpy_seconds: f64,
     /// KR wall time (s).
     pub kr_seconds: f64,
+    /// LBM box side (lattice cells).
+    pub lbm_box_cells: usize,
+    /// LBM time steps, the three axes together.
+    pub lbm_steps: usize,
+    /// LBM fluid-cell updates per second over the three axes (millions).
+    pub lbm_mlups: f64,
 }
 
 /// RPY and KR against LBM on generated aggregates (kf 1.3, seed 1, aggregate 0).
@@ -334,6 +340,20 @@ pub fn methods(
                 lbm_seconds: lbm_s,
                 rpy_seconds: rpy_s,
                 kr_seconds: kr_s,
+                lbm_box_cells: lbm.box_cells,
+                lbm_steps: lbm.runs.iter().map(|r| r.steps).sum(),
+                lbm_mlups: lbm
+                    .runs
+                    .iter()
+                    .map(|r| r.fluid_cells as f64 * r.steps as f64)
+                    .sum::<f64>()
+                    / lbm
+                        .runs
+                        .iter()
+                        .map(|r| r.wall_seconds)
+                        .sum::<f64>()
+                        .max(1e-9)
+                    / 1e6,
             });
         }
     }
@@ -606,11 +626,11 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                     args.method_box,
                     &p,
                 )?;
-                let _ = writeln!(t, "RPY and KR against LBM (Rh/a, kf 1.3, seed 1):\n  Df   N     LBM     RPY     KR      RPY err %  KR err %  LBM s   RPY s");
+                let _ = writeln!(t, "RPY and KR against LBM (Rh/a, kf 1.3, seed 1):\n  Df   N     LBM     RPY     KR      RPY err %  KR err %  LBM s   RPY s   L     steps   MLUPS");
                 for r in &rows {
                     let _ = writeln!(
                         t,
-                        "  {:<4} {:<5} {:<7.3} {:<7.3} {:<7.3} {:+9.2}  {:+8.2}  {:<7.1} {:.3}",
+                        "  {:<4} {:<5} {:<7.3} {:<7.3} {:<7.3} {:+9.2}  {:+8.2}  {:<7.1} {:<7.3} {:<5} {:<7} {:.1}",
                         r.df,
                         r.n,
                         r.rh_lbm_a,
@@ -619,7 +639,10 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                         100.0 * r.rpy_error,
                         100.0 * r.kr_error,
                         r.lbm_seconds,
-                        r.rpy_seconds
+                        r.rpy_seconds,
+                        r.lbm_box_cells,
+                        r.lbm_steps,
+                        r.lbm_mlups
                     );
                 }
                 doc.insert(
