@@ -333,9 +333,31 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
         let dt = 1e-8;
         let before = hist.clone();
         let mut out = vec![PairOut::default(); np];
-        pair_group(
+        pair_group::<true>(
             &contact, t_over_n, &spheres, &pairs, &mut hist, dt, &mut out,
         );
+        // Without the energies: the same forces, torques and histories to the last bit.
+        let (mut hist_fast, mut out_fast) = (before.clone(), vec![PairOut::default(); np]);
+        pair_group::<false>(
+            &contact,
+            t_over_n,
+            &spheres,
+            &pairs,
+            &mut hist_fast,
+            dt,
+            &mut out_fast,
+        );
+        assert_eq!(hist_fast, hist, "histories without the energies");
+        for (a, b) in out_fast.iter().zip(&out) {
+            assert_eq!(a.touching, b.touching);
+            same_v(&a.force, &b.force, "force without the energies");
+            same_v(&a.n_cross_ft, &b.n_cross_ft, "n x Ft without the energies");
+            same(
+                a.half_delta,
+                b.half_delta,
+                "half delta without the energies",
+            );
+        }
         for p in 0..np {
             let (i, j) = (pairs[p].0 as usize, pairs[p].1 as usize);
             let mut h = before[p];

@@ -660,7 +660,7 @@ impl<B: BondLaw> Simulation<B> {
             .zip(self.pair_history.chunks_mut(GROUP))
         {
             let outs = &mut outs[..ps.len()];
-            pair_group(&self.contact, t_over_n, &spheres, ps, hs, dt, outs);
+            pair_group::<ENERGY>(&self.contact, t_over_n, &spheres, ps, hs, dt, outs);
             for (&(i, j), out) in ps.iter().zip(outs.iter()) {
                 if ENERGY {
                     self.energy.history_artifact_j += out.artifact;
@@ -717,7 +717,11 @@ impl<B: BondLaw> Simulation<B> {
                 .enumerate()
                 .for_each(|(c, (hs, outs))| {
                     let ps = &pairs[c * CHUNK..c * CHUNK + hs.len()];
-                    pair_group(contact, t_over_n, &spheres, ps, hs, dt, outs);
+                    if energy {
+                        pair_group::<true>(contact, t_over_n, &spheres, ps, hs, dt, outs);
+                    } else {
+                        pair_group::<false>(contact, t_over_n, &spheres, ps, hs, dt, outs);
+                    }
                 });
         }
         {

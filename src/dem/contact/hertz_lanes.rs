@@ -84,9 +84,11 @@ pub const PAIR_GROUP: usize = 256;
 /// Evaluates `pairs` (at most [`PAIR_GROUP`]) with their histories `hist` (updated; reset where
 /// the spheres no longer touch) for a step of `dt` seconds; `t_over_n` is
 /// [`HertzMindlin::damping_ratio_t_over_n`]. `out[k]` (as many as pairs) is pair k's
-/// contribution. The pairs in contact are evaluated [`PAIR_LANES`] at a time.
+/// contribution. The pairs in contact are evaluated [`PAIR_LANES`] at a time. Without
+/// `ENERGY` the energies of the touching pairs (`elastic`, `dissipated`, `artifact`) are not
+/// computed (zero); forces, torques and histories are the same either way.
 #[inline(always)]
-pub fn pair_group(
+pub fn pair_group<const ENERGY: bool>(
     contact: &HertzMindlin,
     t_over_n: f64,
     s: &PairSpheres<'_>,
@@ -111,14 +113,14 @@ pub fn pair_group(
         }
     }
     for idx in touching[..count].chunks(PAIR_LANES) {
-        touching_block(contact, t_over_n, s, pairs, hist, idx, dt, out);
+        touching_block::<ENERGY>(contact, t_over_n, s, pairs, hist, idx, dt, out);
     }
 }
 
 /// Evaluates the pairs `idx` (1 to [`PAIR_LANES`] indices into `pairs`, all in contact).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn touching_block(
+fn touching_block<const ENERGY: bool>(
     contact: &HertzMindlin,
     t_over_n: f64,
     s: &PairSpheres<'_>,
@@ -185,21 +187,35 @@ fn touching_block(
     let vtr = sub(&vt, &cross(&w_lever, &n));
     let dt = F::splat(dt);
     let half = F::splat(0.5);
-    let mut artifact = half * dot(&shear0, &shear0) * (hist_kt - kt);
+    let mut artifact = if ENERGY {
+        half * dot(&shear0, &shear0) * (hist_kt - kt)
+    } else {
+        F::ZERO
+    };
     let ds = times(&vtr, dt);
     let shear = add(&shear0, &ds);
-    let before = dot(&shear, &shear);
+    let before = if ENERGY { dot(&shear, &shear) } else { F::ZERO };
     let shear = sub(&shear, &scale(dot(&shear, &n), &n));
     let shrsq = dot(&shear, &shear);
-    artifact += half * kt * (before - shrsq);
+    if ENERGY {
+        artifact += half * kt * (before - shrsq);
+    }
     let ft = scale(neg(kt), &shear);
     let ft_friction = F::splat(contact.friction) * fn_mag.abs();
-    let mut dissipated = gamma_n * vn * vn * dt;
+    let mut dissipated = if ENERGY {
+        gamma_n * vn * vn * dt
+    } else {
+        F::ZERO
+    };
     // Coulomb cut.
     let cut = (kt * kt * shrsq).cmp_gt(ft_friction * ft_friction);
     // No cut: tangential damping.
     let ft_free = sub(&ft, &scale(gamma_t, &vtr));
-    let dis_free = dissipated + gamma_t * dot(&vtr, &vtr) * dt;
+    let dis_free = if ENERGY {
+        dissipated + gamma_t * dot(&vtr, &vtr) * dt
+    } else {
+        F::ZERO
+    };
     let (ft, shear) = if cut.move_mask() == 0 {
         dissipated = dis_free;
         (ft_free, shear)
@@ -212,11 +228,13 @@ fn touching_block(
         let shear_cut = V(std::array::from_fn(|c| {
             no_shear.blend(shear.0[c], neg(ft_cut.0[c]) / kt)
         }));
-        let uncut_minus_cut = sub(&shear, &shear_cut);
-        let dis_cut = dissipated
-            + (half * kt * (shrsq - dot(&shear_cut, &shear_cut))
-                - half * kt * dot(&ds, &uncut_minus_cut));
-        dissipated = cut.blend(dis_cut, dis_free);
+        if ENERGY {
+            let uncut_minus_cut = sub(&shear, &shear_cut);
+            let dis_cut = dissipated
+                + (half * kt * (shrsq - dot(&shear_cut, &shear_cut))
+                    - half * kt * dot(&ds, &uncut_minus_cut));
+            dissipated = cut.blend(dis_cut, dis_free);
+        }
         (
             V(std::array::from_fn(|c| {
                 cut.blend(ft_cut.0[c], ft_free.0[c])
@@ -228,7 +246,11 @@ fn touching_block(
     };
     let force = add(&scale(fn_mag, &n), &ft);
     let n_cross_ft = cross(&n, &ft);
-    let elastic = F::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear);
+    let elastic = if ENERGY {
+        F::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear)
+    } else {
+        F::ZERO
+    };
 
     let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
     let (force, n_cross_ft, shear) = (arr(&force), arr(&n_cross_ft), arr(&shear));
