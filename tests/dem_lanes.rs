@@ -30,6 +30,30 @@ fn same_v(a: &Vector3<f64>, b: &Vector3<f64>, what: &str) {
     }
 }
 
+/// `n` random spheres of radius 0.4-0.6 mm and density 2500 kg/m^3 within 1 mm, at up to
+/// 1 m/s and 3000 rad/s: radius, mass, position, velocity, angular velocity.
+#[allow(clippy::type_complexity)]
+fn random_spheres(
+    rng: &mut impl Rng,
+    n: usize,
+) -> (
+    Vec<f64>,
+    Vec<f64>,
+    Vec<Vector3<f64>>,
+    Vec<Vector3<f64>>,
+    Vec<Vector3<f64>>,
+) {
+    let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
+    let mass = radius
+        .iter()
+        .map(|r| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+        .collect();
+    let pos = (0..n).map(|_| vec3(rng, 1e-3)).collect();
+    let vel = (0..n).map(|_| vec3(rng, 1.0)).collect();
+    let omega = (0..n).map(|_| vec3(rng, 3e3)).collect();
+    (radius, mass, pos, vel, omega)
+}
+
 #[test]
 fn four_bonds_at_once_give_the_one_bond_numbers() {
     let law = LiggghtsGran::REFERENCE_CASES;
@@ -39,14 +63,7 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
         // 1..=LANES bonds between 2 LANES spheres of radius 0.4-0.6 mm.
         let nb = 1 + trial % LANES;
         let n = 2 * LANES;
-        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
-        let mass: Vec<f64> = radius
-            .iter()
-            .map(|r| 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
-            .collect();
-        let pos: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1e-3)).collect();
-        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
-        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let (radius, mass, pos, vel, omega) = random_spheres(&mut rng, n);
         let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
         let mut table = <LiggghtsGran as BondLaw>::Table::default();
         let mut block = HistoryBlock::default();
@@ -173,11 +190,7 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
     let (mut broke, mut held) = (0, 0);
     for trial in 0..200 {
         let n = 2 * LANES;
-        let radius: Vec<f64> = (0..n).map(|_| rng.gen_range(0.4e-3..0.6e-3)).collect();
-        let mass: Vec<f64> = radius.iter().map(|r| 2500.0 * 4.19 * r * r * r).collect();
-        let pos: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1e-3)).collect();
-        let vel: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 1.0)).collect();
-        let omega: Vec<Vector3<f64>> = (0..n).map(|_| vec3(&mut rng, 3e3)).collect();
+        let (radius, mass, pos, vel, omega) = random_spheres(&mut rng, n);
         let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
         let mut table = <LiggghtsGran as BondLaw>::Table::default();
         let mut block = HistoryBlock::default();
