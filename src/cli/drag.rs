@@ -94,7 +94,7 @@ pub const RPY_RH_ERROR: f64 = 0.04;
 /// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
 /// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 %, -15.6 % at N 32, 64, 128, 256;
 /// Df 2.1 down to -13.4 %, Df 1.8 to -11.3 % at N 128, chain -4.8 %), rounded up likewise
-/// (measured for N <= 128, and N = 256 at Df 2.5 and 2.1: -15.6 %, -13.2 %).
+/// (measured for N = 32 ... 256 at Df 1.8, 2.1, 2.5; at N = 256: -11.4 %, -13.2 %, -15.6 %).
 pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Runs `comminute drag`.
