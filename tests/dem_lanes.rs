@@ -54,6 +54,42 @@ fn random_spheres(
     (radius, mass, pos, vel, omega)
 }
 
+/// The one-bond law on bond `k` (spheres `bi[k]`, `bj[k]` of `s`) from history `state`:
+/// its response and the updated history.
+#[allow(clippy::too_many_arguments)]
+fn one_bond(
+    law: &LiggghtsGran,
+    table: &<LiggghtsGran as BondLaw>::Table,
+    s: &SphereView<'_>,
+    (bi, bj, l0): (&[u32], &[u32], &[f64]),
+    k: usize,
+    mut state: BondState,
+    dt: f64,
+) -> (BondResponse, BondState) {
+    let (i, j) = (bi[k] as usize, bj[k] as usize);
+    let ends = BondEnds {
+        d: s.pos[i] - s.pos[j],
+        v_rel: s.vel[i] - s.vel[j],
+        omega_i: s.omega[i],
+        omega_j: s.omega[j],
+        r_i: s.radius[i],
+        r_j: s.radius[j],
+    };
+    let res = law.evaluate(
+        &table.get(k),
+        &ends,
+        BondHistory {
+            l0: l0[k],
+            ft: &mut state.ft,
+            mn: &mut state.mn,
+            mt: &mut state.mt,
+            n_prev: &mut state.n_prev,
+        },
+        dt,
+    );
+    (res, state)
+}
+
 #[test]
 fn four_bonds_at_once_give_the_one_bond_numbers() {
     let law = LiggghtsGran::REFERENCE_CASES;
@@ -121,26 +157,13 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
         );
         for (k, res) in &got {
             let k = *k;
-            let (i, j) = (bi[k] as usize, bj[k] as usize);
-            let ends = BondEnds {
-                d: pos[i] - pos[j],
-                v_rel: vel[i] - vel[j],
-                omega_i: omega[i],
-                omega_j: omega[j],
-                r_i: radius[i],
-                r_j: radius[j],
-            };
-            let mut s = before.get(k);
-            let one = law.evaluate(
-                &table.get(k),
-                &ends,
-                BondHistory {
-                    l0: l0[k],
-                    ft: &mut s.ft,
-                    mn: &mut s.mn,
-                    mt: &mut s.mt,
-                    n_prev: &mut s.n_prev,
-                },
+            let (one, s) = one_bond(
+                &law,
+                &table,
+                &spheres,
+                (&bi, &bj, &l0),
+                k,
+                before.get(k),
                 dt,
             );
             same_v(&res.force_i, &one.force_i, "force");
@@ -224,31 +247,9 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
             tau_max_pa: f64::INFINITY,
             ..base
         };
-        let k = 0;
-        let ends = BondEnds {
-            d: pos[bi[k] as usize] - pos[bj[k] as usize],
-            v_rel: vel[bi[k] as usize] - vel[bj[k] as usize],
-            omega_i: omega[bi[k] as usize],
-            omega_j: omega[bj[k] as usize],
-            r_i: radius[bi[k] as usize],
-            r_j: radius[bj[k] as usize],
-        };
-        let state = block.get(k);
-        let one = |law: &LiggghtsGran| {
-            let mut s = state;
-            law.evaluate(
-                &table.get(k),
-                &ends,
-                BondHistory {
-                    l0: l0[k],
-                    ft: &mut s.ft,
-                    mn: &mut s.mn,
-                    mt: &mut s.mt,
-                    n_prev: &mut s.n_prev,
-                },
-                1e-8,
-            )
-        };
+        let state = block.get(0);
+        let one =
+            |law: &LiggghtsGran| one_bond(law, &table, &spheres, (&bi, &bj, &l0), 0, state, 1e-8).0;
         let stresses = one(&far);
         // Lane 0 alone, so the block's test is that bond's; the strength on sigma or on tau.
         let ulps = (trial % 7) as i64 - 3;
