@@ -44,26 +44,50 @@ fn one_and_two_threads_give_the_same_numbers() {
 type Outcome = (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 5]);
 
 fn breaking_block() -> Outcome {
+    breaking_block_with(true, 0).0
+}
+
+/// [`breaking_block`] with or without packing the broken bonds, the force phases parallel from
+/// `parallel_from` items; also whether the bond list ended reordered (a packing happened).
+fn breaking_block_with(pack: bool, parallel_from: usize) -> (Outcome, bool) {
     let mut sim = fcc_impact_scene(5);
     // The parallel force phases on every block size (by default they start at 20 000 items).
-    sim.parallel_from_items = 0;
+    sim.parallel_from_items = parallel_from;
+    sim.pack_broken_bonds = pack;
+    let created: Vec<(u32, u32)> = sim
+        .bonds
+        .i
+        .iter()
+        .copied()
+        .zip(sim.bonds.j.iter().copied())
+        .collect();
     for v in &mut sim.particles.vel {
         *v = Vector3::new(0.0, 0.0, -10.0);
     }
     sim.bond_law.sigma_max_pa = 1e5;
     sim.bond_law.tau_max_pa = 1e5;
     sim.run(800);
+    let now: Vec<(u32, u32)> = sim
+        .bonds
+        .i
+        .iter()
+        .copied()
+        .zip(sim.bonds.j.iter().copied())
+        .collect();
     let e = sim.energy;
     (
-        sim.particles.pos.clone(),
-        sim.breaks.iter().map(|b| (b.step, b.i, b.j)).collect(),
-        [
-            e.contact_dissipated_j,
-            e.bond_dissipated_j,
-            e.released_by_breakage_j,
-            sim.contact_energy,
-            sim.bond_energy,
-        ],
+        (
+            sim.particles.pos.clone(),
+            sim.breaks.iter().map(|b| (b.step, b.i, b.j)).collect(),
+            [
+                e.contact_dissipated_j,
+                e.bond_dissipated_j,
+                e.released_by_breakage_j,
+                sim.contact_energy,
+                sim.bond_energy,
+            ],
+        ),
+        now != created,
     )
 }
 
@@ -85,4 +109,34 @@ fn breaks_and_energies_do_not_depend_on_the_thread_count() {
         one.2, two.2,
         "energy budget differs between 1 and 2 threads"
     );
+}
+
+/// Packing the broken bonds behind the intact ones keeps the intact bonds in their order, so the
+/// forces, breaks and energies are the same numbers as without it, on the serial path and on the
+/// parallel one.
+#[test]
+fn packing_broken_bonds_changes_no_number() {
+    let (plain, reordered) = breaking_block_with(false, usize::MAX);
+    assert!(!reordered, "without packing the bond list keeps its order");
+    assert!(
+        plain.1.len() > 2430 / 32 * 2,
+        "enough breaks for several packings: {}",
+        plain.1.len()
+    );
+    for parallel_from in [usize::MAX, 0] {
+        let (packed, reordered) = breaking_block_with(true, parallel_from);
+        assert!(reordered, "the bond list was packed");
+        assert_eq!(
+            plain.1, packed.1,
+            "break lists differ (parallel from {parallel_from})"
+        );
+        assert_eq!(
+            plain.0, packed.0,
+            "positions differ (parallel from {parallel_from})"
+        );
+        assert_eq!(
+            plain.2, packed.2,
+            "energies differ (parallel from {parallel_from})"
+        );
+    }
 }

@@ -104,6 +104,8 @@ struct Summary {
     truncated: bool,
     wall_seconds: f64,
     particle_steps_per_second: f64,
+    /// Wall-clock seconds of each part of the steps (neighbour, pair, wall, bond, integrate).
+    phase_seconds: crate::dem::engine::Timing,
     warnings: Vec<String>,
 }
 
@@ -356,6 +358,7 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
         } else {
             0.0
         },
+        phase_seconds: sim.timing,
         warnings: res.warnings.clone(),
     };
     let json = serde_json::to_string_pretty(&summary)

@@ -224,6 +224,14 @@ pub struct Simulation<B: BondLaw> {
     /// Pairs or bonds from which a force phase runs on several threads ([`PARALLEL_FROM`] by
     /// default; the results are the same either way, only the speed differs).
     pub parallel_from_items: usize,
+    /// Move broken bonds behind the intact ones from time to time ([`Bonds::pack`]; default
+    /// on), so the bond phase spends no lanes on them. The results are the same numbers either
+    /// way; only bond indices change.
+    #[serde(default = "default_true")]
+    pub pack_broken_bonds: bool,
+    /// Bonds broken since the bond list was last packed.
+    #[serde(default)]
+    broken_since_pack: usize,
     /// Bonded pairs skip the contact law (LIGGGHTS `disableNormalContact 1`); the exclusion is
     /// refreshed at neighbour rebuilds, as in LIGGGHTS.
     pub disable_bonded_contact: bool,
@@ -282,6 +290,8 @@ impl<B: BondLaw> Simulation<B> {
             chunk_broke: Vec::new(),
             track_energy: true,
             parallel_from_items: PARALLEL_FROM,
+            pack_broken_bonds: true,
+            broken_since_pack: 0,
             disable_bonded_contact: false,
             dt,
             step: 0,
@@ -590,6 +600,7 @@ impl<B: BondLaw> Simulation<B> {
         lap(&mut self.timing.wall_s, &mut since);
         // Bonds, their forces added in bond order (whatever the thread count).
         self.bond_energy = 0.0;
+        let breaks_before = self.breaks.len();
         match (
             self.track_energy,
             run_parallel(self.bonds.len(), self.parallel_from_items),
@@ -597,6 +608,10 @@ impl<B: BondLaw> Simulation<B> {
             (true, false) => self.bonds_serial::<true>(),
             (false, false) => self.bonds_serial::<false>(),
             (e, true) => self.bonds_parallel(e),
+        }
+        self.broken_since_pack += self.breaks.len() - breaks_before;
+        if self.pack_broken_bonds && self.broken_since_pack >= (self.bonds.len() / 32).max(LANES) {
+            self.pack_bonds();
         }
         let p = &mut self.particles;
         if let Some(fluid) = &self.fluid {
@@ -764,6 +779,20 @@ impl<B: BondLaw> Simulation<B> {
                 }
             }
         }
+    }
+
+    /// Packs the bond list ([`Bonds::pack`]) and its constants in the same order. Every 1/32 of
+    /// the bonds breaking (at least a block of [`LANES`]): each packing copies the list once,
+    /// so its cost stays a small fraction of the bond phase it shortens.
+    fn pack_bonds(&mut self) {
+        let order = self.bonds.pack();
+        let mut table = B::Table::default();
+        for &b in &order {
+            table.push_bond(self.bond_constants.get(b));
+        }
+        self.bond_constants = table;
+        self.bond_incidence.built_for = None;
+        self.broken_since_pack = 0;
     }
 
     /// Records bond `b` as broken in this step.
@@ -1039,4 +1068,9 @@ impl<B: BondLaw> Simulation<B> {
             self.step();
         }
     }
+}
+
+/// `true`, the serde default of the options that are on unless a scene says otherwise.
+fn default_true() -> bool {
+    true
 }

@@ -130,6 +130,25 @@ impl Bonds {
     pub fn intact_count(&self) -> usize {
         self.intact.iter().filter(|&&b| b).count()
     }
+
+    /// Moves the broken bonds behind the intact ones, each group in its old order, so the
+    /// batched kernels spend no lanes on broken bonds. Returns the old index of the bond now at
+    /// each index. The intact bonds keep their order, so forces summed in bond order are the
+    /// same numbers; bond indices change.
+    pub fn pack(&mut self) -> Vec<usize> {
+        let order: Vec<usize> = (0..self.len())
+            .filter(|&b| self.intact[b])
+            .chain((0..self.len()).filter(|&b| !self.intact[b]))
+            .collect();
+        let old = std::mem::take(self);
+        for &b in &order {
+            let k = self.len();
+            self.push(old.i[b] as usize, old.j[b] as usize, old.l0[b]);
+            self.intact[k] = old.intact[b];
+            self.set_state(k, &old.state(b));
+        }
+        order
+    }
 }
 
 /// What one bond evaluation produced for the two spheres.
