@@ -54,6 +54,7 @@ fn summary_numbers(dir: &Path) -> Value {
         "wall_seconds",
         "particle_steps_per_second",
         "timing_s",
+        "phase_seconds",
         "script",
     ] {
         o.remove(k);

@@ -1,6 +1,6 @@
-//! The batched (four at a time) LIGGGHTS bond law and Hertz-Mindlin contact give the numbers of
-//! the one-item code to the last bit: forces, torques, stresses, energies, breaks and the updated
-//! history, over random states (bonds stretched and compressed, spinning, with and without
+//! The batched LIGGGHTS bond law (eight at a time, with the contacts of the bonded pairs) and
+//! Hertz-Mindlin contact (four at a time) give the numbers of the one-item code to the last
+//! bit: forces, torques, stresses, energies, breaks and the updated history, over random states (bonds stretched and compressed, spinning, with and without
 //! history, breaking and not, broken bonds, partial last blocks; contacts sticking, sliding and
 //! ending, with and without a force limit).
 
@@ -137,12 +137,14 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
             vel: &vel,
             omega: &omega,
             radius: &radius,
+            mass: &mass,
         };
         let topo = BlockTopology {
             i: &bi,
             j: &bj,
             l0: &l0,
             active,
+            contact: None,
         };
         let dt = 1e-8;
         let mut got: Vec<(usize, BondResponse)> = Vec::new();
@@ -240,6 +242,7 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
             vel: &vel,
             omega: &omega,
             radius: &radius,
+            mass: &mass,
         };
         // The one-bond stresses of lane 0 (thresholds far away: never broken).
         let far = LiggghtsGran {
@@ -275,6 +278,7 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
             j: &bj,
             l0: &l0,
             active,
+            contact: None,
         };
         let mut got = None;
         let mut b = block;
@@ -422,5 +426,156 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
     assert!(
         cut > 50 && free > 50 && apart > 50,
         "{cut} cut, {free} free, {apart} apart of {evaluated}"
+    );
+}
+
+/// The bond kernel with the contacts of its bonded pairs (eight lanes) gives the numbers of the
+/// one-by-one code (the one-bond law, then the engine's one-pair contact code, forces added bond
+/// first) to the last bit: responses, energies, breaks, bond and contact histories, over
+/// blocks mixing intact and broken bonds, contacts on and off, touching, sliding and apart.
+#[test]
+fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
+    use comminute::dem::bond::{evaluate_one_by_one, BondedContact};
+    use comminute::dem::contact::{ContactHistory, HertzMindlin};
+    let law = LiggghtsGran::REFERENCE_CASES;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+    let (mut touching, mut apart, mut contact_only, mut broke, mut sliding) = (0, 0, 0, 0, 0);
+    for trial in 0..600 {
+        let mut contact = HertzMindlin::new(1e9, 0.25, 0.5, 0.5);
+        if trial % 3 == 2 {
+            contact = HertzMindlin::new(5e9, 0.3, 0.3, 0.05);
+            contact.limit_force = true;
+        }
+        let nb = 1 + trial % LANES;
+        let n = 2 * LANES;
+        let (radius, mass, mut pos, vel, omega) = random_spheres(&mut rng, n);
+        let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
+        let mut table = <LiggghtsGran as BondLaw>::Table::default();
+        let mut block = HistoryBlock::default();
+        let (mut active, mut on) = ([false; LANES], [false; LANES]);
+        for k in 0..nb {
+            let (i, j) = (2 * k, 2 * k + 1);
+            // Overlapping by up to 1 % or apart by up to 0.3 % of the radii's sum.
+            let dir = vec3(&mut rng, 1.0).normalize();
+            let gap = (radius[i] + radius[j]) * rng.gen_range(-0.01..0.003);
+            pos[j] = pos[i] - dir * (radius[i] + radius[j] + gap);
+            let r = (pos[i] - pos[j]).norm();
+            let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
+            bi.push(i as u32);
+            bj.push(j as u32);
+            l0.push(len);
+            table.push_bond(law.constants(radius[i], radius[j], mass[i], mass[j], len));
+            if rng.gen_bool(0.8) {
+                block.set(
+                    k,
+                    &BondState {
+                        ft: vec3(&mut rng, 1.0),
+                        mn: vec3(&mut rng, 1e-4),
+                        mt: vec3(&mut rng, 1e-4),
+                        n_prev: Vector3::zeros(),
+                    },
+                );
+            }
+            if rng.gen_bool(0.8) {
+                block.set_contact_history(
+                    k,
+                    &ContactHistory {
+                        shear: vec3(&mut rng, 1e-6),
+                        kt: rng.gen_range(0.0..1e6),
+                    },
+                );
+            }
+            active[k] = rng.gen_bool(0.8);
+            on[k] = rng.gen_bool(0.85);
+            if on[k] && !active[k] {
+                contact_only += 1;
+            }
+        }
+        let spheres = SphereView {
+            pos: &pos,
+            vel: &vel,
+            omega: &omega,
+            radius: &radius,
+            mass: &mass,
+        };
+        let topo = BlockTopology {
+            i: &bi,
+            j: &bj,
+            l0: &l0,
+            active,
+            contact: Some(BondedContact {
+                law: &contact,
+                t_over_n: contact.damping_ratio_t_over_n(),
+                on,
+            }),
+        };
+        let dt = 1e-8;
+        let (mut lanes_block, mut one_block) = (block, block);
+        let (mut got, mut expected) = (Vec::new(), Vec::new());
+        law.evaluate_block(&table, 0, topo, &spheres, &mut lanes_block, dt, |k, r| {
+            got.push((k, *r))
+        });
+        evaluate_one_by_one(
+            &law,
+            &table,
+            0,
+            topo,
+            &spheres,
+            &mut one_block,
+            dt,
+            |k, r| expected.push((k, *r)),
+        );
+        let lanes: Vec<usize> = got.iter().map(|g| g.0).collect();
+        let want: Vec<usize> = (0..nb).filter(|&k| active[k] || on[k]).collect();
+        assert_eq!(lanes, want, "lanes handed over, in order");
+        assert_eq!(expected.iter().map(|e| e.0).collect::<Vec<_>>(), want);
+        for ((k, a), (_, b)) in got.iter().zip(&expected) {
+            let what = |w: &str| format!("trial {trial} lane {k}: {w}");
+            same_v(&a.force_i, &b.force_i, &what("force"));
+            same_v(&a.torque_i, &b.torque_i, &what("torque i"));
+            same_v(&a.torque_j, &b.torque_j, &what("torque j"));
+            assert_eq!(a.broke, b.broke, "{}", what("break"));
+            if b.broke.is_some() {
+                same(a.sigma, b.sigma, &what("sigma"));
+                same(a.tau, b.tau, &what("tau"));
+                broke += 1;
+            }
+            same(a.elastic_energy, b.elastic_energy, &what("bond elastic"));
+            same(a.dissipated, b.dissipated, &what("bond dissipated"));
+            same(
+                a.contact.elastic,
+                b.contact.elastic,
+                &what("contact elastic"),
+            );
+            same(
+                a.contact.dissipated,
+                b.contact.dissipated,
+                &what("contact dissipated"),
+            );
+            same(a.contact.artifact, b.contact.artifact, &what("artifact"));
+            if on[*k] {
+                let (i, j) = (bi[*k] as usize, bj[*k] as usize);
+                let rs = radius[i] + radius[j];
+                if (pos[i] - pos[j]).norm_squared() < rs * rs {
+                    touching += 1;
+                    if b.contact.dissipated > 0.0
+                        && one_block.contact_history(*k).shear.norm()
+                            < block.contact_history(*k).shear.norm() * 0.999
+                    {
+                        sliding += 1;
+                    }
+                } else {
+                    apart += 1;
+                    assert_eq!(one_block.contact_history(*k), ContactHistory::default());
+                }
+            }
+        }
+        assert_eq!(lanes_block, one_block, "trial {trial}: histories");
+    }
+    // Every kind of lane was exercised.
+    assert!(
+        touching > 300 && apart > 100 && contact_only > 100 && broke > 20 && sliding > 20,
+        "{touching} touching ({sliding} sliding), {apart} apart, {contact_only} contact only, \
+         {broke} broke"
     );
 }

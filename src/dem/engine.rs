@@ -3,7 +3,8 @@
 //! without bonds or walls pays nothing for them.
 
 use super::bond::{
-    BlockTopology, BondLaw, BondResponse, Bonds, BreakCriterion, ConstantTable, SphereView, LANES,
+    BlockTopology, BondLaw, BondResponse, BondedContact, Bonds, BreakCriterion, ConstantTable,
+    SphereView, LANES,
 };
 use super::contact::hertz_lanes::{pair_group, PairOut, PairSpheres, PAIR_GROUP};
 use super::contact::{ContactHistory, HertzMindlin, PairGeometry};
@@ -152,13 +153,18 @@ impl Incidence {
     }
 }
 
-/// The bonds `b0..b1` of one history block, lanes of broken bonds (and past `b1`) inactive.
+/// The bonds `b0..b1` of one history block, lanes of broken bonds (and past `b1`) inactive;
+/// the contacts of the lanes in `contact_on` evaluated with them.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn block_topology<'a>(
     bi: &'a [u32],
     bj: &'a [u32],
     l0: &'a [f64],
     intact: &[bool],
+    contact: &'a HertzMindlin,
+    t_over_n: f64,
+    contact_on: &[bool],
     b0: usize,
     b1: usize,
 ) -> BlockTopology<'a> {
@@ -166,11 +172,20 @@ fn block_topology<'a>(
     for (a, &ok) in active.iter_mut().zip(&intact[b0..b1]) {
         *a = ok;
     }
+    let mut on = [false; LANES];
+    for (a, &ok) in on.iter_mut().zip(&contact_on[b0..b1]) {
+        *a = ok;
+    }
     BlockTopology {
         i: &bi[b0..b1],
         j: &bj[b0..b1],
         l0: &l0[b0..b1],
         active,
+        contact: on.iter().any(|&o| o).then_some(BondedContact {
+            law: contact,
+            t_over_n,
+            on,
+        }),
     }
 }
 
@@ -232,6 +247,14 @@ pub struct Simulation<B: BondLaw> {
     /// Bonds broken since the bond list was last packed.
     #[serde(default)]
     broken_since_pack: usize,
+    /// Per bond: its pair's contact is evaluated with it, in the bond phase (set at neighbour
+    /// rebuilds: the first bond of each intact bonded pair, unless `disable_bonded_contact`;
+    /// a bond that breaks keeps its contact until the next rebuild hands it to the pair list).
+    #[serde(default)]
+    bond_contact_on: Vec<bool>,
+    /// Bonds there were at the last neighbour rebuild (a change forces one).
+    #[serde(default = "unknown_count")]
+    bonds_at_rebuild: usize,
     /// Bonded pairs skip the contact law (LIGGGHTS `disableNormalContact 1`); the exclusion is
     /// refreshed at neighbour rebuilds, as in LIGGGHTS.
     pub disable_bonded_contact: bool,
@@ -292,6 +315,8 @@ impl<B: BondLaw> Simulation<B> {
             parallel_from_items: PARALLEL_FROM,
             pack_broken_bonds: true,
             broken_since_pack: 0,
+            bond_contact_on: Vec::new(),
+            bonds_at_rebuild: 0,
             disable_bonded_contact: false,
             dt,
             step: 0,
@@ -334,6 +359,32 @@ impl<B: BondLaw> Simulation<B> {
     pub fn add_bond(&mut self, i: usize, j: usize, l0_m: f64) {
         self.bonds.push(i, j, l0_m);
         self.refresh_bond_constants();
+    }
+
+    /// The contact history between spheres `i` and `j`, wherever the engine keeps it (with the
+    /// pair's bond, or in the neighbour list); `None` when the pair has none.
+    pub fn contact_history(&self, i: usize, j: usize) -> Option<ContactHistory> {
+        let key = (i.min(j) as u32, i.max(j) as u32);
+        let bonds = &self.bonds;
+        let in_bond = (0..bonds.len().min(self.bond_contact_on.len())).find(|&b| {
+            self.bond_contact_on[b]
+                && (bonds.i[b].min(bonds.j[b]), bonds.i[b].max(bonds.j[b])) == key
+        });
+        if let Some(b) = in_bond {
+            return Some(bonds.history[b / LANES].contact_history(b % LANES));
+        }
+        let p = self
+            .neighbors
+            .pairs
+            .iter()
+            .position(|&(a, b)| (a.min(b), a.max(b)) == key)?;
+        Some(self.pair_history[p])
+    }
+
+    /// Rebuilds the neighbour list now, as a step does once spheres moved past the skin or the
+    /// bonds changed (the contacts of bonds broken since the last rebuild move to the list).
+    pub fn refresh_neighbors(&mut self) {
+        self.rebuild_neighbors();
     }
 
     /// Drops every bond.
@@ -477,7 +528,7 @@ impl<B: BondLaw> Simulation<B> {
     }
 
     fn rebuild_neighbors(&mut self) {
-        let old: HashMap<(u32, u32), ContactHistory> = self
+        let mut old: HashMap<(u32, u32), ContactHistory> = self
             .neighbors
             .pairs
             .iter()
@@ -485,17 +536,44 @@ impl<B: BondLaw> Simulation<B> {
             .zip(self.pair_history.iter().copied())
             .filter(|(_, h)| h.is_active())
             .collect();
-        let bonded: HashSet<(u32, u32)> = if self.disable_bonded_contact {
-            (0..self.bonds.len())
-                .filter(|&b| self.bonds.intact[b])
-                .map(|b| {
-                    let (i, j) = (self.bonds.i[b], self.bonds.j[b]);
-                    (i.min(j), i.max(j))
-                })
-                .collect()
-        } else {
-            HashSet::new()
-        };
+        let nb = self.bonds.len();
+        let (bi, bj) = (&self.bonds.i, &self.bonds.j);
+        let key = |b: usize| (bi[b].min(bj[b]), bi[b].max(bj[b]));
+        // New bonds (and every bond of a checkpoint that did not have the field) start with
+        // their contact off, so they take it over from the pair list below.
+        self.bond_contact_on.resize(nb, false);
+        // The contacts of bonds broken since the last rebuild go to the pair list.
+        for b in 0..nb {
+            if !self.bonds.intact[b] && self.bond_contact_on[b] {
+                let (blk, k) = (&mut self.bonds.history[b / LANES], b % LANES);
+                let h = blk.contact_history(k);
+                if h.is_active() {
+                    old.insert(key(b), h);
+                }
+                blk.set_contact_history(k, &ContactHistory::default());
+                self.bond_contact_on[b] = false;
+            }
+        }
+        // Each intact bonded pair's contact is evaluated with its (first) bond, or not at all
+        // with `disable_bonded_contact` (LIGGGHTS `disableNormalContact`).
+        let mut bonded: HashSet<(u32, u32)> = HashSet::new();
+        for b in 0..nb {
+            if !self.bonds.intact[b] {
+                continue;
+            }
+            let first = bonded.insert(key(b));
+            let on = first && !self.disable_bonded_contact;
+            if on != self.bond_contact_on[b] {
+                let h = if on {
+                    old.remove(&key(b)).unwrap_or_default()
+                } else {
+                    ContactHistory::default()
+                };
+                self.bonds.history[b / LANES].set_contact_history(b % LANES, &h);
+                self.bond_contact_on[b] = on;
+            }
+        }
+        self.bonds_at_rebuild = nb;
         let p = &self.particles;
         self.neighbors.rebuild(&p.pos, &p.radius, |i, j| {
             bonded.contains(&(i as u32, j as u32))
@@ -508,6 +586,9 @@ impl<B: BondLaw> Simulation<B> {
                 .map(|k| old.get(k).copied().unwrap_or_default()),
         );
         self.pair_incidence.built_for = None;
+        if self.pack_broken_bonds && self.broken_since_pack >= (nb / 32).max(LANES) {
+            self.pack_bonds();
+        }
     }
 
     /// Computes all forces and torques on the spheres at the current state.
@@ -527,7 +608,9 @@ impl<B: BondLaw> Simulation<B> {
             self.refresh_bond_constants();
         }
         let clock = std::time::Instant::now();
-        if self.neighbors.needs_rebuild(&self.particles.pos) {
+        if self.bonds_at_rebuild != self.bonds.len()
+            || self.neighbors.needs_rebuild(&self.particles.pos)
+        {
             self.rebuild_neighbors();
         }
         let lap = |slot: &mut f64, since: &mut std::time::Instant| {
@@ -610,9 +693,6 @@ impl<B: BondLaw> Simulation<B> {
             (e, true) => self.bonds_parallel(e),
         }
         self.broken_since_pack += self.breaks.len() - breaks_before;
-        if self.pack_broken_bonds && self.broken_since_pack >= (self.bonds.len() / 32).max(LANES) {
-            self.pack_bonds();
-        }
         let p = &mut self.particles;
         if let Some(fluid) = &self.fluid {
             for k in 0..p.len() {
@@ -781,9 +861,10 @@ impl<B: BondLaw> Simulation<B> {
         }
     }
 
-    /// Packs the bond list ([`Bonds::pack`]) and its constants in the same order. Every 1/32 of
-    /// the bonds breaking (at least a block of [`LANES`]): each packing copies the list once,
-    /// so its cost stays a small fraction of the bond phase it shortens.
+    /// Packs the bond list ([`Bonds::pack`]) and its constants in the same order, at a
+    /// neighbour rebuild once 1/32 of the bonds (at least a block of [`LANES`]) broke since the
+    /// last packing: each packing copies the list once, so its cost stays a small fraction of
+    /// the bond phase it shortens.
     fn pack_bonds(&mut self) {
         let order = self.bonds.pack();
         let mut table = B::Table::default();
@@ -791,6 +872,7 @@ impl<B: BondLaw> Simulation<B> {
             table.push_bond(self.bond_constants.get(b));
         }
         self.bond_constants = table;
+        self.bond_contact_on = order.iter().map(|&b| self.bond_contact_on[b]).collect();
         self.bond_incidence.built_for = None;
         self.broken_since_pack = 0;
     }
@@ -823,6 +905,7 @@ impl<B: BondLaw> Simulation<B> {
             force,
             torque,
             radius,
+            mass,
             ..
         } = &mut self.particles;
         let spheres = SphereView {
@@ -830,6 +913,7 @@ impl<B: BondLaw> Simulation<B> {
             vel,
             omega,
             radius,
+            mass,
         };
         let Bonds {
             i: bi,
@@ -842,10 +926,22 @@ impl<B: BondLaw> Simulation<B> {
         let (step, time) = (self.step, self.time);
         let (energy, breaks) = (&mut self.energy, &mut self.breaks);
         let bond_energy = &mut self.bond_energy;
+        let contact_energy = &mut self.contact_energy;
+        let t_over_n = self.contact.damping_ratio_t_over_n();
         for (blk, hist) in history.iter_mut().enumerate() {
             let b0 = blk * LANES;
             let b1 = (b0 + LANES).min(nb);
-            let topo = block_topology(bi, bj, l0, intact, b0, b1);
+            let topo = block_topology(
+                bi,
+                bj,
+                l0,
+                intact,
+                &self.contact,
+                t_over_n,
+                &self.bond_contact_on,
+                b0,
+                b1,
+            );
             self.bond_law.evaluate_block(
                 &self.bond_constants,
                 b0,
@@ -858,6 +954,9 @@ impl<B: BondLaw> Simulation<B> {
                     let (i, j) = (bi[b] as usize, bj[b] as usize);
                     if ENERGY {
                         energy.bond_dissipated_j += res.dissipated;
+                        *contact_energy += res.contact.elastic;
+                        energy.contact_dissipated_j += res.contact.dissipated;
+                        energy.history_artifact_j += res.contact.artifact;
                     }
                     force[i] += res.force_i;
                     force[j] -= res.force_i;
@@ -907,6 +1006,7 @@ impl<B: BondLaw> Simulation<B> {
                 vel,
                 omega,
                 radius,
+                mass,
                 ..
             } = &self.particles;
             let spheres = SphereView {
@@ -914,6 +1014,7 @@ impl<B: BondLaw> Simulation<B> {
                 vel,
                 omega,
                 radius,
+                mass,
             };
             let Bonds {
                 i: bi,
@@ -924,6 +1025,8 @@ impl<B: BondLaw> Simulation<B> {
             } = &mut self.bonds;
             let (bi, bj, l0, intact) = (&*bi, &*bj, &*l0, &*intact);
             let (law, constants) = (&self.bond_law, &self.bond_constants);
+            let (contact, contact_on) = (&self.contact, &self.bond_contact_on);
+            let t_over_n = contact.damping_ratio_t_over_n();
             history
                 .par_chunks_mut(CHUNK / LANES)
                 .zip(self.bond_out.par_chunks_mut(CHUNK))
@@ -935,7 +1038,9 @@ impl<B: BondLaw> Simulation<B> {
                         let b1 = (b0 + LANES).min(nb);
                         let outs = &mut outs[m * LANES..m * LANES + (b1 - b0)];
                         outs.fill(None);
-                        let topo = block_topology(bi, bj, l0, intact, b0, b1);
+                        let topo = block_topology(
+                            bi, bj, l0, intact, contact, t_over_n, contact_on, b0, b1,
+                        );
                         law.evaluate_block(constants, b0, topo, &spheres, hist, dt, |k, res| {
                             *broke |= res.broke.is_some();
                             outs[k] = Some(*res);
@@ -973,6 +1078,9 @@ impl<B: BondLaw> Simulation<B> {
                     continue;
                 };
                 self.energy.bond_dissipated_j += res.dissipated;
+                self.contact_energy += res.contact.elastic;
+                self.energy.contact_dissipated_j += res.contact.dissipated;
+                self.energy.history_artifact_j += res.contact.artifact;
                 if res.broke.is_none() {
                     self.bond_energy += res.elastic_energy;
                 }
@@ -1073,4 +1181,9 @@ impl<B: BondLaw> Simulation<B> {
 /// `true`, the serde default of the options that are on unless a scene says otherwise.
 fn default_true() -> bool {
     true
+}
+
+/// An unknown count: a checkpoint written before the field existed forces a neighbour rebuild.
+fn unknown_count() -> usize {
+    usize::MAX
 }

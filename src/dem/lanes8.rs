@@ -106,6 +106,12 @@ mod backend {
             M(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
         }
 
+        /// Lanes where `!(self >= o)` (set where either is NaN).
+        #[inline(always)]
+        pub fn cmp_nge(self, o: F) -> M {
+            M(unsafe { _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(self.0, o.0) })
+        }
+
         /// `x[idx[k]]` in lane `k`.
         ///
         /// # Panics
@@ -161,6 +167,18 @@ mod backend {
             M(self.0 & o.0)
         }
 
+        /// Lanes set in either mask.
+        #[inline(always)]
+        pub fn or(self, o: M) -> M {
+            M(self.0 | o.0)
+        }
+
+        /// Lanes not set.
+        #[inline(always)]
+        pub fn not(self) -> M {
+            M(!self.0)
+        }
+
         /// Bit `k` set where lane `k` is set.
         #[inline(always)]
         pub fn bits(self) -> u8 {
@@ -189,7 +207,7 @@ mod backend {
 mod backend {
     //! Two `wide::f64x4` halves per pack.
     use super::{Idx, WIDTH};
-    use wide::{f64x4, CmpEq, CmpGt, CmpLt};
+    use wide::{f64x4, CmpEq, CmpGe, CmpGt, CmpLt};
 
     /// Eight f64 lanes.
     #[derive(Clone, Copy)]
@@ -264,6 +282,12 @@ mod backend {
             M([self.0[0].cmp_eq(o.0[0]), self.0[1].cmp_eq(o.0[1])])
         }
 
+        /// Lanes where `!(self >= o)` (set where either is NaN).
+        #[inline(always)]
+        pub fn cmp_nge(self, o: F) -> M {
+            M([!self.0[0].cmp_ge(o.0[0]), !self.0[1].cmp_ge(o.0[1])])
+        }
+
         /// `x[idx[k]]` in lane `k`.
         ///
         /// # Panics
@@ -299,6 +323,18 @@ mod backend {
         #[inline(always)]
         pub fn and(self, o: M) -> M {
             M([self.0[0] & o.0[0], self.0[1] & o.0[1]])
+        }
+
+        /// Lanes set in either mask.
+        #[inline(always)]
+        pub fn or(self, o: M) -> M {
+            M([self.0[0] | o.0[0], self.0[1] | o.0[1]])
+        }
+
+        /// Lanes not set.
+        #[inline(always)]
+        pub fn not(self) -> M {
+            M([!self.0[0], !self.0[1]])
         }
 
         /// Bit `k` set where lane `k` is set.

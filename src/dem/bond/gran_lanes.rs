@@ -10,9 +10,10 @@
 
 use super::liggghts_gran::GranConstants;
 use super::{
-    BlockTopology, BondResponse, BreakCriterion, ConstantTable, HistoryBlock, LiggghtsGran,
-    SphereView, LANES,
+    BlockTopology, BondResponse, BreakCriterion, ConstantTable, ContactEnergies, HistoryBlock,
+    LiggghtsGran, SphereView, LANES,
 };
+use crate::dem::contact::bonded_lanes::{contact_lanes, PairLanes};
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
 use crate::dem::lanes8::{gather_v, load, load_v, select, store_v, to_arrays, Idx, F};
 
@@ -171,44 +172,43 @@ fn far_from_breaking(
     safe_sigma.and(safe_tau).bits() & need == need
 }
 
-/// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`].
+/// The bond forces of a block in lanes (lanes of broken bonds hold garbage).
+struct BondLanes {
+    force_i: V<F>,
+    torque_i: V<F>,
+    torque_j: V<F>,
+    sigma: [f64; LANES],
+    tau: [f64; LANES],
+    elastic: F,
+    dissipated: F,
+}
+
+/// The law's operations on a block whose sphere state is in `p` (`r`, `n` computed as the
+/// one-bond law does).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn evaluate_block(
+fn bond_lanes(
     law: &LiggghtsGran,
-    table: &GranTable,
-    b0: usize,
-    topo: BlockTopology<'_>,
-    s: &SphereView<'_>,
+    c: &GranBlock,
+    p: &PairLanes,
+    l0: F,
     hist: &mut HistoryBlock,
+    mask: crate::dem::lanes8::M,
     dt: f64,
-    mut sink: impl FnMut(usize, &BondResponse),
-) {
-    let n_bonds = topo.i.len();
-    if !topo.active.iter().any(|&a| a) {
-        return;
-    }
-    let c = &table.blocks[b0 / LANES];
-    let (ia, ib, l0) = lane_ends(&topo);
-    let (ia, ib) = (Idx::new(ia, s.pos.len()), Idx::new(ib, s.pos.len()));
-    let mask = F::new(std::array::from_fn(
-        |k| if topo.active[k] { 1.0 } else { 0.0 },
-    ))
-    .cmp_gt(F::ZERO);
-    let d = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
-    let v_rel = sub(&gather_v(s.vel, &ia), &gather_v(s.vel, &ib));
-    let (omega_i, omega_j) = (gather_v(s.omega, &ia), gather_v(s.omega, &ib));
-    let (r_i, r_j, l0) = (
-        F::gather(s.radius, &ia),
-        F::gather(s.radius, &ib),
-        F::new(l0),
-    );
+) -> BondLanes {
+    let PairLanes {
+        r,
+        n,
+        v_rel,
+        omega_i,
+        omega_j,
+        r_i,
+        r_j,
+        ..
+    } = *p;
     let (kn, kt, ktor, kben) = (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
     let dt = F::splat(dt);
 
-    let r = dot(&d, &d).sqrt();
-    // One division for the three components, as the scalar law.
-    let n = times(&d, F::ONE / r);
     let vn = scale(dot(&v_rel, &n), &n);
     let vt = sub(&v_rel, &vn);
     let vtr = sub(
@@ -275,17 +275,112 @@ pub(super) fn evaluate_block(
     let torque_i = add(&add(&scale(r_i, &t), &m), &m_d);
     let torque_j = sub(&sub(&scale(r_j, &t), &m), &m_d);
 
+    BondLanes {
+        force_i,
+        torque_i,
+        torque_j,
+        sigma,
+        tau,
+        elastic,
+        dissipated,
+    }
+}
+
+/// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`]: the bonds, and the contacts of the
+/// block's pairs ([`contact_lanes`]) on the same gathered sphere state.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn evaluate_block(
+    law: &LiggghtsGran,
+    table: &GranTable,
+    b0: usize,
+    topo: BlockTopology<'_>,
+    s: &SphereView<'_>,
+    hist: &mut HistoryBlock,
+    dt: f64,
+    mut sink: impl FnMut(usize, &BondResponse),
+) {
+    let n_bonds = topo.i.len();
+    let any_bond = topo.active.iter().any(|&a| a);
+    let contact = topo.contact.filter(|c| c.on.iter().any(|&o| o));
+    if !any_bond && contact.is_none() {
+        return;
+    }
+    let (ia, ib, l0) = lane_ends(&topo);
+    let (ia, ib) = (Idx::new(ia, s.pos.len()), Idx::new(ib, s.pos.len()));
+    let lanes_of = |on: &[bool; LANES]| {
+        F::new(std::array::from_fn(|k| if on[k] { 1.0 } else { 0.0 })).cmp_gt(F::ZERO)
+    };
+    let mask = lanes_of(&topo.active);
+    let d = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
+    let r = dot(&d, &d).sqrt();
+    let p = PairLanes {
+        d,
+        r,
+        // One division for the three components, as the scalar law.
+        n: times(&d, F::ONE / r),
+        v_rel: sub(&gather_v(s.vel, &ia), &gather_v(s.vel, &ib)),
+        omega_i: gather_v(s.omega, &ia),
+        omega_j: gather_v(s.omega, &ib),
+        r_i: F::gather(s.radius, &ia),
+        r_j: F::gather(s.radius, &ib),
+        m_i: F::ZERO,
+        m_j: F::ZERO,
+    };
+    let zero = V([F::ZERO; 3]);
+    let bond = if any_bond {
+        let c = &table.blocks[b0 / LANES];
+        bond_lanes(law, c, &p, F::new(l0), hist, mask, dt)
+    } else {
+        BondLanes {
+            force_i: zero,
+            torque_i: zero,
+            torque_j: zero,
+            sigma: [f64::NAN; LANES],
+            tau: [f64::NAN; LANES],
+            elastic: F::ZERO,
+            dissipated: F::ZERO,
+        }
+    };
+    // Lanes without an intact bond start from zero, as the one-by-one code.
+    let mut force_i = select(mask, &bond.force_i, &zero);
+    let mut torque_i = select(mask, &bond.torque_i, &zero);
+    let mut torque_j = select(mask, &bond.torque_j, &zero);
+    let mut energies = [[0.0; LANES]; 3];
+    if let Some(c) = contact {
+        let on = lanes_of(&c.on);
+        let p = PairLanes {
+            m_i: F::gather(s.mass, &ia),
+            m_j: F::gather(s.mass, &ib),
+            ..p
+        };
+        let cl = contact_lanes(c.law, c.t_over_n, &p, on, &mut hist.contact, dt);
+        force_i = select(on, &add(&force_i, &cl.force), &force_i);
+        torque_i = select(on, &add(&torque_i, &cl.torque_i), &torque_i);
+        torque_j = select(on, &add(&torque_j, &cl.torque_j), &torque_j);
+        energies = [
+            cl.elastic.to_array(),
+            cl.dissipated.to_array(),
+            cl.artifact.to_array(),
+        ];
+    }
+    let on = topo.contact.map_or([false; LANES], |c| c.on);
+
     let (fi, ti, tj) = (
         to_arrays(&force_i),
         to_arrays(&torque_i),
         to_arrays(&torque_j),
     );
-    let (elastic, dissipated) = (elastic.to_array(), dissipated.to_array());
+    let (elastic, dissipated) = (bond.elastic.to_array(), bond.dissipated.to_array());
+    let (sigma, tau) = (bond.sigma, bond.tau);
     for k in 0..n_bonds {
-        if !topo.active[k] {
+        let bonded = topo.active[k];
+        if !bonded && !on[k] {
             continue;
         }
-        let broke = if sigma[k] > law.sigma_max_pa {
+        let broke = if !bonded {
+            None
+        } else if sigma[k] > law.sigma_max_pa {
             Some(BreakCriterion::Sigma)
         } else if tau[k] > law.tau_max_pa {
             Some(BreakCriterion::Tau)
@@ -300,10 +395,19 @@ pub(super) fn evaluate_block(
                 torque_i: v3(&ti),
                 torque_j: v3(&tj),
                 broke,
-                sigma: sigma[k],
-                tau: tau[k],
-                elastic_energy: elastic[k],
-                dissipated: dissipated[k],
+                sigma: if bonded { sigma[k] } else { f64::NAN },
+                tau: if bonded { tau[k] } else { f64::NAN },
+                elastic_energy: if bonded { elastic[k] } else { 0.0 },
+                dissipated: if bonded { dissipated[k] } else { 0.0 },
+                contact: if on[k] {
+                    ContactEnergies {
+                        elastic: energies[0][k],
+                        dissipated: energies[1][k],
+                        artifact: energies[2][k],
+                    }
+                } else {
+                    ContactEnergies::default()
+                },
             },
         );
     }

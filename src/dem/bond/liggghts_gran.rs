@@ -206,10 +206,11 @@ impl BondLaw for LiggghtsGran {
             // Power of the damping force and moment on the relative motion (the shear damping
             // acts at the centres, so on v_t, not v_tr: the model's own bookkeeping).
             dissipated: -(f_d.dot(&e.v_rel) + m_d.dot(&w)) * dt,
+            contact: super::ContactEnergies::default(),
         }
     }
 
-    // The batched kernel: the same numbers as `evaluate`, four bonds at a time.
+    // The batched kernel: the same numbers as `evaluate_one_by_one`, eight bonds at a time.
     #[inline(always)]
     fn evaluate_block(
         &self,

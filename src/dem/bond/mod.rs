@@ -8,6 +8,8 @@ pub mod parallel_bond;
 pub use liggghts_gran::LiggghtsGran;
 pub use parallel_bond::ParallelBond;
 
+use crate::dem::contact::bonded_lanes::ContactBlock;
+use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use nalgebra::Vector3;
 
 /// Why a bond broke.
@@ -50,6 +52,10 @@ pub struct HistoryBlock {
     pub mt: [[f64; LANES]; 3],
     /// Unit normal at the last evaluation (zero before the first).
     pub n_prev: [[f64; LANES]; 3],
+    /// History of the contact between the bonded spheres, when the engine evaluates it with
+    /// the bond (see [`BondedContact`]).
+    #[serde(default)]
+    pub contact: ContactBlock,
 }
 
 impl HistoryBlock {
@@ -63,6 +69,25 @@ impl HistoryBlock {
             mt: v(&self.mt),
             n_prev: v(&self.n_prev),
         }
+    }
+
+    /// The contact history of lane `k`.
+    #[inline(always)]
+    pub fn contact_history(&self, k: usize) -> ContactHistory {
+        let c = &self.contact;
+        ContactHistory {
+            shear: Vector3::new(c.shear[0][k], c.shear[1][k], c.shear[2][k]),
+            kt: c.kt[k],
+        }
+    }
+
+    /// Sets the contact history of lane `k`.
+    #[inline(always)]
+    pub fn set_contact_history(&mut self, k: usize, h: &ContactHistory) {
+        for c in 0..3 {
+            self.contact.shear[c][k] = h.shear[c];
+        }
+        self.contact.kt[k] = h.kt;
     }
 
     /// Sets the history of lane `k`.
@@ -133,7 +158,7 @@ impl Bonds {
 
     /// Moves the broken bonds behind the intact ones, each group in its old order, so the
     /// batched kernels spend no lanes on broken bonds. Returns the old index of the bond now at
-    /// each index. The intact bonds keep their order, so forces summed in bond order are the
+    /// each index. Histories (bond and contact) move with their bonds. The intact bonds keep their order, so forces summed in bond order are the
     /// same numbers; bond indices change.
     pub fn pack(&mut self) -> Vec<usize> {
         let order: Vec<usize> = (0..self.len())
@@ -146,6 +171,10 @@ impl Bonds {
             self.push(old.i[b] as usize, old.j[b] as usize, old.l0[b]);
             self.intact[k] = old.intact[b];
             self.set_state(k, &old.state(b));
+            self.history[k / LANES].set_contact_history(
+                k % LANES,
+                &old.history[b / LANES].contact_history(b % LANES),
+            );
         }
         order
     }
@@ -171,6 +200,32 @@ pub struct BondResponse {
     pub elastic_energy: f64,
     /// Energy the bond's damping took out of the spheres' motion in this step (J).
     pub dissipated: f64,
+    /// Energies of the contact between the two spheres when it is evaluated with the bond
+    /// ([`BondedContact`]); its force and torques are then in `force_i`, `torque_i`, `torque_j`.
+    pub contact: ContactEnergies,
+}
+
+/// Energies of one contact in a step (J).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactEnergies {
+    /// Elastic energy of the contact after the step (J).
+    pub elastic: f64,
+    /// Energy dissipated by damping and friction in the step (J).
+    pub dissipated: f64,
+    /// History artifact of the step (J), see [`crate::dem::contact::hertz_mindlin::ContactForce`].
+    pub artifact: f64,
+}
+
+/// The contact law of bonded pairs that a block evaluates with its bonds: a bonded pair's
+/// contact shares the bond's sphere state and normal, and its forces are added with the bond's.
+#[derive(Debug, Clone, Copy)]
+pub struct BondedContact<'a> {
+    /// The contact law.
+    pub law: &'a HertzMindlin,
+    /// [`HertzMindlin::damping_ratio_t_over_n`] of the law.
+    pub t_over_n: f64,
+    /// Lanes whose contact is evaluated (intact or broken bonds alike).
+    pub on: [bool; LANES],
 }
 
 /// State of the two spheres a bond joins, as the law needs it.
@@ -229,10 +284,12 @@ pub trait BondLaw: Sync {
     ) -> BondResponse;
 
     /// Evaluates the intact bonds of one history block (bonds `b0..b0 + topo.i.len()`,
-    /// `b0 = block * LANES`) for a step of `dt` seconds, updates their history and hands each
-    /// response to `sink(lane, response)` in lane (bond) order. The default evaluates them one by
-    /// one with [`BondLaw::evaluate`]; a law may override it with a batched kernel that gives the
-    /// same numbers and breaks (the stresses of a bond that does not break may be NaN).
+    /// `b0 = block * LANES`), and the contacts of its pairs in `topo.contact`, for a step of
+    /// `dt` seconds; updates their histories and hands each lane's response (bond and contact
+    /// together) to `sink(lane, response)` in lane (bond) order, for the lanes with an intact
+    /// bond or an evaluated contact. The default evaluates them one by one
+    /// ([`evaluate_one_by_one`]); a law may override it with a batched kernel that gives the same
+    /// numbers and breaks (the stresses of a bond that does not break may be NaN).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn evaluate_block(
@@ -243,33 +300,11 @@ pub trait BondLaw: Sync {
         spheres: &SphereView<'_>,
         hist: &mut HistoryBlock,
         dt: f64,
-        mut sink: impl FnMut(usize, &BondResponse),
-    ) {
-        for k in 0..topo.i.len() {
-            if !topo.active[k] {
-                continue;
-            }
-            let (i, j) = (topo.i[k] as usize, topo.j[k] as usize);
-            let ends = BondEnds {
-                d: spheres.pos[i] - spheres.pos[j],
-                v_rel: spheres.vel[i] - spheres.vel[j],
-                omega_i: spheres.omega[i],
-                omega_j: spheres.omega[j],
-                r_i: spheres.radius[i],
-                r_j: spheres.radius[j],
-            };
-            let mut s = hist.get(k);
-            let h = BondHistory {
-                l0: topo.l0[k],
-                ft: &mut s.ft,
-                mn: &mut s.mn,
-                mt: &mut s.mt,
-                n_prev: &mut s.n_prev,
-            };
-            let res = self.evaluate(&table.get(b0 + k), &ends, h, dt);
-            hist.set(k, &s);
-            sink(k, &res);
-        }
+        sink: impl FnMut(usize, &BondResponse),
+    ) where
+        Self: Sized,
+    {
+        evaluate_one_by_one(self, table, b0, topo, spheres, hist, dt, sink);
     }
 
     /// Largest stiffnesses of a bond between spheres of radii r_i, r_j at length l0:
@@ -292,6 +327,8 @@ pub struct BlockTopology<'a> {
     pub l0: &'a [f64],
     /// True for the lanes to evaluate (intact bonds); false past the last bond.
     pub active: [bool; LANES],
+    /// The contacts evaluated with the bonds, if any.
+    pub contact: Option<BondedContact<'a>>,
 }
 
 /// The sphere state the bond laws read (positions m, velocities m/s, angular velocities rad/s,
@@ -306,6 +343,8 @@ pub struct SphereView<'a> {
     pub omega: &'a [Vector3<f64>],
     /// Radii (m).
     pub radius: &'a [f64],
+    /// Masses (kg), for the contacts of bonded pairs.
+    pub mass: &'a [f64],
 }
 
 /// The constants of many bonds, in bond order, in a law's layout.
@@ -334,4 +373,118 @@ impl<C: Copy + std::fmt::Debug + Send + Sync> ConstantTable<C> for Vec<C> {
     fn clear_bonds(&mut self) {
         self.clear();
     }
+}
+
+/// [`BondLaw::evaluate_block`] one lane at a time: [`BondLaw::evaluate`] for the intact bonds,
+/// the engine's one-pair contact code ([`HertzMindlin::force_with_ratio`]) for the contacts,
+/// their forces added (bond first). The reference of the batched kernels.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_one_by_one<L: BondLaw>(
+    law: &L,
+    table: &L::Table,
+    b0: usize,
+    topo: BlockTopology<'_>,
+    spheres: &SphereView<'_>,
+    hist: &mut HistoryBlock,
+    dt: f64,
+    mut sink: impl FnMut(usize, &BondResponse),
+) {
+    for k in 0..topo.i.len() {
+        let contact = topo.contact.filter(|c| c.on[k]);
+        if !topo.active[k] && contact.is_none() {
+            continue;
+        }
+        let (i, j) = (topo.i[k] as usize, topo.j[k] as usize);
+        let mut res = if topo.active[k] {
+            let ends = BondEnds {
+                d: spheres.pos[i] - spheres.pos[j],
+                v_rel: spheres.vel[i] - spheres.vel[j],
+                omega_i: spheres.omega[i],
+                omega_j: spheres.omega[j],
+                r_i: spheres.radius[i],
+                r_j: spheres.radius[j],
+            };
+            let mut s = hist.get(k);
+            let h = BondHistory {
+                l0: topo.l0[k],
+                ft: &mut s.ft,
+                mn: &mut s.mn,
+                mt: &mut s.mt,
+                n_prev: &mut s.n_prev,
+            };
+            let res = law.evaluate(&table.get(b0 + k), &ends, h, dt);
+            hist.set(k, &s);
+            res
+        } else {
+            BondResponse {
+                force_i: Vector3::zeros(),
+                torque_i: Vector3::zeros(),
+                torque_j: Vector3::zeros(),
+                broke: None,
+                sigma: f64::NAN,
+                tau: f64::NAN,
+                elastic_energy: 0.0,
+                dissipated: 0.0,
+                contact: ContactEnergies::default(),
+            }
+        };
+        if let Some(c) = contact {
+            let mut h = hist.contact_history(k);
+            let (f, ti, tj, e) = one_pair_contact(&c, spheres, i, j, &mut h, dt);
+            hist.set_contact_history(k, &h);
+            res.force_i += f;
+            res.torque_i += ti;
+            res.torque_j += tj;
+            res.contact = e;
+        }
+        sink(k, &res);
+    }
+}
+
+/// The engine's one-pair contact code for spheres `i` and `j`: force on i, torques on i and j
+/// (N, N m) and energies; the history is reset when they no longer touch.
+#[inline(always)]
+fn one_pair_contact(
+    c: &BondedContact<'_>,
+    s: &SphereView<'_>,
+    i: usize,
+    j: usize,
+    h: &mut ContactHistory,
+    dt: f64,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, ContactEnergies) {
+    let d = s.pos[i] - s.pos[j];
+    let rs = s.radius[i] + s.radius[j];
+    if d.norm_squared() >= rs * rs {
+        let lost = if h.is_active() { h.energy() } else { 0.0 };
+        *h = ContactHistory::default();
+        let e = ContactEnergies {
+            artifact: lost,
+            ..ContactEnergies::default()
+        };
+        return (Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), e);
+    }
+    let r = d.norm();
+    let half_delta = 0.5 * (rs - r);
+    let g = PairGeometry {
+        n: d * (1.0 / r),
+        delta: rs - r,
+        r_eff: s.radius[i] * s.radius[j] / rs,
+        m_eff: s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]),
+        v_rel: s.vel[i] - s.vel[j],
+        w_lever: (s.radius[i] - half_delta) * s.omega[i] + (s.radius[j] - half_delta) * s.omega[j],
+    };
+    let f = c.law.force_with_ratio(&g, h, dt, c.t_over_n);
+    let n_cross_ft = g.n.cross(&f.tangential);
+    let e = ContactEnergies {
+        elastic: f.elastic_energy,
+        dissipated: f.dissipated,
+        artifact: f.history_artifact,
+    };
+    (
+        f.force,
+        -((s.radius[i] - half_delta) * n_cross_ft),
+        -((s.radius[j] - half_delta) * n_cross_ft),
+        e,
+    )
 }

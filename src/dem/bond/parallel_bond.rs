@@ -161,6 +161,7 @@ impl BondLaw for ParallelBond {
             // velocities: -(F_d . v_s + F_dn . v_n) - M_d . w.
             dissipated: (c.damp_n * vn.norm_squared() + c.damp_s * vs.norm_squared() - m_d.dot(&w))
                 * dt,
+            contact: super::ContactEnergies::default(),
         }
     }
 

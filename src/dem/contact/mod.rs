@@ -1,5 +1,6 @@
 //! Contact laws between spheres and between a sphere and a wall.
 
+pub mod bonded_lanes;
 pub mod hertz_lanes;
 pub mod hertz_mindlin;
 
