@@ -626,7 +626,8 @@ impl<B: BondLaw> Simulation<B> {
             p.force[k] = p.external_force[k];
             p.torque[k] = Vector3::zeros();
         }
-        // Sphere-sphere contacts, their forces added in pair order (whatever the thread count).
+        // Sphere-sphere contacts of the pairs without an intact bond (at the last neighbour
+        // rebuild), their forces added in pair order (whatever the thread count).
         self.contact_energy = 0.0;
         match (
             self.track_energy,
@@ -681,7 +682,8 @@ impl<B: BondLaw> Simulation<B> {
             }
         }
         lap(&mut self.timing.wall_s, &mut since);
-        // Bonds, their forces added in bond order (whatever the thread count).
+        // Bonds with the contacts of their pairs, their forces added in bond order (whatever
+        // the thread count).
         self.bond_energy = 0.0;
         let breaks_before = self.breaks.len();
         match (

@@ -4,8 +4,10 @@
 //!
 //! Eight lanes, not four, for the bonds: with AVX-512 a block of eight takes half the vector
 //! instructions per bond, and the bond phase went from 26-31 to 22-24 ns per bond on the FCC
-//! block of `examples/dem_probe.rs`. The contacts stay on four lanes: on eight they were slower
-//! (17-18 -> 20-22 ns per pair), as fewer blocks are full and more of them take the Coulomb cut.
+//! block of `examples/dem_probe.rs`. The contacts of bonded pairs ride on the bond's eight lanes
+//! (`contact::bonded_lanes`), on the sphere state the bond gathered. The other contacts stay on
+//! four lanes: on eight they were slower (17-18 -> 20-22 ns per pair), as fewer blocks are full
+//! and more of them take the Coulomb cut.
 //!
 //! Hand-written: `std::simd` is not stable, and `wide` has no eight-lane f64 type. Where the
 //! build targets AVX-512 (the `target-cpu=native` of `.cargo/config.toml` on a machine that has
