@@ -608,9 +608,9 @@ impl<B: BondLaw> Simulation<B> {
             self.refresh_bond_constants();
         }
         let clock = std::time::Instant::now();
-        if self.bonds_at_rebuild != self.bonds.len()
-            || self.neighbors.needs_rebuild(&self.particles.pos)
-        {
+        let rebuilt = self.bonds_at_rebuild != self.bonds.len()
+            || self.neighbors.needs_rebuild(&self.particles.pos);
+        if rebuilt {
             self.rebuild_neighbors();
         }
         let lap = |slot: &mut f64, since: &mut std::time::Instant| {
@@ -641,9 +641,14 @@ impl<B: BondLaw> Simulation<B> {
         // Walls.
         let p = &mut self.particles;
         let t_over_n = self.contact.damping_ratio_t_over_n();
+        let (built_at, skin) = (self.neighbors.built_at(), self.neighbors.skin);
         for w in &mut self.walls {
             w.force = Vector3::zeros();
-            for i in 0..p.len() {
+            // The spheres that may touch the wall: the others have no contact and no history.
+            w.refresh_near(rebuilt, built_at, &p.radius, skin);
+            let near = std::mem::take(&mut w.near.spheres);
+            for &i in &near {
+                let i = i as usize;
                 let Some((n, delta, r_wall)) = w.touch(&p.pos[i], p.radius[i]) else {
                     let h = &mut w.history[i];
                     if h.is_active() {
@@ -680,6 +685,7 @@ impl<B: BondLaw> Simulation<B> {
                     self.energy.history_artifact_j += c.history_artifact;
                 }
             }
+            w.near.spheres = near;
         }
         lap(&mut self.timing.wall_s, &mut since);
         // Bonds with the contacts of their pairs, their forces added in bond order (whatever

@@ -231,6 +231,11 @@ impl MeshRegion {
         self.hi += dx;
     }
 
+    /// Bounding box (min, max) of the triangles (m).
+    pub fn bounds(&self) -> (V3, V3) {
+        (self.lo, self.hi)
+    }
+
     /// The contact of a sphere at `x` of radius `r`: unit normal toward the sphere and overlap.
     pub fn touch(&self, x: &V3, r: f64) -> Option<(V3, f64)> {
         if (0..3).any(|k| x[k] < self.lo[k] - r || x[k] > self.hi[k] + r) {

@@ -33,6 +33,11 @@ impl NeighborList {
         }
     }
 
+    /// Sphere positions at the last build (m).
+    pub fn built_at(&self) -> &[Vector3<f64>] {
+        &self.built_at
+    }
+
     /// True if some sphere moved more than half the skin since the last build.
     pub fn needs_rebuild(&self, pos: &[Vector3<f64>]) -> bool {
         if self.built_at.len() != pos.len() {

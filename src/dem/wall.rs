@@ -42,6 +42,44 @@ pub struct Wall {
     /// Mass (kg) of a wall that is free to slow down under the force of the spheres (a grinding
     /// bead in dynamic stressing); `None` for a wall that keeps its prescribed velocity.
     pub mass_kg: Option<f64>,
+    /// The spheres that may touch the wall (see [`NearSpheres`]); made again when needed.
+    #[serde(skip)]
+    pub near: NearSpheres,
+}
+
+/// The spheres that may touch a wall until the neighbour list is rebuilt, or the wall moved by
+/// more than its allowance: the others are skipped by the contact loop. A sphere is left out
+/// when its surface was more than `margin` from the wall (a lower bound of the gap: the
+/// distance to a mesh's bounding box) at its position of the last neighbour build, and its
+/// contact history is empty. The neighbour list is rebuilt before any sphere moves by
+/// `skin / 2` from that position, and the list is made again before the wall moves by
+/// `margin - 0.6 skin` (`margin` = `skin`), so a sphere left out cannot touch: the contact loop over the list
+/// gives the numbers of a loop over every sphere.
+#[derive(Debug, Clone, Default)]
+pub struct NearSpheres {
+    /// The spheres, in increasing order.
+    pub spheres: Vec<u32>,
+    /// The wall's shape when the list was made (`None`: no list yet).
+    anchor: Option<WallShapeAnchor>,
+    /// How far (m) the wall may move before the list is made again.
+    allowance: f64,
+}
+
+/// What the gap bound of [`NearSpheres`] depends on, for each shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum WallShapeAnchor {
+    Plane {
+        point: Vector3<f64>,
+        normal: Vector3<f64>,
+    },
+    Sphere {
+        centre: Vector3<f64>,
+        radius: f64,
+    },
+    Mesh {
+        lo: Vector3<f64>,
+        hi: Vector3<f64>,
+    },
 }
 
 impl Wall {
@@ -54,7 +92,103 @@ impl Wall {
             force: Vector3::zeros(),
             displacement: Vector3::zeros(),
             mass_kg: None,
+            near: NearSpheres::default(),
         }
+    }
+
+    fn anchor(&self) -> WallShapeAnchor {
+        match &self.shape {
+            &WallShape::Plane { point, normal } => WallShapeAnchor::Plane { point, normal },
+            &WallShape::Sphere { centre, radius } => WallShapeAnchor::Sphere { centre, radius },
+            WallShape::Mesh(m) => {
+                let (lo, hi) = m.bounds();
+                WallShapeAnchor::Mesh { lo, hi }
+            }
+        }
+    }
+
+    /// A lower bound of the gap (m) between the wall and a sphere at `x` of radius `r`
+    /// (negative when they may touch).
+    fn gap_bound(&self, x: &Vector3<f64>, r: f64) -> f64 {
+        match &self.shape {
+            &WallShape::Plane { point, normal } => (x - point).dot(&normal) - r,
+            &WallShape::Sphere { centre, radius } => (x - centre).norm() - radius - r,
+            WallShape::Mesh(m) => {
+                let (lo, hi) = m.bounds();
+                let out = Vector3::from_fn(|k, _| (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0));
+                out.norm() - r
+            }
+        }
+    }
+
+    /// How far (m) the wall's surface moved at most since the list was made (infinite when the
+    /// shape changed otherwise than by a translation, or there is no list).
+    fn moved_since_list(&self) -> f64 {
+        match (self.near.anchor, self.anchor()) {
+            (
+                Some(WallShapeAnchor::Plane { point, normal }),
+                WallShapeAnchor::Plane {
+                    point: p,
+                    normal: n,
+                },
+            ) if n == normal => (p - point).dot(&normal).abs(),
+            (
+                Some(WallShapeAnchor::Sphere { centre, radius }),
+                WallShapeAnchor::Sphere {
+                    centre: c,
+                    radius: r,
+                },
+            ) if r == radius => (c - centre).norm(),
+            (Some(WallShapeAnchor::Mesh { lo, hi }), WallShapeAnchor::Mesh { lo: l, hi: h }) => {
+                // Every point of the box moved by at most this (each bound by at most the max).
+                let m = (l - lo).abs().max().max((h - hi).abs().max());
+                3f64.sqrt() * m
+            }
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// Makes [`Wall::near`] again when the neighbour list was just rebuilt (`rebuilt`), the
+    /// sphere count changed, or the wall moved past its allowance. `built_at` are the sphere
+    /// positions of the last neighbour build (m), `skin` its skin (m): a sphere moves less than
+    /// `skin / 2` from there before the next build.
+    pub fn refresh_near(
+        &mut self,
+        rebuilt: bool,
+        built_at: &[Vector3<f64>],
+        radius: &[f64],
+        skin: f64,
+    ) {
+        let valid = !rebuilt
+            && self.near.anchor.is_some()
+            && self.history.len() == radius.len()
+            && built_at.len() == radius.len()
+            && self.moved_since_list() < self.near.allowance;
+        if valid {
+            return;
+        }
+        // Spheres within `skin` at their build positions; the wall may then move `0.4 skin`
+        // (the last tenth of the skin is slack for the rounding of the bounds).
+        let margin = skin;
+        let mut spheres = std::mem::take(&mut self.near.spheres);
+        spheres.clear();
+        for (k, r) in radius.iter().enumerate() {
+            let near = built_at
+                .get(k)
+                .is_none_or(|x| {
+                    // NaN counts as near.
+                    let far = self.gap_bound(x, *r) > margin;
+                    !far
+                });
+            if near || self.history.get(k).is_none_or(|h| h.is_active()) {
+                spheres.push(k as u32);
+            }
+        }
+        self.near = NearSpheres {
+            spheres,
+            anchor: Some(self.anchor()),
+            allowance: margin - 0.6 * skin,
+        };
     }
 
     /// Moves the wall by `velocity dt`.
