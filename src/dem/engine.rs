@@ -904,6 +904,9 @@ impl<B: BondLaw> Simulation<B> {
 
     /// The bond phase on one thread: the law evaluates a block of bonds at a time, and each
     /// bond's forces are added in bond order.
+    // Not inlined into `compute_forces`: inlined, its code changed with unrelated edits of the
+    // step (4 % per bond after the wall lists, `examples/dem_probe.rs`).
+    #[inline(never)]
     fn bonds_serial<const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let Particles {
