@@ -173,13 +173,11 @@ impl Wall {
         let mut spheres = std::mem::take(&mut self.near.spheres);
         spheres.clear();
         for (k, r) in radius.iter().enumerate() {
-            let near = built_at
-                .get(k)
-                .is_none_or(|x| {
-                    // NaN counts as near.
-                    let far = self.gap_bound(x, *r) > margin;
-                    !far
-                });
+            let near = built_at.get(k).is_none_or(|x| {
+                // NaN counts as near.
+                let far = self.gap_bound(x, *r) > margin;
+                !far
+            });
             if near || self.history.get(k).is_none_or(|h| h.is_active()) {
                 spheres.push(k as u32);
             }
