@@ -75,3 +75,74 @@ pub fn cross<L: Lanes>(a: &V<L>, b: &V<L>) -> V<L> {
         a.0[0] * b.0[1] - a.0[1] * b.0[0],
     ])
 }
+
+/// The rest of what the contact law needs of a lane pack: square root, absolute value, division,
+/// comparisons giving a lane mask, and selection by a mask (all exact per lane).
+pub trait LaneMath: Lanes + std::ops::Div<Output = Self> {
+    /// A lane mask.
+    type Mask: Copy;
+    /// `x` in every lane.
+    fn splat(x: f64) -> Self;
+    /// Square root per lane.
+    fn sqrt(self) -> Self;
+    /// Absolute value per lane.
+    fn abs(self) -> Self;
+    /// Lanes where `self < o`.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// Lanes where `self > o`.
+    fn gt(self, o: Self) -> Self::Mask;
+    /// Lanes where `self == o`.
+    fn eq(self, o: Self) -> Self::Mask;
+    /// Lanes set in both masks.
+    fn both(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// True when some lane of the mask is set.
+    fn any(m: Self::Mask) -> bool;
+    /// `t` where the mask is set, `f` elsewhere.
+    fn select(m: Self::Mask, t: Self, f: Self) -> Self;
+}
+
+impl LaneMath for F {
+    type Mask = F;
+    #[inline(always)]
+    fn splat(x: f64) -> F {
+        F::splat(x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F {
+        F::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> F {
+        F::abs(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: F) -> F {
+        wide::CmpLt::cmp_lt(self, o)
+    }
+    #[inline(always)]
+    fn gt(self, o: F) -> F {
+        wide::CmpGt::cmp_gt(self, o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F) -> F {
+        wide::CmpEq::cmp_eq(self, o)
+    }
+    #[inline(always)]
+    fn both(a: F, b: F) -> F {
+        a & b
+    }
+    #[inline(always)]
+    fn any(m: F) -> bool {
+        m.move_mask() != 0
+    }
+    #[inline(always)]
+    fn select(m: F, t: F, f: F) -> F {
+        m.blend(t, f)
+    }
+}
+
+/// `t` where the mask is set, `f` elsewhere, per component.
+#[inline(always)]
+pub fn select_v<L: LaneMath>(m: L::Mask, t: &V<L>, f: &V<L>) -> V<L> {
+    V(std::array::from_fn(|c| L::select(m, t.0[c], f.0[c])))
+}

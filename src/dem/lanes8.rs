@@ -400,6 +400,46 @@ impl Lanes for F {
     }
 }
 
+impl super::lanes::LaneMath for F {
+    type Mask = M;
+    #[inline(always)]
+    fn splat(x: f64) -> F {
+        F::splat(x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F {
+        F::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> F {
+        F::abs(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: F) -> M {
+        self.cmp_lt(o)
+    }
+    #[inline(always)]
+    fn gt(self, o: F) -> M {
+        self.cmp_gt(o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F) -> M {
+        self.cmp_eq(o)
+    }
+    #[inline(always)]
+    fn both(a: M, b: M) -> M {
+        a.and(b)
+    }
+    #[inline(always)]
+    fn any(m: M) -> bool {
+        m.bits() != 0
+    }
+    #[inline(always)]
+    fn select(m: M, t: F, f: F) -> F {
+        m.blend(t, f)
+    }
+}
+
 /// `x[idx[k]]` of 3-vectors in lane `k`.
 ///
 /// # Panics

@@ -1,12 +1,12 @@
 //! The Hertz-Mindlin contact of bonded pairs on the bond kernel's eight lanes
 //! ([`crate::dem::lanes8::F`]): the bond kernel (`bond::gran_lanes`) has already gathered both
 //! spheres and computed the centre distance and the normal, so the contact of the same pair
-//! costs only its own arithmetic. The operations are those of the engine's one-pair code (the
-//! pair geometry, then [`HertzMindlin::force_with_ratio`]) in the same order, so every pair
-//! gets the numbers of [`super::hertz_lanes`] and of the one-pair code to the last bit.
+//! costs only its own arithmetic ([`super::lane_law`], the engine's one-pair code on lanes), so
+//! every pair gets the numbers of the one-pair code to the last bit.
 
+use super::lane_law::{hertz_mindlin, PairContact, PairIn};
 use super::HertzMindlin;
-use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
+use crate::dem::lanes::{dot, neg, scale, V};
 use crate::dem::lanes8::{load, load_v, select, store_v, F, M, WIDTH};
 
 /// The contact histories of a block of bonded pairs, one array per component (lane `k` is the
@@ -105,70 +105,35 @@ pub fn contact_lanes(
         };
     }
 
-    // The pair geometry.
-    let (r, n) = (p.r, p.n);
-    let delta = rs - r;
-    let r_eff = p.r_i * p.r_j / rs;
-    let m_eff = p.m_i * p.m_j / (p.m_i + p.m_j);
-    let half_delta = half * (rs - r);
-    let w_lever = add(
-        &scale(p.r_i - half_delta, &p.omega_i),
-        &scale(p.r_j - half_delta, &p.omega_j),
+    let c = hertz_mindlin::<F, true>(
+        contact,
+        t_over_n,
+        &PairIn {
+            r: p.r,
+            n: p.n,
+            r_i: p.r_i,
+            r_j: p.r_j,
+            m_i: p.m_i,
+            m_j: p.m_j,
+            v_rel: p.v_rel,
+            omega_i: p.omega_i,
+            omega_j: p.omega_j,
+            shear: shear0,
+            kt: hist_kt,
+        },
+        dt,
+        touching,
     );
-
-    // `force_with_ratio`.
-    let sqrt_rd = (r_eff * delta).sqrt();
-    let kn = F::splat(4.0 / 3.0 * contact.y_eff) * sqrt_rd;
-    let kt = F::splat(8.0 * contact.g_eff) * sqrt_rd;
-    let sn = F::splat(2.0 * contact.y_eff) * sqrt_rd;
-    let c = F::splat(-2.0 * (5.0f64 / 6.0).sqrt() * contact.beta);
-    let gamma_n = c * (sn * m_eff).sqrt();
-    let gamma_t = gamma_n * F::splat(t_over_n);
-    let vn = dot(&p.v_rel, &n);
-    let mut fn_mag = kn * delta - gamma_n * vn;
-    if contact.limit_force {
-        fn_mag = fn_mag.cmp_lt(F::ZERO).blend(F::ZERO, fn_mag);
-    }
-    let vt = sub(&p.v_rel, &scale(vn, &n));
-    let vtr = sub(&vt, &cross(&w_lever, &n));
-    let dt = F::splat(dt);
-    let mut artifact = half * dot(&shear0, &shear0) * (hist_kt - kt);
-    let ds = times(&vtr, dt);
-    let shear = add(&shear0, &ds);
-    let before = dot(&shear, &shear);
-    let shear = sub(&shear, &scale(dot(&shear, &n), &n));
-    let shrsq = dot(&shear, &shear);
-    artifact = artifact + half * kt * (before - shrsq);
-    let ft = scale(neg(kt), &shear);
-    let ft_friction = F::splat(contact.friction) * fn_mag.abs();
-    let dissipated = gamma_n * vn * vn * dt;
-    // Coulomb cut.
-    let cut = (kt * kt * shrsq).cmp_gt(ft_friction * ft_friction);
-    // No cut: tangential damping.
-    let ft_free = sub(&ft, &scale(gamma_t, &vtr));
-    let dis_free = dissipated + gamma_t * dot(&vtr, &vtr) * dt;
-    let (ft, shear, dissipated) = if cut.and(touching).bits() == 0 {
-        (ft_free, shear, dis_free)
-    } else {
-        let no_shear = shrsq.cmp_eq(F::ZERO);
-        let ft_cut = times(&ft, ft_friction / (kt * shrsq.sqrt()));
-        let ft_cut = select(no_shear, &zero_v, &ft_cut);
-        let shear_cut = V(std::array::from_fn(|c| {
-            no_shear.blend(shear.0[c], neg(ft_cut.0[c]) / kt)
-        }));
-        let uncut_minus_cut = sub(&shear, &shear_cut);
-        let dis_cut = dissipated
-            + (half * kt * (shrsq - dot(&shear_cut, &shear_cut))
-                - half * kt * dot(&ds, &uncut_minus_cut));
-        (
-            select(cut, &ft_cut, &ft_free),
-            select(cut, &shear_cut, &shear),
-            cut.blend(dis_cut, dis_free),
-        )
-    };
-    let force = add(&scale(fn_mag, &n), &ft);
-    let n_cross_ft = cross(&n, &ft);
-    let elastic = F::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear);
+    let PairContact {
+        force,
+        n_cross_ft,
+        half_delta,
+        shear,
+        kt,
+        elastic,
+        dissipated,
+        artifact,
+    } = c;
     store_v(&mut hist.shear, &select(touching, &shear, &zero_v), on);
     hist.kt = touching.blend(kt, ended.blend(F::ZERO, hist_kt)).to_array();
     // The torques as the engine adds them: `t -= (r - delta/2) (n x Ft)`, from zero.

@@ -1,12 +1,12 @@
-//! Sphere-sphere Hertz-Mindlin contacts four pairs at a time: the operations of the engine's
-//! one-pair code (the pair geometry, then [`HertzMindlin::force_with_ratio`]) in the same order
-//! on `f64x4` lanes ([`crate::dem::lanes`]), the branches (contact or not, Coulomb cut or not)
-//! as lane selections, so every pair gets the same numbers to the last bit.
+//! Sphere-sphere Hertz-Mindlin contacts four pairs at a time: the engine's one-pair code on
+//! `f64x4` lanes ([`super::lane_law`]), for the touching pairs, so every pair gets the same
+//! numbers to the last bit.
 
+use super::lane_law::{hertz_mindlin, PairContact, PairIn};
 use super::{ContactHistory, HertzMindlin};
-use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
+use crate::dem::lanes::{dot, times, V};
 use nalgebra::Vector3;
-use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
+use wide::{f64x4 as F, CmpEq};
 
 /// Pairs evaluated at once.
 pub const PAIR_LANES: usize = 4;
@@ -149,108 +149,32 @@ fn touching_block<const ENERGY: bool>(
         ])
     };
     let d = lanes_v(&|e| &e.d);
-    let (ri, rj) = (lanes(&|e| e.ri), lanes(&|e| e.rj));
-    let r2 = dot(&d, &d);
-    let rs = ri + rj;
-    let v_rel = lanes_v(&|e| &e.v);
-    let (omega_i, omega_j) = (lanes_v(&|e| &e.oi), lanes_v(&|e| &e.oj));
-    let (mi, mj) = (lanes(&|e| e.mi), lanes(&|e| e.mj));
-    let shear0 = lanes_v(&|e| &e.shear);
-    let hist_kt = lanes(&|e| e.kt);
-
-    // The pair geometry.
-    let r = r2.sqrt();
-    let n = times(&d, F::ONE / r);
-    let delta = rs - r;
-    let r_eff = ri * rj / rs;
-    let m_eff = mi * mj / (mi + mj);
-    let half_delta = F::splat(0.5) * (rs - r);
-    let w_lever = add(
-        &scale(ri - half_delta, &omega_i),
-        &scale(rj - half_delta, &omega_j),
-    );
-
-    // `force_with_ratio`.
-    let sqrt_rd = (r_eff * delta).sqrt();
-    let kn = F::splat(4.0 / 3.0 * contact.y_eff) * sqrt_rd;
-    let kt = F::splat(8.0 * contact.g_eff) * sqrt_rd;
-    let sn = F::splat(2.0 * contact.y_eff) * sqrt_rd;
-    let c = F::splat(-2.0 * (5.0f64 / 6.0).sqrt() * contact.beta);
-    let gamma_n = c * (sn * m_eff).sqrt();
-    let gamma_t = gamma_n * F::splat(t_over_n);
-    let vn = dot(&v_rel, &n);
-    let mut fn_mag = kn * delta - gamma_n * vn;
-    if contact.limit_force {
-        fn_mag = fn_mag.cmp_lt(F::ZERO).blend(F::ZERO, fn_mag);
-    }
-    let vt = sub(&v_rel, &scale(vn, &n));
-    let vtr = sub(&vt, &cross(&w_lever, &n));
-    let dt = F::splat(dt);
-    let half = F::splat(0.5);
-    let mut artifact = if ENERGY {
-        half * dot(&shear0, &shear0) * (hist_kt - kt)
-    } else {
-        F::ZERO
+    let r = dot(&d, &d).sqrt();
+    let p = PairIn {
+        r,
+        n: times(&d, F::ONE / r),
+        r_i: lanes(&|e| e.ri),
+        r_j: lanes(&|e| e.rj),
+        m_i: lanes(&|e| e.mi),
+        m_j: lanes(&|e| e.mj),
+        v_rel: lanes_v(&|e| &e.v),
+        omega_i: lanes_v(&|e| &e.oi),
+        omega_j: lanes_v(&|e| &e.oj),
+        shear: lanes_v(&|e| &e.shear),
+        kt: lanes(&|e| e.kt),
     };
-    let ds = times(&vtr, dt);
-    let shear = add(&shear0, &ds);
-    let before = if ENERGY { dot(&shear, &shear) } else { F::ZERO };
-    let shear = sub(&shear, &scale(dot(&shear, &n), &n));
-    let shrsq = dot(&shear, &shear);
-    if ENERGY {
-        artifact += half * kt * (before - shrsq);
-    }
-    let ft = scale(neg(kt), &shear);
-    let ft_friction = F::splat(contact.friction) * fn_mag.abs();
-    let mut dissipated = if ENERGY {
-        gamma_n * vn * vn * dt
-    } else {
-        F::ZERO
-    };
-    // Coulomb cut.
-    let cut = (kt * kt * shrsq).cmp_gt(ft_friction * ft_friction);
-    // No cut: tangential damping.
-    let ft_free = sub(&ft, &scale(gamma_t, &vtr));
-    let dis_free = if ENERGY {
-        dissipated + gamma_t * dot(&vtr, &vtr) * dt
-    } else {
-        F::ZERO
-    };
-    let (ft, shear) = if cut.move_mask() == 0 {
-        dissipated = dis_free;
-        (ft_free, shear)
-    } else {
-        let no_shear = shrsq.cmp_eq(F::ZERO);
-        let ft_cut = times(&ft, ft_friction / (kt * shrsq.sqrt()));
-        let ft_cut = V(std::array::from_fn(|c| {
-            no_shear.blend(F::ZERO, ft_cut.0[c])
-        }));
-        let shear_cut = V(std::array::from_fn(|c| {
-            no_shear.blend(shear.0[c], neg(ft_cut.0[c]) / kt)
-        }));
-        if ENERGY {
-            let uncut_minus_cut = sub(&shear, &shear_cut);
-            let dis_cut = dissipated
-                + (half * kt * (shrsq - dot(&shear_cut, &shear_cut))
-                    - half * kt * dot(&ds, &uncut_minus_cut));
-            dissipated = cut.blend(dis_cut, dis_free);
-        }
-        (
-            V(std::array::from_fn(|c| {
-                cut.blend(ft_cut.0[c], ft_free.0[c])
-            })),
-            V(std::array::from_fn(|c| {
-                cut.blend(shear_cut.0[c], shear.0[c])
-            })),
-        )
-    };
-    let force = add(&scale(fn_mag, &n), &ft);
-    let n_cross_ft = cross(&n, &ft);
-    let elastic = if ENERGY {
-        F::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear)
-    } else {
-        F::ZERO
-    };
+    // Every lane holds a pair in contact (the last one repeated past `count`).
+    let all = F::ZERO.cmp_eq(F::ZERO);
+    let PairContact {
+        force,
+        n_cross_ft,
+        half_delta,
+        shear,
+        kt,
+        elastic,
+        dissipated,
+        artifact,
+    } = hertz_mindlin::<F, ENERGY>(contact, t_over_n, &p, dt, all);
 
     let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
     let (force, n_cross_ft, shear) = (arr(&force), arr(&n_cross_ft), arr(&shear));

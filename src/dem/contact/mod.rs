@@ -3,5 +3,6 @@
 pub mod bonded_lanes;
 pub mod hertz_lanes;
 pub mod hertz_mindlin;
+pub mod lane_law;
 
 pub use hertz_mindlin::{ContactHistory, HertzMindlin, PairGeometry};
