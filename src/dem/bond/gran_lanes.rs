@@ -13,7 +13,8 @@ use super::{
     BlockTopology, BondResponse, BreakCriterion, ConstantTable, ContactEnergies, HistoryBlock,
     LiggghtsGran, SphereView, LANES,
 };
-use crate::dem::contact::bonded_lanes::{contact_lanes, PairLanes};
+use crate::dem::contact::bonded_lanes::contact_lanes;
+use crate::dem::contact::lane_law::Pair;
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
 use crate::dem::lanes8::{gather_v, load, load_v, select, store_v, to_arrays, Idx, F};
 
@@ -190,13 +191,13 @@ struct BondLanes {
 fn bond_lanes(
     law: &LiggghtsGran,
     c: &GranBlock,
-    p: &PairLanes,
+    p: &Pair<F>,
     l0: F,
     hist: &mut HistoryBlock,
     mask: crate::dem::lanes8::M,
     dt: f64,
 ) -> BondLanes {
-    let PairLanes {
+    let Pair {
         r,
         n,
         v_rel,
@@ -313,9 +314,9 @@ pub(super) fn evaluate_block(
     };
     let mask = lanes_of(&topo.active);
     let d = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
-    let r = dot(&d, &d).sqrt();
-    let p = PairLanes {
-        d,
+    let r2 = dot(&d, &d);
+    let r = r2.sqrt();
+    let p = Pair {
         r,
         // One division for the three components, as the scalar law.
         n: times(&d, F::ONE / r),
@@ -349,12 +350,12 @@ pub(super) fn evaluate_block(
     let mut energies = [[0.0; LANES]; 3];
     if let Some(c) = contact {
         let on = lanes_of(&c.on);
-        let p = PairLanes {
+        let p = Pair {
             m_i: F::gather(s.mass, &ia),
             m_j: F::gather(s.mass, &ib),
             ..p
         };
-        let cl = contact_lanes(c.law, c.t_over_n, &p, on, &mut hist.contact, dt);
+        let cl = contact_lanes(c.law, c.t_over_n, &p, r2, on, &mut hist.contact, dt);
         force_i = select(on, &add(&force_i, &cl.force), &force_i);
         torque_i = select(on, &add(&torque_i, &cl.torque_i), &torque_i);
         torque_j = select(on, &add(&torque_j, &cl.torque_j), &torque_j);

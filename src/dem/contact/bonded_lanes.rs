@@ -4,7 +4,7 @@
 //! costs only its own arithmetic ([`super::lane_law`], the engine's one-pair code on lanes), so
 //! every pair gets the numbers of the one-pair code to the last bit.
 
-use super::lane_law::{hertz_mindlin, PairContact, PairIn};
+use super::lane_law::{hertz_mindlin, Pair};
 use super::HertzMindlin;
 use crate::dem::lanes::{dot, neg, scale, V};
 use crate::dem::lanes8::{load, load_v, select, store_v, F, M, WIDTH};
@@ -18,31 +18,6 @@ pub struct ContactBlock {
     pub shear: [[f64; WIDTH]; 3],
     /// Tangential stiffness at the last update (N/m).
     pub kt: [f64; WIDTH],
-}
-
-/// What a block of bonded pairs shares with its contacts, already in lanes.
-#[derive(Clone, Copy)]
-pub struct PairLanes {
-    /// Position of i minus position of j (m).
-    pub d: V<F>,
-    /// `|d|` (m).
-    pub r: F,
-    /// `d / |d|`.
-    pub n: V<F>,
-    /// Velocity of i minus velocity of j (m/s).
-    pub v_rel: V<F>,
-    /// Angular velocities of i and j (rad/s).
-    pub omega_i: V<F>,
-    /// Angular velocity of j (rad/s).
-    pub omega_j: V<F>,
-    /// Radii of i and j (m).
-    pub r_i: F,
-    /// Radius of j (m).
-    pub r_j: F,
-    /// Masses of i and j (kg).
-    pub m_i: F,
-    /// Mass of j (kg).
-    pub m_j: F,
 }
 
 /// The contact forces of a block, in lanes (zero where the spheres do not touch).
@@ -73,13 +48,13 @@ pub struct ContactLanes {
 pub fn contact_lanes(
     contact: &HertzMindlin,
     t_over_n: f64,
-    p: &PairLanes,
+    p: &Pair<F>,
+    r2: F,
     on: M,
     hist: &mut ContactBlock,
     dt: f64,
 ) -> ContactLanes {
     let rs = p.r_i + p.r_j;
-    let r2 = dot(&p.d, &p.d);
     // The one-pair code's test `r2 >= rs^2` for apart (NaN counts as touching).
     let touching = r2.cmp_nge(rs * rs).and(on);
     let ended = on.and(touching.not());
@@ -105,49 +80,24 @@ pub fn contact_lanes(
         };
     }
 
-    let c = hertz_mindlin::<F, true>(
-        contact,
-        t_over_n,
-        &PairIn {
-            r: p.r,
-            n: p.n,
-            r_i: p.r_i,
-            r_j: p.r_j,
-            m_i: p.m_i,
-            m_j: p.m_j,
-            v_rel: p.v_rel,
-            omega_i: p.omega_i,
-            omega_j: p.omega_j,
-            shear: shear0,
-            kt: hist_kt,
-        },
-        dt,
-        touching,
-    );
-    let PairContact {
-        force,
-        n_cross_ft,
-        half_delta,
-        shear,
-        kt,
-        elastic,
-        dissipated,
-        artifact,
-    } = c;
+    let c = hertz_mindlin::<F, true>(contact, t_over_n, p, &shear0, hist_kt, dt, touching);
+    let (shear, half_delta, n_cross_ft) = (c.shear, c.half_delta, c.n_cross_ft);
     store_v(&mut hist.shear, &select(touching, &shear, &zero_v), on);
-    hist.kt = touching.blend(kt, ended.blend(F::ZERO, hist_kt)).to_array();
+    hist.kt = touching
+        .blend(c.kt, ended.blend(F::ZERO, hist_kt))
+        .to_array();
     // The torques as the engine adds them: `t -= (r - delta/2) (n x Ft)`, from zero.
     let torque = |r_k: F| {
         let s = scale(r_k - half_delta, &n_cross_ft);
         V([neg(s.0[0]), neg(s.0[1]), neg(s.0[2])])
     };
     ContactLanes {
-        force: select(touching, &force, &zero_v),
+        force: select(touching, &c.force, &zero_v),
         torque_i: select(touching, &torque(p.r_i), &zero_v),
         torque_j: select(touching, &torque(p.r_j), &zero_v),
-        elastic: touching.blend(elastic, F::ZERO),
-        dissipated: touching.blend(dissipated, F::ZERO),
-        artifact: touching.blend(artifact, ended.blend(lost, F::ZERO)),
+        elastic: touching.blend(c.elastic, F::ZERO),
+        dissipated: touching.blend(c.dissipated, F::ZERO),
+        artifact: touching.blend(c.artifact, ended.blend(lost, F::ZERO)),
         touching,
     }
 }

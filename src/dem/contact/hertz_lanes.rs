@@ -2,7 +2,7 @@
 //! `f64x4` lanes ([`super::lane_law`]), for the touching pairs, so every pair gets the same
 //! numbers to the last bit.
 
-use super::lane_law::{hertz_mindlin, PairContact, PairIn};
+use super::lane_law::{hertz_mindlin, Pair};
 use super::{ContactHistory, HertzMindlin};
 use crate::dem::lanes::{dot, times, V};
 use nalgebra::Vector3;
@@ -150,7 +150,7 @@ fn touching_block<const ENERGY: bool>(
     };
     let d = lanes_v(&|e| &e.d);
     let r = dot(&d, &d).sqrt();
-    let p = PairIn {
+    let p = Pair {
         r,
         n: times(&d, F::ONE / r),
         r_i: lanes(&|e| e.ri),
@@ -160,29 +160,19 @@ fn touching_block<const ENERGY: bool>(
         v_rel: lanes_v(&|e| &e.v),
         omega_i: lanes_v(&|e| &e.oi),
         omega_j: lanes_v(&|e| &e.oj),
-        shear: lanes_v(&|e| &e.shear),
-        kt: lanes(&|e| e.kt),
     };
     // Every lane holds a pair in contact (the last one repeated past `count`).
     let all = F::ZERO.cmp_eq(F::ZERO);
-    let PairContact {
-        force,
-        n_cross_ft,
-        half_delta,
-        shear,
-        kt,
-        elastic,
-        dissipated,
-        artifact,
-    } = hertz_mindlin::<F, ENERGY>(contact, t_over_n, &p, dt, all);
+    let (shear0, kt0) = (lanes_v(&|e| &e.shear), lanes(&|e| e.kt));
+    let c = hertz_mindlin::<F, ENERGY>(contact, t_over_n, &p, &shear0, kt0, dt, all);
 
     let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
-    let (force, n_cross_ft, shear) = (arr(&force), arr(&n_cross_ft), arr(&shear));
-    let (half_delta, kt) = (half_delta.to_array(), kt.to_array());
+    let (force, n_cross_ft, shear) = (arr(&c.force), arr(&c.n_cross_ft), arr(&c.shear));
+    let (half_delta, kt) = (c.half_delta.to_array(), c.kt.to_array());
     let (elastic, dissipated, artifact) = (
-        elastic.to_array(),
-        dissipated.to_array(),
-        artifact.to_array(),
+        c.elastic.to_array(),
+        c.dissipated.to_array(),
+        c.artifact.to_array(),
     );
     for (k, &p) in idx.iter().enumerate() {
         let p = p as usize;

@@ -8,9 +8,9 @@
 use super::HertzMindlin;
 use crate::dem::lanes::{add, cross, dot, neg, scale, select_v, sub, times, LaneMath, V};
 
-/// One pack of sphere pairs as the contact reads them.
+/// One pack of sphere pairs as the contact (and the bond kernel) reads them.
 #[derive(Clone, Copy)]
-pub struct PairIn<L> {
+pub struct Pair<L> {
     /// Centre distance `|x_i - x_j|` (m).
     pub r: L,
     /// Unit normal `(x_i - x_j) / r`.
@@ -29,10 +29,6 @@ pub struct PairIn<L> {
     pub omega_i: V<L>,
     /// Angular velocity of j (rad/s).
     pub omega_j: V<L>,
-    /// Stored tangential displacement (m).
-    pub shear: V<L>,
-    /// Tangential stiffness it was stored with (N/m).
-    pub kt: L,
 }
 
 /// What the contact of a pack of pairs in contact gives.
@@ -57,7 +53,8 @@ pub struct PairContact<L> {
     pub artifact: L,
 }
 
-/// The contact of pairs `p` in contact for a step of `dt` seconds; `t_over_n` is
+/// The contact of pairs `p` in contact, with stored tangential displacement `shear0` (m) and
+/// the stiffness `kt0` (N/m) it was stored with, for a step of `dt` seconds; `t_over_n` is
 /// [`HertzMindlin::damping_ratio_t_over_n`]. Lanes outside `valid` may hold anything (their
 /// results are dropped; they only decide nothing). Without `ENERGY` the energies are not
 /// computed; forces and histories are the same either way.
@@ -65,7 +62,9 @@ pub struct PairContact<L> {
 pub fn hertz_mindlin<L: LaneMath, const ENERGY: bool>(
     contact: &HertzMindlin,
     t_over_n: f64,
-    p: &PairIn<L>,
+    p: &Pair<L>,
+    shear0: &V<L>,
+    kt0: L,
     dt: f64,
     valid: L::Mask,
 ) -> PairContact<L> {
@@ -100,12 +99,12 @@ pub fn hertz_mindlin<L: LaneMath, const ENERGY: bool>(
     let vtr = sub(&vt, &cross(&w_lever, &n));
     let dt = L::splat(dt);
     let mut artifact = if ENERGY {
-        half * dot(&p.shear, &p.shear) * (p.kt - kt)
+        half * dot(shear0, shear0) * (kt0 - kt)
     } else {
         zero
     };
     let ds = times(&vtr, dt);
-    let shear = add(&p.shear, &ds);
+    let shear = add(shear0, &ds);
     let before = if ENERGY { dot(&shear, &shear) } else { zero };
     let shear = sub(&shear, &scale(dot(&shear, &n), &n));
     let shrsq = dot(&shear, &shear);
