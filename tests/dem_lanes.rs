@@ -54,6 +54,55 @@ fn random_spheres(
     (radius, mass, pos, vel, omega)
 }
 
+/// A block of bonds under construction: spheres, lengths, constants and history.
+#[derive(Default)]
+struct RandomBlock {
+    bi: Vec<u32>,
+    bj: Vec<u32>,
+    l0: Vec<f64>,
+    table: <LiggghtsGran as BondLaw>::Table,
+    block: HistoryBlock,
+}
+
+impl RandomBlock {
+    /// Bonds spheres `i` and `j` as lane `k`: stretched or compressed by up to 0.5 % (some
+    /// bonds break, most do not), with no history (first step) or stored forces and moments
+    /// of bond size.
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        rng: &mut impl Rng,
+        law: &LiggghtsGran,
+        (radius, mass, pos): (&[f64], &[f64], &[Vector3<f64>]),
+        k: usize,
+        i: usize,
+        j: usize,
+    ) {
+        let r = (pos[i] - pos[j]).norm();
+        let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
+        self.bi.push(i as u32);
+        self.bj.push(j as u32);
+        self.l0.push(len);
+        self.table
+            .push_bond(law.constants(radius[i], radius[j], mass[i], mass[j], len));
+        if rng.gen_bool(0.8) {
+            self.block.set(
+                k,
+                &BondState {
+                    ft: vec3(rng, 1.0),
+                    mn: if rng.gen_bool(0.9) {
+                        vec3(rng, 1e-4)
+                    } else {
+                        Vector3::zeros()
+                    },
+                    mt: vec3(rng, 1e-4),
+                    n_prev: Vector3::zeros(),
+                },
+            );
+        }
+    }
+}
+
 /// The one-bond law on bond `k` (spheres `bi[k]`, `bj[k]` of `s`) from history `state`:
 /// its response and the updated history.
 #[allow(clippy::too_many_arguments)]
@@ -100,37 +149,19 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
         let nb = 1 + trial % LANES;
         let n = 2 * LANES;
         let (radius, mass, pos, vel, omega) = random_spheres(&mut rng, n);
-        let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
-        let mut table = <LiggghtsGran as BondLaw>::Table::default();
-        let mut block = HistoryBlock::default();
+        let mut b = RandomBlock::default();
         let mut active = [false; LANES];
         for (k, on) in active.iter_mut().enumerate().take(nb) {
-            let (i, j) = (2 * k, 2 * k + 1);
-            let r = (pos[i] - pos[j]).norm();
-            // Stretch or compression up to 0.5 %: some bonds break, most do not.
-            let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
-            bi.push(i as u32);
-            bj.push(j as u32);
-            l0.push(len);
-            table.push_bond(law.constants(radius[i], radius[j], mass[i], mass[j], len));
-            // History: none (first step), or stored forces and moments of bond size.
-            if rng.gen_bool(0.8) {
-                block.set(
-                    k,
-                    &BondState {
-                        ft: vec3(&mut rng, 1.0),
-                        mn: if rng.gen_bool(0.9) {
-                            vec3(&mut rng, 1e-4)
-                        } else {
-                            Vector3::zeros()
-                        },
-                        mt: vec3(&mut rng, 1e-4),
-                        n_prev: Vector3::zeros(),
-                    },
-                );
-            }
+            b.push(&mut rng, &law, (&radius, &mass, &pos), k, 2 * k, 2 * k + 1);
             *on = rng.gen_bool(0.9);
         }
+        let RandomBlock {
+            bi,
+            bj,
+            l0,
+            table,
+            mut block,
+        } = b;
         let before = block;
         let spheres = SphereView {
             pos: &pos,
@@ -449,9 +480,7 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
         let nb = 1 + trial % LANES;
         let n = 2 * LANES;
         let (radius, mass, mut pos, vel, omega) = random_spheres(&mut rng, n);
-        let (mut bi, mut bj, mut l0) = (Vec::new(), Vec::new(), Vec::new());
-        let mut table = <LiggghtsGran as BondLaw>::Table::default();
-        let mut block = HistoryBlock::default();
+        let mut b = RandomBlock::default();
         let (mut active, mut on) = ([false; LANES], [false; LANES]);
         for k in 0..nb {
             let (i, j) = (2 * k, 2 * k + 1);
@@ -459,25 +488,9 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
             let dir = vec3(&mut rng, 1.0).normalize();
             let gap = (radius[i] + radius[j]) * rng.gen_range(-0.01..0.003);
             pos[j] = pos[i] - dir * (radius[i] + radius[j] + gap);
-            let r = (pos[i] - pos[j]).norm();
-            let len = r * (1.0 + rng.gen_range(-5e-3..5e-3));
-            bi.push(i as u32);
-            bj.push(j as u32);
-            l0.push(len);
-            table.push_bond(law.constants(radius[i], radius[j], mass[i], mass[j], len));
+            b.push(&mut rng, &law, (&radius, &mass, &pos), k, i, j);
             if rng.gen_bool(0.8) {
-                block.set(
-                    k,
-                    &BondState {
-                        ft: vec3(&mut rng, 1.0),
-                        mn: vec3(&mut rng, 1e-4),
-                        mt: vec3(&mut rng, 1e-4),
-                        n_prev: Vector3::zeros(),
-                    },
-                );
-            }
-            if rng.gen_bool(0.8) {
-                block.set_contact_history(
+                b.block.set_contact_history(
                     k,
                     &ContactHistory {
                         shear: vec3(&mut rng, 1e-6),
@@ -491,6 +504,13 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
                 contact_only += 1;
             }
         }
+        let RandomBlock {
+            bi,
+            bj,
+            l0,
+            table,
+            block,
+        } = b;
         let spheres = SphereView {
             pos: &pos,
             vel: &vel,
