@@ -45,9 +45,10 @@ pub enum BenchKind {
         /// Extra runs with the primaries perturbed by up to 1e-9 m.
         #[arg(long, default_value_t = 0)]
         perturbed: usize,
-        /// Steps of the speed runs on one and two threads (0: none).
-        #[arg(long, default_value_t = 100_000)]
-        speed_steps: u64,
+        /// Steps of the speed runs on one and two threads (default: `--steps`, else the
+        /// reference's full run, the steps LIGGGHTS's figure is over; 0: none).
+        #[arg(long)]
+        speed_steps: Option<u64>,
     },
     /// DEM throughput: FCC blocks of bonded spheres hitting a plane (LIGGGHTS case d), one
     /// thread and all threads, beside LIGGGHTS's serial figure from its log.
@@ -240,6 +241,12 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
                 100.0 * t.bond_s / sum,
                 100.0 * t.integrate_s / sum
             );
+            // Over the same steps as LIGGGHTS's figure (the bonds of c3 all hold for its first
+            // 71 000 steps, the costliest part), unless asked otherwise.
+            let speed_steps = speed_steps
+                .or(steps)
+                .or_else(|| reference["steps"].as_u64())
+                .unwrap_or(0);
             let speeds = if speed_steps > 0 {
                 crate::bench::dem::plates_speed(&case, speed_steps, &[1, 2])?
             } else {
