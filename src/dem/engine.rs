@@ -255,6 +255,10 @@ pub struct Simulation<B: BondLaw> {
     /// Bonds there were at the last neighbour rebuild (a change forces one).
     #[serde(default = "unknown_count")]
     bonds_at_rebuild: usize,
+    /// Bonds from this index on are broken with their contact handed over (set at neighbour
+    /// rebuilds; after a packing, the broken tail): the serial bond phase stops there.
+    #[serde(default = "unknown_count")]
+    live_bonds: usize,
     /// Bonded pairs skip the contact law (LIGGGHTS `disableNormalContact 1`); the exclusion is
     /// refreshed at neighbour rebuilds, as in LIGGGHTS.
     pub disable_bonded_contact: bool,
@@ -317,6 +321,7 @@ impl<B: BondLaw> Simulation<B> {
             broken_since_pack: 0,
             bond_contact_on: Vec::new(),
             bonds_at_rebuild: 0,
+            live_bonds: 0,
             disable_bonded_contact: false,
             dt,
             step: 0,
@@ -589,6 +594,12 @@ impl<B: BondLaw> Simulation<B> {
         if self.pack_broken_bonds && self.broken_since_pack >= (nb / 32).max(LANES) {
             self.pack_bonds();
         }
+        // Until the next rebuild, bonds only break and contacts only end: none past the last
+        // bond that is intact or carries its contact acts.
+        let (intact, on) = (&self.bonds.intact, &self.bond_contact_on);
+        self.live_bonds = (0..nb)
+            .rposition(|b| intact[b] || on[b])
+            .map_or(0, |b| b + 1);
     }
 
     /// Computes all forces and torques on the spheres at the current state.
@@ -939,7 +950,8 @@ impl<B: BondLaw> Simulation<B> {
         let bond_energy = &mut self.bond_energy;
         let contact_energy = &mut self.contact_energy;
         let t_over_n = self.contact.damping_ratio_t_over_n();
-        for (blk, hist) in history.iter_mut().enumerate() {
+        let live_blocks = self.live_bonds.min(nb).div_ceil(LANES);
+        for (blk, hist) in history.iter_mut().enumerate().take(live_blocks) {
             let b0 = blk * LANES;
             let b1 = (b0 + LANES).min(nb);
             let topo = block_topology(
