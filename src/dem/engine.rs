@@ -392,7 +392,8 @@ impl<B: BondLaw> Simulation<B> {
         self.rebuild_neighbors();
     }
 
-    /// Drops every bond.
+    /// Drops every bond (the contacts of the pairs they joined start afresh in the pair list at
+    /// the next step).
     pub fn clear_bonds(&mut self) {
         self.bonds = Bonds::default();
         self.bond_constants.clear_bonds();
