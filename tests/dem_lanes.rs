@@ -116,14 +116,7 @@ fn one_bond(
     dt: f64,
 ) -> (BondResponse, BondState) {
     let (i, j) = (bi[k] as usize, bj[k] as usize);
-    let ends = BondEnds {
-        d: s.pos[i] - s.pos[j],
-        v_rel: s.vel[i] - s.vel[j],
-        omega_i: s.omega[i],
-        omega_j: s.omega[j],
-        r_i: s.radius[i],
-        r_j: s.radius[j],
-    };
+    let ends = BondEnds::of(s, i, j);
     let res = law.evaluate(
         &table.get(k),
         &ends,

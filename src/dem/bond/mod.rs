@@ -245,6 +245,21 @@ pub struct BondEnds {
     pub r_j: f64,
 }
 
+impl BondEnds {
+    /// The ends of a bond between spheres `i` and `j` of `s`.
+    #[inline(always)]
+    pub fn of(s: &SphereView<'_>, i: usize, j: usize) -> BondEnds {
+        BondEnds {
+            d: s.pos[i] - s.pos[j],
+            v_rel: s.vel[i] - s.vel[j],
+            omega_i: s.omega[i],
+            omega_j: s.omega[j],
+            r_i: s.radius[i],
+            r_j: s.radius[j],
+        }
+    }
+}
+
 /// History of one bond, updated in place by the law.
 #[derive(Debug)]
 pub struct BondHistory<'a> {
@@ -397,14 +412,7 @@ pub fn evaluate_one_by_one<L: BondLaw>(
         }
         let (i, j) = (topo.i[k] as usize, topo.j[k] as usize);
         let mut res = if topo.active[k] {
-            let ends = BondEnds {
-                d: spheres.pos[i] - spheres.pos[j],
-                v_rel: spheres.vel[i] - spheres.vel[j],
-                omega_i: spheres.omega[i],
-                omega_j: spheres.omega[j],
-                r_i: spheres.radius[i],
-                r_j: spheres.radius[j],
-            };
+            let ends = BondEnds::of(spheres, i, j);
             let mut s = hist.get(k);
             let h = BondHistory {
                 l0: topo.l0[k],
