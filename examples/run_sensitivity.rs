@@ -90,6 +90,7 @@ fn real_main() -> comminute::Result<()> {
             comminute::output::Output {
                 json: false,
                 quiet: false,
+                yes: false,
             },
         )?;
         let summary: serde_json::Value = serde_json::from_str(

@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod capture;
 pub mod cli;
+pub mod cost;
 pub mod dem;
 pub mod drag;
 pub mod error;

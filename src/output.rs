@@ -13,6 +13,8 @@ pub struct Output {
     pub json: bool,
     /// Suppress human messages and progress bars.
     pub quiet: bool,
+    /// Go on with work estimated to be long (`--yes`; see [`crate::cost`]).
+    pub yes: bool,
 }
 
 impl Output {
@@ -28,7 +30,11 @@ impl Output {
         if self.json {
             let s = serde_json::to_string_pretty(value)
                 .map_err(|e| crate::Error::Internal(format!("JSON summary: {e}")))?;
-            println!("{s}");
+            use std::io::Write;
+            let mut stdout = std::io::stdout().lock();
+            writeln!(stdout, "{s}")
+                .and_then(|()| stdout.flush())
+                .map_err(|e| crate::Error::io(std::path::Path::new("<stdout>"), e))?;
         }
         Ok(())
     }

@@ -139,6 +139,13 @@ pub fn run(args: AggregateArgs, out: Output) -> Result<()> {
         })
         .collect();
     for p in &params {
+        if p.n < 3 {
+            return Err(Error::input(format!(
+                "-n {}: one or two primaries cannot follow N = kf (Rg/a)^Df (their Rg is fixed \
+                 by their size: 0 for one, the half distance for two); give -n 3 or more",
+                p.n
+            )));
+        }
         p.validate()?;
     }
     let jobs: Vec<(usize, FractalParams)> = params
@@ -146,7 +153,7 @@ pub fn run(args: AggregateArgs, out: Output) -> Result<()> {
         .flat_map(|p| std::iter::repeat_n(*p, args.count))
         .enumerate()
         .collect();
-    let dir = AtomicDir::new(&args.out)?;
+    let dir = AtomicDir::new(&args.out, &[])?;
     let pb = out.progress(jobs.len() as u64, "aggregates");
     use rayon::prelude::*;
     let results: Vec<Result<AggregateRecord>> = jobs

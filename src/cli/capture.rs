@@ -261,6 +261,11 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
             )));
         }
     }
+    let meta_path = s.out.with_extension("meta.json");
+    crate::io::atomic::prepare_file("--out", &s.out)?;
+    if let Some(p) = &s.plot {
+        crate::io::atomic::prepare_file("--plot", p)?;
+    }
     let pb = out.progress(cases.len() as u64, "cases");
     let rows = capture::sweep(
         &cases,
@@ -285,11 +290,12 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
             "eccentricity": s.eccentricities, "bead_spin_rad_s": s.spins,
         },
     });
-    let meta_path = s.out.with_extension("meta.json");
     let meta_text = serde_json::to_string_pretty(&meta)
         .map_err(|e| Error::Internal(format!("table provenance: {e}")))?;
-    crate::io::write_atomic(&meta_path, meta_text.as_bytes())?;
-    crate::io::write_atomic(&s.out, csv.as_bytes())?;
+    let mut files: Vec<(&std::path::Path, Vec<u8>)> = vec![
+        (&meta_path, meta_text.into_bytes()),
+        (&s.out, csv.into_bytes()),
+    ];
     if let Some(p) = &s.plot {
         // One curve per combination of everything but the velocity.
         let mut groups: Vec<(String, Vec<&capture::TableRow>)> = Vec::new();
@@ -312,8 +318,11 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
         }
         let svg =
             capture::table::plot_svg("capture probability vs particle Stokes number", &groups)?;
-        crate::io::write_atomic(p, svg.as_bytes())?;
+        files.push((p, svg.into_bytes()));
     }
+    let views: Vec<(&std::path::Path, &[u8])> =
+        files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    crate::io::atomic::write_all_atomic(&views)?;
     out.say(format!(
         "capture table: {} cases x {} samples in {:.2} s -> {}",
         rows.len(),

@@ -10,7 +10,7 @@ use crate::io::particles_csv::read_spheres;
 use crate::io::AtomicDir;
 use crate::output::Output;
 use clap::{Args, ValueEnum};
-use nalgebra::UnitQuaternion;
+use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -265,6 +265,103 @@ pub(crate) fn config(a: &FractureArgs) -> Result<FractureConfig> {
     Ok(cfg)
 }
 
+/// Largest closure of the beads or plates in one time step, in primary radii: above it a bead
+/// would cross a primary's contact zone in a few steps and the contact forces would be wrong.
+const MAX_CLOSURE_PER_STEP_RADII: f64 = 0.1;
+
+/// Builds the first run's scene before any step: refuses an aggregate without bonds, a closing
+/// speed that crosses a primary in a few steps, and work beyond the bounds of [`crate::cost`].
+fn preflight(
+    a: &FractureArgs,
+    pos: &[Vector3<f64>],
+    r: &[f64],
+    cfg: &FractureConfig,
+    out: Output,
+) -> Result<()> {
+    // A flow stressing has no walls: its time step is estimated on the same aggregate between
+    // plates (walls only shorten the critical step, so the estimate errs long).
+    let mut probe = *cfg;
+    let flow_s = match cfg.stressing {
+        Stressing::Flow { duration_s, .. } => {
+            probe.stressing = Stressing::Prescribed {
+                diameter_m: f64::INFINITY,
+                speed_m_s: 1.0,
+                max_closure: 0.5,
+            };
+            Some(duration_s)
+        }
+        _ => None,
+    };
+    let q = orientation(a.seed, 0);
+    let (bonds, dt, gap, height, v_rel, r_min) = match probe.bond {
+        BondChoice::Liggghts(law) => {
+            scene_facts(crate::fracture::contact_scene(law, pos, r, &q, &probe)?)
+        }
+        BondChoice::Parallel(law) => {
+            scene_facts(crate::fracture::contact_scene(law, pos, r, &q, &probe)?)
+        }
+    };
+    if bonds == 0 {
+        return Err(Error::input(format!(
+            "{}: no two primaries are closer than --bond-factor {} times the sum of their radii, \
+             so the aggregate has no bonds to break; raise --bond-factor or check the file",
+            a.aggregate.display(),
+            a.bond_factor
+        )));
+    }
+    let steps = match flow_s {
+        Some(d) => d / dt,
+        None => {
+            let per_step = 0.5 * v_rel * dt / r_min;
+            if per_step > MAX_CLOSURE_PER_STEP_RADII {
+                return Err(Error::input(format!(
+                    "--velocity {}: each bead would move {per_step:.3e} primary radii per time \
+                     step ({dt:.3e} s), more than {MAX_CLOSURE_PER_STEP_RADII}; lower the velocity",
+                    a.velocity
+                )));
+            }
+            2.0 * (2.0 * gap + height) / v_rel / dt
+        }
+    };
+    let flags = if flow_s.is_some() {
+        "--duration, --runs"
+    } else {
+        "--velocity, --runs"
+    };
+    crate::cost::steps(steps, flags)?;
+    let n = pos.len() as f64;
+    crate::cost::check(
+        &crate::cost::Estimate::dem(
+            format!(
+                "{} runs x {steps:.3e} steps x {} primaries",
+                a.runs,
+                pos.len()
+            ),
+            a.runs as f64 * steps * n,
+            // Particles, bonds and neighbour lists: about 2 kB per primary and run in flight.
+            2e3 * n * rayon::current_num_threads() as f64,
+        ),
+        flags,
+        out.yes,
+        out,
+    )
+}
+
+/// Bonds, time step (s), gap (m), height (m), closing speed (m/s) and smallest radius (m) of a
+/// stressing scene.
+fn scene_facts<B: crate::dem::bond::BondLaw>(
+    s: crate::fracture::ContactScene<B>,
+) -> (usize, f64, f64, f64, f64, f64) {
+    (
+        s.bonds_initial,
+        s.sim.dt,
+        s.gap_m,
+        s.height_m,
+        s.closing_speed_m_s,
+        s.r_min_m,
+    )
+}
+
 /// The orientation of run `k` of seed `seed` (the same in `fracture` and `liggghts export`).
 pub(crate) fn orientation(seed: u64, k: usize) -> UnitQuaternion<f64> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -280,7 +377,8 @@ pub fn run(a: FractureArgs, out: Output) -> Result<()> {
         return Err(Error::input("--runs 0: need at least one run"));
     }
     let (pos, r) = read_spheres(&a.aggregate)?;
-    let dir = AtomicDir::new(&a.out)?;
+    preflight(&a, &pos, &r, &cfg, out)?;
+    let dir = AtomicDir::new(&a.out, &[&a.aggregate])?;
     let pb = out.progress(a.runs as u64, "fracture runs");
     let runs: Vec<FractureRun> = (0..a.runs)
         .into_par_iter()

@@ -151,7 +151,7 @@ fn export_one(a: ExportArgs, out: Output) -> Result<()> {
             print_every: a.print_every,
         },
     )?;
-    let dir = AtomicDir::new(&a.scene.out)?;
+    let dir = AtomicDir::new(&a.scene.out, &[&a.scene.aggregate])?;
     for (name, text) in &ex.files {
         dir.write(name, text.as_bytes())?;
     }
@@ -218,7 +218,7 @@ fn compare_one(a: CompareArgs, out: Output) -> Result<()> {
     }
     out.say(t);
     if let Some(dir) = &a.out {
-        let d = AtomicDir::new(dir)?;
+        let d = AtomicDir::new(dir, &[&a.reference, &a.ours])?;
         let json = serde_json::to_string_pretty(&c).map_err(|e| Error::Internal(e.to_string()))?;
         d.write("comparison.json", json.as_bytes())?;
         let curves = vec![
@@ -255,6 +255,9 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
         return Err(Error::input("--every 0: need at least one step"));
     }
     let t0 = std::time::Instant::now();
+    // Claimed before the run: the checkpoint is written into it as the script goes.
+    let mut dir = AtomicDir::new(&a.out, &[&a.script])?;
+    dir.adopt(crate::io::checkpoint::FILE_NAME)?;
     let pb = out.progress(0, "liggghts");
     if a.checkpoint_every > 0.0 {
         crate::io::checkpoint::catch_stop_signals();
@@ -363,13 +366,12 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     };
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Internal(format!("summary: {e}")))?;
-    let dir = AtomicDir::new(&a.out)?;
     dir.write("timeseries.csv", ts.as_bytes())?;
     dir.write("breaks.csv", br.as_bytes())?;
     dir.write("fragments.csv", fr.as_bytes())?;
     dir.write("summary.json", json.as_bytes())?;
     // The checkpoint of a cut script stays in the output folder for --resume; a finished
-    // script's is dropped with the old folder.
+    // script's is removed by the commit (it is not among the new outputs).
     let kept = res.truncated && ckpt.path.is_file() && {
         let to = dir.path(crate::io::checkpoint::FILE_NAME);
         std::fs::rename(&ckpt.path, &to).map_err(|e| Error::io(&to, e))?;

@@ -28,6 +28,10 @@ pub struct Cli {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, global = true)]
     pub threads: Option<usize>,
+    /// Go on with work whose cost estimate is long (more than an hour); without it such work
+    /// is refused before it starts.
+    #[arg(long, global = true)]
+    pub yes: bool,
     /// The stage to run.
     #[command(subcommand)]
     pub command: Command,
@@ -71,6 +75,7 @@ pub fn main() -> ExitCode {
     let out = Output {
         json: cli.json,
         quiet: cli.quiet,
+        yes: cli.yes,
     };
     match run(cli, out) {
         Ok(()) => ExitCode::SUCCESS,
@@ -85,6 +90,14 @@ fn run(cli: Cli, out: Output) -> crate::Result<()> {
     if let Some(t) = cli.threads {
         if t == 0 {
             return Err(crate::Error::input("--threads 0: need at least one thread"));
+        }
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let max = (8 * cores).max(64);
+        if t > max {
+            return Err(crate::Error::input(format!(
+                "--threads {t}: at most {max} (8 per core of the {cores} here, or 64); \
+                 results do not depend on the thread count"
+            )));
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)

@@ -242,7 +242,8 @@ pub fn run(args: PbeArgs, out: Output) -> Result<()> {
         wall_seconds: 0.0,
     };
     if let Some(dir_path) = &args.out {
-        let dir = AtomicDir::new(dir_path)?;
+        let csv_input = args.initial.strip_prefix("csv:").map(std::path::Path::new);
+        let dir = AtomicDir::new(dir_path, csv_input.as_slice())?;
         dir.write(
             "psd.csv",
             psd_csv(&grid, &args.times, &run.states, physical).as_bytes(),

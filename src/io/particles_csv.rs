@@ -62,5 +62,58 @@ pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
     if pos.is_empty() {
         return Err(Error::input(format!("{}: no spheres", path.display())));
     }
+    check_overlaps(path, &pos, &rad)?;
     Ok((pos, rad))
+}
+
+/// Largest overlap of two spheres accepted in an input, as a fraction of the sum of their radii
+/// (sinter necks of `comminute aggregate --overlap` reach 0.3).
+pub const MAX_OVERLAP_FRACTION: f64 = 0.5;
+
+/// Refuses two spheres that overlap by more than [`MAX_OVERLAP_FRACTION`] of the sum of their
+/// radii (coincident spheres among them), naming both lines of `path` (header = line 1).
+pub fn check_overlaps(path: &Path, pos: &[Vector3<f64>], rad: &[f64]) -> Result<()> {
+    let r_max = rad.iter().copied().fold(0.0, f64::max);
+    let cell = 2.0 * r_max;
+    let key = |p: &Vector3<f64>| {
+        [
+            (p.x / cell).floor() as i64,
+            (p.y / cell).floor() as i64,
+            (p.z / cell).floor() as i64,
+        ]
+    };
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<usize>> = Default::default();
+    for (i, p) in pos.iter().enumerate() {
+        grid.entry(key(p)).or_default().push(i);
+    }
+    for (i, p) in pos.iter().enumerate() {
+        let c = key(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                        continue;
+                    };
+                    for &j in list.iter().filter(|&&j| j > i) {
+                        let d = (pos[j] - p).norm();
+                        let limit = (1.0 - MAX_OVERLAP_FRACTION) * (rad[i] + rad[j]);
+                        if d < limit {
+                            return Err(Error::input(format!(
+                                "{}: lines {} and {}: spheres {} apart overlap by {:.0} % of \
+                                 their radii (at most {:.0} % accepted{})",
+                                path.display(),
+                                i + 2,
+                                j + 2,
+                                d,
+                                100.0 * (1.0 - d / (rad[i] + rad[j])),
+                                100.0 * MAX_OVERLAP_FRACTION,
+                                if d == 0.0 { "; they coincide" } else { "" }
+                            )));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }

@@ -156,7 +156,9 @@ struct Interp<'p> {
     /// Commands (non-blank lines) executed so far, includes counted: the script position of a
     /// checkpoint.
     cmd_index: u64,
-    /// Included and STL files read so far with their sha256, checked on resume.
+    /// Included and STL files read so far (names relative to the script's directory, as the
+    /// script gives them) with their sha256, checked on resume against the files beside the
+    /// script being resumed.
     inputs: Vec<(String, String)>,
     /// Resuming: the command (index) the checkpoint was written in; earlier ones are skipped.
     #[serde(skip)]
@@ -534,7 +536,7 @@ impl Interp<'_> {
                 let p = self.root.join(f);
                 let text = std::fs::read_to_string(&p)
                     .map_err(|e| self.err(format!("include file {}: {e}", p.display())))?;
-                self.note_input(&p, text.as_bytes());
+                self.note_input(f, text.as_bytes());
                 if self.include_depth > 16 {
                     return Err(self.err("includes nested too deep"));
                 }
@@ -1141,7 +1143,7 @@ impl Interp<'_> {
         }
         let mut tris = read_stl(&path).map_err(|e| self.err(e))?;
         if let Ok(bytes) = std::fs::read(&path) {
-            self.note_input(&path, &bytes);
+            self.note_input(&w[5], &bytes);
         }
         let mut k = 8;
         while k < w.len() {

@@ -211,7 +211,8 @@ pub fn run_checkpointed(
         None
     };
     let built = build(scene, opts)?;
-    let dir = crate::io::AtomicDir::new(out_dir)?;
+    let mut dir = crate::io::AtomicDir::new(out_dir, &[Path::new(&mc.input)])?;
+    dir.adopt(ck::FILE_NAME)?;
     let mut ctl = Ctl {
         schedule,
         path: path.clone(),

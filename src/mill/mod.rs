@@ -640,7 +640,7 @@ impl Profile {
 /// Runs a mill scene and writes its outputs into `out_dir` (replaced atomically).
 pub fn run(scene: &MillScene, out_dir: &Path, opts: &MillOptions) -> Result<MillSummary> {
     let built = build(scene, opts)?;
-    let dir = crate::io::AtomicDir::new(out_dir)?;
+    let dir = crate::io::AtomicDir::new(out_dir, &[])?;
     let summary = run_built(scene, built, &dir, opts, None)?
         .ok_or_else(|| Error::Internal("mill: stopped without a checkpoint".into()))?;
     dir.commit()?;
@@ -728,6 +728,7 @@ fn run_built(
         crate::output::Output {
             json: false,
             quiet: false,
+            yes: false,
         }
         .progress(n_total, "mill")
     } else {

@@ -73,12 +73,16 @@ pub fn hash_file(path: &Path) -> Result<String> {
     Ok(hex(&Sha256::digest(&bytes)))
 }
 
-/// The files of a directory tree, relative paths sorted, without the stage record.
+/// The files of a directory tree, relative paths sorted, without the stage record and the output
+/// directories' bookkeeping (`crate::io::atomic::is_bookkeeping`).
 pub fn list_files(dir: &Path) -> Result<Vec<PathBuf>> {
     fn walk(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
         for entry in fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
             let entry = entry.map_err(|e| Error::io(dir, e))?;
             let p = entry.path();
+            if crate::io::atomic::is_bookkeeping(&entry.file_name().to_string_lossy()) {
+                continue;
+            }
             if p.is_dir() {
                 walk(root, &p, out)?;
             } else {
@@ -149,26 +153,6 @@ pub struct StageOutcome {
     pub seconds_now: f64,
 }
 
-/// Removes temporary directories of stage `dir` left by interrupted runs (`.NAME.tmp-PID`).
-fn remove_stale_tmp(dir: &Path) {
-    let (Some(parent), Some(name)) = (dir.parent(), dir.file_name()) else {
-        return;
-    };
-    // `.NAME.tmp-PID`, and `..NAME.tmp-PID.tmp-PID` of a stage that assembles its own
-    // atomic directory inside ours (the mill).
-    let tag = format!(".{}.tmp-", name.to_string_lossy());
-    let own = format!(".tmp-{}", std::process::id());
-    if let Ok(entries) = fs::read_dir(parent) {
-        for e in entries.flatten() {
-            let n = e.file_name().to_string_lossy().into_owned();
-            let ours = n.starts_with(&tag) || n.starts_with(&format!(".{tag}"));
-            if ours && !n.ends_with(&own) {
-                let _ = fs::remove_dir_all(e.path());
-            }
-        }
-    }
-}
-
 /// Runs stage `name` into `dir` unless a valid record with `key` is there (and not `force`).
 /// `compute` gets the temporary directory to write into; the directory and its `stage.json` are
 /// renamed into place only when it succeeds.
@@ -190,8 +174,7 @@ pub fn run_stage(
             });
         }
     }
-    remove_stale_tmp(dir);
-    let tmp = AtomicDir::new(dir)?;
+    let tmp = AtomicDir::new(dir, &[])?;
     let work = tmp.path("");
     compute(&work)?;
     let seconds = t0.elapsed().as_secs_f64();

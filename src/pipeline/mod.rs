@@ -53,7 +53,13 @@ pub struct RunSummary {
 
 /// Runs the chain for `scene` into `opts.out_dir`.
 pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> {
-    std::fs::create_dir_all(&opts.out_dir).map_err(|e| crate::Error::io(&opts.out_dir, e))?;
+    let scene_path = std::path::Path::new(&scene.origin);
+    let inputs: &[&std::path::Path] = if scene_path.is_file() {
+        &[scene_path]
+    } else {
+        &[]
+    };
+    crate::io::atomic::claim_dir(&opts.out_dir, inputs)?;
     let ctx = Ctx {
         scene,
         out_dir: opts.out_dir.clone(),

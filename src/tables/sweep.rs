@@ -79,7 +79,8 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
 }
 
 /// Creates the sweep directory or checks that an existing one belongs to the same config.
-fn open_dir(dir: &Path, res: &Resolved, total: usize) -> Result<()> {
+fn open_dir(dir: &Path, inputs: &[&Path], res: &Resolved, total: usize) -> Result<()> {
+    crate::io::atomic::claim_dir(dir, inputs)?;
     std::fs::create_dir_all(dir.join("cases")).map_err(|e| Error::io(dir, e))?;
     let path = dir.join("sweep.json");
     let want = SweepFile {
@@ -167,7 +168,7 @@ pub fn build(
 ) -> Result<SweepReport> {
     let t0 = std::time::Instant::now();
     let cases = enumerate(res);
-    open_dir(dir, res, cases.len())?;
+    open_dir(dir, &[], res, cases.len())?;
     let (k, n) = shard.unwrap_or((1, 1));
     let mine: Vec<usize> = (0..cases.len()).filter(|i| i % n == k - 1).collect();
     let mut pending: Vec<usize> = mine
@@ -239,7 +240,8 @@ pub fn merge(
         &first.join("sweep.json").display().to_string(),
     )?;
     let cases = enumerate(&res);
-    open_dir(out_dir, &res, cases.len())?;
+    let shard_dirs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    open_dir(out_dir, &shard_dirs, &res, cases.len())?;
     let already = (0..cases.len())
         .filter(|&i| case_path(out_dir, i, &cases[i]).exists())
         .count();

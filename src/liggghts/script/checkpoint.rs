@@ -86,11 +86,11 @@ pub(super) mod basis {
 }
 
 impl Interp<'_> {
-    /// Records a file read by the script (include, STL) with its sha256, checked on resume.
-    pub(super) fn note_input(&mut self, path: &Path, bytes: &[u8]) {
+    /// Records a file read by the script (include, STL; `name` relative to the script's
+    /// directory) with its sha256, checked on resume.
+    pub(super) fn note_input(&mut self, name: &str, bytes: &[u8]) {
         if self.replay_to.is_none() {
-            self.inputs
-                .push((path.display().to_string(), ck::sha256_hex(bytes)));
+            self.inputs.push((name.to_string(), ck::sha256_hex(bytes)));
         }
     }
 
@@ -180,17 +180,19 @@ pub fn run_script_checkpointed(
     let mut resumed_from_step = None;
     let mut it = if c.resume {
         let (h, mut it): (Header, Interp<'_>) = ck::read(&c.path, KIND, &input, &input_sha256)?;
-        for (file, sha) in &it.inputs {
-            let now = std::fs::read(file).map(|b| ck::sha256_hex(&b));
+        let fresh = fresh_interp(path, opts, progress);
+        for (name, sha) in &it.inputs {
+            let file = fresh.root.join(name);
+            let now = std::fs::read(&file).map(|b| ck::sha256_hex(&b));
             if now.as_deref().ok() != Some(sha.as_str()) {
                 return Err(Error::input(format!(
-                    "--resume: checkpoint {}: {file}, read by the script before the checkpoint, \
+                    "--resume: checkpoint {}: {}, read by the script before the checkpoint, \
                      changed since (or is gone); remove the checkpoint and run without --resume",
-                    c.path.display()
+                    c.path.display(),
+                    file.display()
                 )));
             }
         }
-        let fresh = fresh_interp(path, opts, progress);
         it.root = fresh.root;
         it.opts = fresh.opts;
         it.progress = progress;
