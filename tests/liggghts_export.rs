@@ -70,6 +70,7 @@ fn exported_script_runs_the_same_scene_as_fracture() {
         RunOptions {
             max_steps: None,
             sample_every: 100,
+            yes: false,
         },
         &indicatif::ProgressBar::hidden(),
     )

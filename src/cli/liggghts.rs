@@ -273,6 +273,7 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
         RunOptions {
             max_steps: a.max_steps,
             sample_every: a.every,
+            yes: out.yes,
         },
         Some(&ckpt),
         &pb,

@@ -48,6 +48,7 @@ pub fn run(a: MillArgs, out: Output) -> Result<()> {
         duration_s: a.duration,
         progress: !out.quiet,
         vtk_every_steps: a.vtk_every,
+        yes: out.yes,
     };
     let mc = MillCheckpoint {
         input: a.scene.display().to_string(),

@@ -69,6 +69,22 @@ impl Particles {
         0.4 * self.mass[i] * self.radius[i] * self.radius[i]
     }
 
+    /// The first sphere whose position, velocity, angular velocity or force is not finite, with
+    /// the name of that quantity; `None` when all are finite.
+    pub fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        let bad = |v: &Vector3<f64>| !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite());
+        (0..self.pos.len()).find_map(|i| {
+            [
+                (&self.pos[i], "position"),
+                (&self.vel[i], "velocity"),
+                (&self.omega[i], "angular velocity"),
+                (&self.force[i], "force"),
+            ]
+            .into_iter()
+            .find_map(|(v, name)| bad(v).then_some((i, name)))
+        })
+    }
+
     /// Translational plus rotational kinetic energy (J).
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.len())

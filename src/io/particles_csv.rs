@@ -73,7 +73,32 @@ pub const MAX_OVERLAP_FRACTION: f64 = 0.5;
 /// Refuses two spheres that overlap by more than [`MAX_OVERLAP_FRACTION`] of the sum of their
 /// radii (coincident spheres among them), naming both lines of `path` (header = line 1).
 pub fn check_overlaps(path: &Path, pos: &[Vector3<f64>], rad: &[f64]) -> Result<()> {
+    let Some((i, j, d)) = find_overlap(pos, rad, MAX_OVERLAP_FRACTION) else {
+        return Ok(());
+    };
+    Err(Error::input(format!(
+        "{}: lines {} and {}: spheres {d:e} m apart overlap by {:.0} % of the sum of their radii \
+         (at most {:.0} % accepted{})",
+        path.display(),
+        i + 2,
+        j + 2,
+        100.0 * (1.0 - d / (rad[i] + rad[j])),
+        100.0 * MAX_OVERLAP_FRACTION,
+        if d == 0.0 { "; they coincide" } else { "" }
+    )))
+}
+
+/// The first pair `(i, j, distance)`, `i < j`, of spheres whose centres are closer than
+/// `(1 - max_overlap) (r_i + r_j)` (a cell grid: linear in the number of spheres).
+pub fn find_overlap(
+    pos: &[Vector3<f64>],
+    rad: &[f64],
+    max_overlap: f64,
+) -> Option<(usize, usize, f64)> {
     let r_max = rad.iter().copied().fold(0.0, f64::max);
+    if pos.len() < 2 || !(r_max > 0.0 && r_max.is_finite()) {
+        return None;
+    }
     let cell = 2.0 * r_max;
     let key = |p: &Vector3<f64>| {
         [
@@ -86,6 +111,7 @@ pub fn check_overlaps(path: &Path, pos: &[Vector3<f64>], rad: &[f64]) -> Result<
     for (i, p) in pos.iter().enumerate() {
         grid.entry(key(p)).or_default().push(i);
     }
+    let mut found: Option<(usize, usize, f64)> = None;
     for (i, p) in pos.iter().enumerate() {
         let c = key(p);
         for dx in -1..=1 {
@@ -96,24 +122,18 @@ pub fn check_overlaps(path: &Path, pos: &[Vector3<f64>], rad: &[f64]) -> Result<
                     };
                     for &j in list.iter().filter(|&&j| j > i) {
                         let d = (pos[j] - p).norm();
-                        let limit = (1.0 - MAX_OVERLAP_FRACTION) * (rad[i] + rad[j]);
-                        if d < limit {
-                            return Err(Error::input(format!(
-                                "{}: lines {} and {}: spheres {} apart overlap by {:.0} % of \
-                                 their radii (at most {:.0} % accepted{})",
-                                path.display(),
-                                i + 2,
-                                j + 2,
-                                d,
-                                100.0 * (1.0 - d / (rad[i] + rad[j])),
-                                100.0 * MAX_OVERLAP_FRACTION,
-                                if d == 0.0 { "; they coincide" } else { "" }
-                            )));
+                        if d < (1.0 - max_overlap) * (rad[i] + rad[j])
+                            && found.is_none_or(|f| (i, j) < (f.0, f.1))
+                        {
+                            found = Some((i, j, d));
                         }
                     }
                 }
             }
         }
+        if found.is_some() {
+            return found;
+        }
     }
-    Ok(())
+    None
 }

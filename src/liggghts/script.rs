@@ -35,6 +35,8 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// Sample the time series every this many steps.
     pub sample_every: u64,
+    /// Go on with a `run` whose cost estimate is long (`--yes`, see [`crate::cost`]).
+    pub yes: bool,
 }
 
 /// One row of the time series: LIGGGHTS step, time, broken bonds so far, named values.
@@ -167,6 +169,12 @@ struct Interp<'p> {
     #[serde(skip)]
     ckpt: Option<checkpoint::Ckpt>,
 }
+
+/// Two atoms whose centres are closer than this fraction of their radii's sum coincide.
+const COINCIDENT_FRACTION: f64 = 1.0 - 1e-9;
+
+/// Most atoms a script may create (a lattice fill is counted before it is made).
+const MAX_ATOMS: f64 = 5e7;
 
 const FCC: [[f64; 3]; 4] = [
     [0.0, 0.0, 0.0],
@@ -805,6 +813,19 @@ impl Interp<'_> {
                     )
                 };
                 let (rx, ry, rz) = (range(0), range(1), range(2));
+                let sites = [rx, ry, rz]
+                    .iter()
+                    .map(|r| (r.1 - r.0 + 1) as f64)
+                    .product::<f64>()
+                    * lat.basis.len() as f64;
+                if !(sites <= MAX_ATOMS) {
+                    return Err(self.err(format!(
+                        "create_atoms region {}: {sites:.3e} lattice sites, more atoms than the \
+                         {MAX_ATOMS:e} a script may create; use a larger lattice spacing or a \
+                         smaller region",
+                        w[3]
+                    )));
+                }
                 // LAMMPS order: k (z) outer, then j, i, basis.
                 for k in rz.0..=rz.1 {
                     for j in ry.0..=ry.1 {
@@ -1457,6 +1478,18 @@ impl Interp<'_> {
             tau_max_pa: f64::INFINITY,
         });
         let particles = std::mem::take(&mut self.pending);
+        if let Some((i, j, _)) = crate::io::particles_csv::find_overlap(
+            &particles.pos,
+            &particles.radius,
+            COINCIDENT_FRACTION,
+        ) {
+            return Err(self.err(format!(
+                "atoms {} and {} coincide (centres {:e} m apart): their contact has no direction",
+                i + 1,
+                j + 1,
+                (particles.pos[j] - particles.pos[i]).norm()
+            )));
+        }
         let mut sim = Simulation::new(particles, law, contact, (e, nu), dt);
         sim.neighbors.skin = self.skin.unwrap_or(0.0);
         sim.disable_bonded_contact = self.disable_normal_contact;
@@ -1509,9 +1542,6 @@ impl Interp<'_> {
                 bc.max_per_atom
             ));
         }
-        if let Err(e) = sim.check_time_step() {
-            self.warnings.push(format!("{e}"));
-        }
         if let Some(b) = self.bond_create.as_mut() {
             b.done = true;
         }
@@ -1520,6 +1550,25 @@ impl Interp<'_> {
 
     fn run(&mut self, n: u64) -> Result<()> {
         self.build()?;
+        let steps = match self.opts.max_steps {
+            Some(m) => n.min(m.saturating_sub(self.lig_step)),
+            None => n,
+        };
+        let atoms = self.particles().len();
+        crate::cost::check(
+            &crate::cost::Estimate::dem(
+                format!("run {n}: {steps} steps of {atoms} atoms"),
+                steps as f64 * atoms as f64,
+                0.0,
+            ),
+            &format!("{}: line {}: run {n}", self.file.display(), self.line),
+            self.opts.yes,
+            crate::output::Output {
+                json: false,
+                quiet: true,
+                yes: self.opts.yes,
+            },
+        )?;
         let mut left = n;
         self.run_begin = self.lig_step;
         self.run_end = self.lig_step + n;
@@ -1530,6 +1579,9 @@ impl Interp<'_> {
             left -= 1;
         } else if n > 0 {
             self.create_bonds()?;
+        }
+        if let Err(e) = self.sim.as_ref().expect("built").check_time_step() {
+            return Err(self.err(format!("timestep: {e}")));
         }
         self.run_steps(left)
     }
@@ -1566,6 +1618,7 @@ impl Interp<'_> {
             }
             since_tick += 1;
             if since_tick == 1000 {
+                self.check_finite()?;
                 self.progress.inc(since_tick);
                 since_tick = 0;
                 if self.ckpt.as_ref().is_some_and(|c| c.due()) {
@@ -1575,8 +1628,24 @@ impl Interp<'_> {
         }
         self.progress.inc(since_tick);
         self.stepping_seconds += clock.elapsed().as_secs_f64();
+        self.check_finite()?;
         self.check_box();
         Ok(())
+    }
+
+    /// Ends the run with an error naming the step, the atom and the quantity when a position,
+    /// velocity or force stopped being finite.
+    fn check_finite(&self) -> Result<()> {
+        let Some(sim) = &self.sim else { return Ok(()) };
+        match sim.particles.first_non_finite() {
+            Some((i, what)) => Err(self.err(format!(
+                "by step {}: the {what} of atom {} is not finite; the run is unstable (time step, \
+                 overlapping or coincident atoms?)",
+                self.lig_step,
+                i + 1
+            ))),
+            None => Ok(()),
+        }
     }
 
     fn check_box(&mut self) {

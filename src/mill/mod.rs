@@ -49,6 +49,8 @@ pub struct MillOptions {
     pub progress: bool,
     /// Steps between VTK snapshots (overrides the scene; 0 = none).
     pub vtk_every_steps: Option<usize>,
+    /// Go on when the cost estimate is long (`--yes`, see [`crate::cost`]).
+    pub yes: bool,
 }
 
 /// Statistics of a set of stress energies (J).
@@ -388,7 +390,9 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
             let d = scene.beads.diameter_m.unwrap_or(f64::NAN);
             let rho = scene.beads.density_kg_m3.unwrap_or(f64::NAN);
             let vb = std::f64::consts::PI / 6.0 * d * d * d;
-            let count = (fill * (1.0 - scene.beads.porosity) * vfree / vb).round() as usize;
+            let count = (fill * (1.0 - scene.beads.porosity) * vfree / vb).round();
+            bead_count_fits(count, d, vfree)?;
+            let count = count as usize;
             let sites = a.bead_bed(count, 0.5 * d, &gravity, scene.beads.seed)?;
             let mut p = Particles::default();
             for s in sites {
@@ -637,6 +641,27 @@ impl Profile {
     }
 }
 
+/// Largest bed a mill scene may have (beads).
+pub const MAX_BEADS: f64 = 5e7;
+/// Memory a bead takes in the engine, with its neighbour list and contact history (bytes).
+const BYTES_PER_BEAD: f64 = 2e3;
+
+/// Refuses a bed of `count` beads of diameter `d` (m) in the free volume `vfree` (m^3) that is
+/// larger than [`MAX_BEADS`] or than this machine's memory holds.
+fn bead_count_fits(count: f64, d: f64, vfree: f64) -> Result<()> {
+    let mem = crate::cost::machine_memory_bytes().unwrap_or(f64::INFINITY);
+    if !(count <= MAX_BEADS && count * BYTES_PER_BEAD <= mem) {
+        return Err(Error::input(format!(
+            "beads.diameter_m = {d:e} in a free volume of {vfree:.3e} m^3 gives {count:.3e} beads \
+             ({} of memory); at most {MAX_BEADS:e} beads and this machine's {} are possible: \
+             use larger beads or a smaller chamber",
+            crate::cost::human_bytes(count * BYTES_PER_BEAD),
+            crate::cost::human_bytes(mem)
+        )));
+    }
+    Ok(())
+}
+
 /// Runs a mill scene and writes its outputs into `out_dir` (replaced atomically).
 pub fn run(scene: &MillScene, out_dir: &Path, opts: &MillOptions) -> Result<MillSummary> {
     let built = build(scene, opts)?;
@@ -679,12 +704,26 @@ fn run_built(
     }
     let l = &scene.logging;
     let nc = l.sample_every.max(1) as u64;
-    let mut n_spin = (t_spin / dt).round() as u64;
+    let mut n_spin = crate::cost::steps((t_spin / dt).round(), "time.spinup_s / time.dt_s")?;
     if l.sample_every > 0 {
         n_spin -= n_spin % nc;
     }
-    let n_meas = ((t_meas / dt).round() as u64).max(1);
+    let n_meas = crate::cost::steps((t_meas / dt).round(), "time.measure_s / time.dt_s")?.max(1);
     let n_total = n_spin + n_meas;
+    crate::cost::check(
+        &crate::cost::Estimate::dem(
+            format!("{n_total} steps of {} beads", sim.len()),
+            n_total as f64 * sim.len() as f64,
+            sim.len() as f64 * BYTES_PER_BEAD,
+        ),
+        "time.spinup_s, time.measure_s, time.dt_s (or --duration)",
+        opts.yes,
+        crate::output::Output {
+            json: false,
+            quiet: !opts.progress,
+            yes: opts.yes,
+        },
+    )?;
     let wins = windows(n_spin, n_meas, l);
     let counting_steps: u64 = wins.iter().map(|w| w.len).sum();
     let counting_time = counting_steps as f64 * dt;

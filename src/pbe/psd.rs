@@ -202,13 +202,17 @@ impl Initial {
     }
 }
 
-/// Reads a PSD CSV: a header line, then `size_um,mass_fraction` rows (each row a representative
-/// diameter in micrometres and the mass fraction at it). Fractions must sum to 1 within
+/// Reads a PSD CSV: a header that names the columns `size_um` and `mass_fraction` (in either
+/// order), then rows of a representative diameter in micrometres and the mass fraction at it;
+/// blank lines and `#` comments are skipped. Fractions must sum to 1 within
 /// [`SUM_TOLERANCE`]; they are then rescaled to sum to exactly 1.
 pub fn read_csv(path: &Path) -> Result<Initial> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut points = Vec::new();
-    let mut seen_header = false;
+    // Column of size_um and of mass_fraction, from the header (the first line that is not
+    // blank or a comment).
+    let mut columns: Option<[usize; 2]> = None;
+    const NAMES: [&str; 2] = ["size_um", "mass_fraction"];
     for (lineno, line) in text.lines().enumerate() {
         let line_no = lineno + 1;
         let line = line.trim();
@@ -216,6 +220,20 @@ pub fn read_csv(path: &Path) -> Result<Initial> {
             continue;
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let Some(cols) = columns else {
+            let find = |name: &str| fields.iter().position(|f| *f == name);
+            match (find(NAMES[0]), find(NAMES[1]), fields.len()) {
+                (Some(i), Some(j), 2) => columns = Some([i, j]),
+                _ => {
+                    return Err(Error::input(format!(
+                        "{}: line {line_no}: the header must name the two columns size_um and \
+                         mass_fraction (in either order), found '{line}'",
+                        path.display()
+                    )))
+                }
+            }
+            continue;
+        };
         if fields.len() != 2 {
             return Err(Error::input(format!(
                 "{}: line {line_no}: expected 2 fields (size_um,mass_fraction), got {}",
@@ -223,20 +241,19 @@ pub fn read_csv(path: &Path) -> Result<Initial> {
                 fields.len()
             )));
         }
-        let parsed: Vec<Option<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
-        if !seen_header && points.is_empty() && parsed.iter().all(Option::is_none) {
-            seen_header = true;
-            continue;
-        }
         let mut vals = [0.0; 2];
-        for (j, name) in ["size_um", "mass_fraction"].iter().enumerate() {
-            let v = parsed[j].filter(|v| v.is_finite()).ok_or_else(|| {
-                Error::input(format!(
-                    "{}: line {line_no}: field {name} = '{}' is not a finite number",
-                    path.display(),
-                    fields[j]
-                ))
-            })?;
+        for (j, name) in NAMES.iter().enumerate() {
+            let field = fields[cols[j]];
+            let v = field
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    Error::input(format!(
+                        "{}: line {line_no}: field {name} = '{field}' is not a finite number",
+                        path.display()
+                    ))
+                })?;
             let bad = if j == 0 { v <= 0.0 } else { v < 0.0 };
             if bad {
                 return Err(Error::input(format!(
@@ -330,12 +347,17 @@ mod tests {
     }
 
     #[test]
-    fn csv_without_header_with_comments_is_read_and_normalised() {
+    fn csv_by_header_with_comments_is_read_and_normalised() {
         let dir = std::env::temp_dir().join(format!("comminute-psd-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("feed.csv");
-        // Sums to 0.9995: within the 1e-3 allowance, rescaled to 1.
-        std::fs::write(&p, "# sieve analysis\n10, 0.4995\n\n20 ,0.5\n").unwrap();
+        // Sums to 0.9995: within the 1e-3 allowance, rescaled to 1. The columns are found by
+        // the header's names, in either order.
+        std::fs::write(
+            &p,
+            "# sieve analysis\nmass_fraction,size_um\n0.4995,10\n\n0.5 ,20\n",
+        )
+        .unwrap();
         let Initial::Points { points, .. } = read_csv(&p).unwrap() else {
             panic!("not points")
         };
@@ -347,6 +369,10 @@ mod tests {
             Initial::parse(p.to_str().unwrap()),
             Ok(Initial::Points { .. })
         ));
+        // Without a header the columns cannot be told apart: refused, naming the line.
+        std::fs::write(&p, "10,0.5\n20,0.5\n").unwrap();
+        let e = read_csv(&p).unwrap_err().to_string();
+        assert!(e.contains("line 1") && e.contains("size_um"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -87,6 +87,7 @@ pub fn mill_stage(ctx: &Ctx) -> Result<StageOutcome> {
         tip_speed_m_s: tip,
         duration_s: duration,
         progress: !ctx.out.quiet,
+        yes: ctx.out.yes,
         ..MillOptions::default()
     };
     cache::run_stage(
