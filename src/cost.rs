@@ -93,7 +93,7 @@ pub fn human_bytes(b: f64) -> String {
 /// set the cost, for the message.
 pub fn check(e: &Estimate, flags: &str, yes: bool, out: Output) -> Result<()> {
     if let Some(mem) = machine_memory_bytes() {
-        if !(e.bytes <= mem) {
+        if e.bytes.is_nan() || e.bytes > mem {
             return Err(Error::input(format!(
                 "{flags}: {} would need {} of memory, more than this machine has ({}); reduce it",
                 e.what,
@@ -102,7 +102,7 @@ pub fn check(e: &Estimate, flags: &str, yes: bool, out: Output) -> Result<()> {
             )));
         }
     }
-    if !(e.seconds <= NEVER_S) {
+    if e.seconds.is_nan() || e.seconds > NEVER_S {
         return Err(Error::input(format!(
             "{flags}: {} would take about {} at best; reduce it",
             e.what,
@@ -130,7 +130,7 @@ pub fn check(e: &Estimate, flags: &str, yes: bool, out: Output) -> Result<()> {
 /// Converts a step count computed in floating point to an integer, refusing counts that are not
 /// finite or exceed [`MAX_STEPS`]; `what` names the inputs that set it.
 pub fn steps(count: f64, what: &str) -> Result<u64> {
-    if !(count.is_finite() && count >= 0.0 && count <= MAX_STEPS) {
+    if !(0.0..=MAX_STEPS).contains(&count) {
         return Err(Error::input(format!(
             "{what}: {count:e} time steps; at most {MAX_STEPS:e} can be run"
         )));

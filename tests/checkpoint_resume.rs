@@ -11,7 +11,7 @@ use std::process::Command;
 
 fn reference(case: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts")
+        .join("data/reference/liggghts")
         .join(case)
         .join("in.liggghts")
 }

@@ -68,8 +68,8 @@ fn bead_impact_on_an_aggregate_closes_the_budget() {
 
 #[test]
 fn plate_compression_with_breakage_closes_the_budget() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts/c3_compact_plates");
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/reference/liggghts/c3_compact_plates");
     let mut sim = comminute::liggghts::reference_case::plates_scene(&dir).unwrap();
     sim.run(120_000);
     let residual = sim.energy_residual();

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 fn reference(case: &str, file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts")
+        .join("data/reference/liggghts")
         .join(case)
         .join(file)
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 fn dir(case: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts")
+        .join("data/reference/liggghts")
         .join(case)
 }
 

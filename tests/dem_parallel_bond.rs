@@ -183,7 +183,7 @@ fn cantilever_tip_stiffness_matches_the_discrete_chain() {
     // touching spheres the parallel bond has the same stiffnesses and lever arms as the LIGGGHTS
     // bond, so the LIGGGHTS run's 201.464 N/m is the reference; read from its results file.
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts/b_cantilever_chain10/results.json");
+        .join("data/reference/liggghts/b_cantilever_chain10/results.json");
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let k_ref = results["stiffness_fit_N_per_m"].as_f64().unwrap();

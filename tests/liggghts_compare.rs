@@ -13,8 +13,8 @@ fn comminute(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn c3_run_compared_with_liggghts() {
-    let case = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts/c3_compact_plates");
+    let case =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/reference/liggghts/c3_compact_plates");
     let tmp = tempfile::tempdir().unwrap();
     let ours = tmp.path().join("ours");
     let o = comminute(&[

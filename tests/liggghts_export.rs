@@ -160,7 +160,7 @@ fn export_refuses_what_liggghts_cannot_run() {
 fn raw_liggghts_output_reads_back_like_the_reference_case() {
     use comminute::liggghts::compare::read_liggghts;
     let case = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts/c3_compact_plates");
+        .join("data/reference/liggghts/c3_compact_plates");
     let params: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(case.join("params.json")).unwrap()).unwrap();
     let (dt, zb0, zt0) = (

@@ -10,7 +10,7 @@ use std::process::Command;
 
 fn reference(case: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/liggghts")
+        .join("data/reference/liggghts")
         .join(case)
 }
 

@@ -1,5 +1,5 @@
 //! The mill scene: isolated collisions against the LIGGGHTS reference
-//! (../shared/reference/mill/validation/binary_collisions.csv), a short run of the reference case,
+//! (data/reference/mill/validation/binary_collisions.csv), a short run of the reference case,
 //! the wet model, and the hard cases of issue 7.
 
 use comminute::dem::contact::HertzMindlin;
@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 type V3 = Vector3<f64>;
 
 fn reference() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/mill")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/reference/mill")
 }
 
 fn scene_path() -> PathBuf {

@@ -222,11 +222,19 @@ fn interrupted_run_resumes_at_its_stage() {
     let out = dir.join("out");
     let out_s = out.to_str().unwrap();
     json(&comminute(&["run", &scene, "--out", out_s, "--json"]));
-    // What a run killed in the PBE stage leaves: the finished stages, no pbe directory (it is
-    // renamed into place only when complete) and the temporary directory of the killed process.
+    // What a run killed in the PBE stage leaves: the finished stages, a pbe directory with only
+    // its marker (outputs are moved in only when complete) and the temporary directory of the
+    // killed process inside it (no process has PID 2^31 - 2, above Linux's limit of 2^22).
     let stages = out.join("stages");
-    std::fs::remove_dir_all(stages.join("pbe")).unwrap();
-    let stale = stages.join(".pbe.tmp-999999");
+    let pbe = stages.join("pbe");
+    std::fs::remove_dir_all(&pbe).unwrap();
+    std::fs::create_dir_all(&pbe).unwrap();
+    std::fs::write(
+        pbe.join(".comminute-output"),
+        "{\"written_by\": \"comminute\", \"entries\": []}",
+    )
+    .unwrap();
+    let stale = pbe.join(".comminute-tmp-2147483646");
     std::fs::create_dir_all(&stale).unwrap();
     std::fs::write(stale.join("psd.csv"), "t_s,cla").unwrap();
     let resumed = json(&comminute(&["run", &scene, "--out", out_s, "--json"]));
@@ -451,11 +459,15 @@ fn run_killed_in_the_mill_resumes_there() {
         .unwrap();
     let stages = out.join("stages");
     let t0 = Instant::now();
+    // The mill stage's outputs are assembled in stages/mill/.comminute-tmp-PID/.
     let in_mill = || {
-        std::fs::read_dir(&stages)
+        std::fs::read_dir(stages.join("mill"))
             .map(|d| {
-                d.flatten()
-                    .any(|e| e.file_name().to_string_lossy().contains(".mill.tmp-"))
+                d.flatten().any(|e| {
+                    e.file_name()
+                        .to_string_lossy()
+                        .starts_with(".comminute-tmp-")
+                })
             })
             .unwrap_or(false)
     };
@@ -466,9 +478,16 @@ fn run_killed_in_the_mill_resumes_there() {
     child.kill().unwrap();
     let status = child.wait().unwrap();
     assert!(!status.success(), "the run finished before the kill");
+    // Nothing of the killed stage but its marker and the temporary directory.
+    let left: Vec<String> = std::fs::read_dir(stages.join("mill"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != ".comminute-output" && !n.starts_with(".comminute-tmp-"))
+        .collect();
     assert!(
-        !stages.join("mill").exists(),
-        "a killed mill stage left outputs"
+        left.is_empty(),
+        "a killed mill stage left outputs: {left:?}"
     );
     // The rerun computes the mill, leaves no temporary directories and ends with a report.
     let v = json(&comminute(&[
@@ -479,8 +498,14 @@ fn run_killed_in_the_mill_resumes_there() {
     let leftovers: Vec<String> = std::fs::read_dir(&stages)
         .unwrap()
         .flatten()
+        .flat_map(|stage| {
+            std::fs::read_dir(stage.path())
+                .into_iter()
+                .flatten()
+                .flatten()
+        })
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-"))
+        .filter(|n| n.contains("tmp-"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);

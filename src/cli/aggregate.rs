@@ -120,6 +120,11 @@ struct Target {
     seed: u64,
 }
 
+/// Most aggregates one run generates (each is a file).
+const MAX_AGGREGATES: f64 = 1e6;
+/// Primaries placed per second assumed for the cost estimates (one fast core).
+const PRIMARIES_PER_S: f64 = 2e5;
+
 /// Runs `comminute aggregate`.
 pub fn run(args: AggregateArgs, out: Output) -> Result<()> {
     let t0 = Instant::now();
@@ -139,15 +144,34 @@ pub fn run(args: AggregateArgs, out: Output) -> Result<()> {
         })
         .collect();
     for p in &params {
+        p.validate()?;
         if p.n < 3 {
             return Err(Error::input(format!(
-                "-n {}: one or two primaries cannot follow N = kf (Rg/a)^Df (their Rg is fixed \
+                "-n = {}: one or two primaries cannot follow N = kf (Rg/a)^Df (their Rg is fixed \
                  by their size: 0 for one, the half distance for two); give -n 3 or more",
                 p.n
             )));
         }
-        p.validate()?;
     }
+    let aggregates = args.count as f64 * params.len() as f64;
+    if aggregates > MAX_AGGREGATES {
+        return Err(Error::input(format!(
+            "--count {}: {aggregates:e} aggregates, more than the {MAX_AGGREGATES:e} one run \
+             writes (a file each); split the ensemble into several runs",
+            args.count
+        )));
+    }
+    let primaries: f64 = params.iter().map(|p| p.n as f64 * args.count as f64).sum();
+    crate::cost::check(
+        &crate::cost::Estimate {
+            what: format!("{aggregates} aggregates of {primaries:e} primaries in all"),
+            seconds: primaries / PRIMARIES_PER_S,
+            bytes: 0.0,
+        },
+        "--count, -n",
+        out.yes,
+        out,
+    )?;
     let jobs: Vec<(usize, FractalParams)> = params
         .iter()
         .flat_map(|p| std::iter::repeat_n(*p, args.count))

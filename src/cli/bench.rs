@@ -37,7 +37,7 @@ pub enum BenchKind {
     /// DEM: the LIGGGHTS plate case run in full, outcome and speed beside LIGGGHTS's.
     Dem {
         /// Reference case folder (params.json, atoms.in, results.json).
-        #[arg(long, default_value = "../shared/reference/liggghts/c3_compact_plates")]
+        #[arg(long, default_value = "data/reference/liggghts/c3_compact_plates")]
         case: std::path::PathBuf,
         /// Steps to run (default: the reference's).
         #[arg(long)]
@@ -65,7 +65,7 @@ pub enum BenchKind {
         /// Folder with the LIGGGHTS logs (log.fccN).
         #[arg(
             long,
-            default_value = "../shared/reference/liggghts/d_throughput_fcc_impact"
+            default_value = "data/reference/liggghts/d_throughput_fcc_impact"
         )]
         reference: std::path::PathBuf,
     },

@@ -187,9 +187,30 @@ pub fn run(args: CaptureArgs, out: Output) -> Result<()> {
     }
 }
 
+/// Monte Carlo samples of the capture model per second assumed for the cost estimates (one
+/// fast core; a sample is one trajectory of the aggregate in the squeeze flow).
+const SAMPLES_PER_S: f64 = 2e4;
+
+/// Refuses a capture run of `samples` samples in each of `cases` cases beyond the bounds of
+/// [`crate::cost`].
+fn check_cost(samples: usize, cases: usize, out: Output) -> Result<()> {
+    let total = samples as f64 * cases as f64;
+    crate::cost::check(
+        &crate::cost::Estimate {
+            what: format!("{cases} capture case(s) x {samples} samples"),
+            seconds: total / SAMPLES_PER_S,
+            bytes: 0.0,
+        },
+        "--samples",
+        out.yes,
+        out,
+    )
+}
+
 fn run_case(a: &CaseArgs, out: Output) -> Result<()> {
     let t0 = Instant::now();
     let case = a.case();
+    check_cost(a.samples, 1, out)?;
     let e = capture::estimate_with(&case, a.samples, a.seed, &a.settings())?;
     let wall = t0.elapsed().as_secs_f64();
     out.say(format!(
@@ -253,6 +274,7 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
     for c in &cases {
         c.validate()?;
     }
+    check_cost(s.case.samples, cases.len(), out)?;
     if let Some(p) = &s.plot {
         if p.extension().and_then(|e| e.to_str()) != Some("svg") {
             return Err(Error::input(format!(

@@ -347,6 +347,38 @@ fn preflight(
     )
 }
 
+/// Refuses a run whose record holds a number that is not finite, naming the run, the first
+/// sample (time) where it appeared and the quantity.
+fn check_finite_run(k: usize, run: &FractureRun) -> Result<()> {
+    let bad = |what: &str, at: String| {
+        Err(Error::input(format!(
+            "run {k}: the {what} is not finite {at}; the run is unstable (lower --dt-fraction or \
+             --velocity, or check the aggregate for overlapping primaries)"
+        )))
+    };
+    for s in &run.series {
+        for (what, v) in [
+            ("closure", s.closure_m),
+            ("wall force", s.force_n),
+            ("closing velocity", s.closing_velocity_m_s),
+        ] {
+            if !v.is_finite() {
+                return bad(what, format!("at t = {:e} s", s.t_s));
+            }
+        }
+    }
+    for (what, v) in [
+        ("absorbed energy", run.energy_absorbed_j),
+        ("energy residual", run.energy_residual),
+        ("largest fragment fraction", run.largest_fragment_fraction),
+    ] {
+        if !v.is_finite() {
+            return bad(what, format!("at the end (step {})", run.steps));
+        }
+    }
+    Ok(())
+}
+
 /// Bonds, time step (s), gap (m), height (m), closing speed (m/s) and smallest radius (m) of a
 /// stressing scene.
 fn scene_facts<B: crate::dem::bond::BondLaw>(
@@ -389,6 +421,9 @@ pub fn run(a: FractureArgs, out: Output) -> Result<()> {
         })
         .collect::<Result<_>>()?;
     pb.finish_and_clear();
+    for (k, run) in runs.iter().enumerate() {
+        check_finite_run(k, run)?;
+    }
     let mut table = String::from(
         "run,stress_energy_j,energy_absorbed_j,bonds_initial,broken_sigma,broken_tau,fragments,largest_fragment_fraction,broken,energy_residual,steps,dt_s\n",
     );

@@ -170,6 +170,9 @@ fn export_one(a: ExportArgs, out: Output) -> Result<()> {
 }
 
 fn compare_one(a: CompareArgs, out: Output) -> Result<()> {
+    if let Some(dir) = &a.out {
+        crate::io::atomic::check_not_input(dir, &[&a.reference, &a.ours])?;
+    }
     let c = crate::liggghts::compare::compare(&a.reference, &a.ours)?;
     let opt = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());
     let rows = [

@@ -63,7 +63,15 @@ pub fn run(a: MillArgs, out: Output) -> Result<()> {
     if a.checkpoint_every > 0.0 {
         crate::io::checkpoint::catch_stop_signals();
     }
-    let (s, ck) = run_checkpointed(&scene, &scene_text, &a.out, &opts, &mc)?;
+    // Errors of the scene's content name the scene file.
+    let named = a.scene.display().to_string();
+    let (s, ck) =
+        run_checkpointed(&scene, &scene_text, &a.out, &opts, &mc).map_err(|e| match e {
+            crate::Error::Input(m) if !m.contains(&named) && !m.starts_with("--") => {
+                crate::Error::Input(format!("{named}: {m}"))
+            }
+            e => e,
+        })?;
     let ck_line = {
         let mut t = String::new();
         if let Some(r) = ck.resumed_from_step {

@@ -153,6 +153,13 @@ pub fn run(args: PbeArgs, out: Output) -> Result<()> {
         ..Settings::default()
     };
     let run = simulate(&grid, &rate, &breakage, scheme, &n0, &args.times, settings)?;
+    for (t, n) in args.times.iter().zip(&run.states) {
+        if let Some(i) = n.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Internal(format!(
+                "pbe: the number in class {i} is not finite at t = {t} s"
+            )));
+        }
+    }
     let mass0 = grid.moments01(&n0).1;
     let binary = breakage == kernels::PowerSumBreakage::binary_uniform();
     let records: Vec<TimeRecord> = args

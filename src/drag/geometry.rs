@@ -4,6 +4,9 @@
 //! `x + nx (y + ny z)`. A cell is solid when its centre lies inside a sphere (periodic minimum
 //! image), so with halfway bounce-back the wall sits half a cell outside the last solid centre.
 
+/// Memory of one lattice cell at the least (bytes): 19 f32 populations, the owner and kind masks.
+const BYTES_PER_CELL_MIN: f64 = 19.0 * 4.0 + 5.0;
+
 /// A periodic box of `nx * ny * nz` cells.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Dims {
@@ -28,6 +31,26 @@ impl Dims {
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.nx * self.ny * self.nz
+    }
+
+    /// Refuses a lattice whose populations (19 f32 per cell, the least any precision stores) and
+    /// cell masks would not fit in this machine's memory, before anything is allocated.
+    pub fn check_memory(&self) -> crate::Result<()> {
+        let cells = self.nx as f64 * self.ny as f64 * self.nz as f64;
+        let bytes = cells * BYTES_PER_CELL_MIN;
+        let mem = crate::cost::machine_memory_bytes().unwrap_or(f64::INFINITY);
+        if cells >= 1e6 && bytes > mem {
+            return Err(crate::Error::input(format!(
+                "--box / --resolution: a lattice of {}x{}x{} = {cells:.3e} cells needs at least {} \
+                 of memory, more than this machine has ({}); use a smaller box or resolution",
+                self.nx,
+                self.ny,
+                self.nz,
+                crate::cost::human_bytes(bytes),
+                crate::cost::human_bytes(mem)
+            )));
+        }
+        Ok(())
     }
 
     /// Linear index of cell `(x, y, z)`.

@@ -111,6 +111,7 @@ pub fn sphere_array(phi: f64, resolution: f64, p: &RunParams) -> Result<SphereAr
     let a = l as f64 / ratio;
     let c = (l as f64 - 1.0) / 2.0;
     let dims = Dims::cube(l);
+    dims.check_memory()?;
     let spheres = [Sphere {
         centre: [c; 3],
         radius: a,
@@ -161,6 +162,7 @@ pub fn single_sphere(radius: f64, box_cells: usize, p: &RunParams) -> Result<Sin
     }
     let c = (box_cells as f64 - 1.0) / 2.0;
     let dims = Dims::cube(box_cells);
+    dims.check_memory()?;
     let (r_box, run) = drive(
         dims,
         &[Sphere {
@@ -237,6 +239,7 @@ pub fn doublet(
     let c = (l as f64 - 1.0) / 2.0;
     let h = (1.0 + gap / 2.0) * a;
     let dims = Dims::cube(l);
+    dims.check_memory()?;
     let spheres = [
         Sphere {
             centre: [c - h, c, c],
@@ -342,6 +345,7 @@ pub fn aggregate_lbm(
         })
         .collect();
     let dims = Dims::cube(l);
+    dims.check_memory()?;
     let (solid, walls) = scene(dims, &spheres, p);
     let solid_cells = count_solid(&solid);
     if solid_cells == 0 {

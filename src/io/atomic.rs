@@ -285,7 +285,7 @@ fn remove_entry(p: &Path) -> std::io::Result<()> {
 /// An output directory whose new contents are assembled in a temporary directory inside it and
 /// moved into place by [`AtomicDir::commit`] (see the module documentation for the rules).
 /// Dropped without commit, it removes the temporary directory, and the output directory itself
-/// when it was created for this run and holds nothing else.
+/// when it was created for this run and holds nothing but the marker.
 #[derive(Debug)]
 pub struct AtomicDir {
     target: PathBuf,
@@ -401,7 +401,7 @@ impl Drop for AtomicDir {
             return;
         }
         let _ = fs::remove_dir_all(&self.tmp);
-        if self.created && self.owned.is_empty() {
+        if self.created {
             let only_marker = fs::read_dir(&self.target)
                 .map(|it| {
                     it.flatten()

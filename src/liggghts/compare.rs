@@ -75,6 +75,17 @@ fn columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(k, l)| {
             let c: Vec<&str> = l.split(',').collect();
+            if c.len() != header.len() {
+                return Err(parse_err(
+                    path,
+                    k + 2,
+                    &format!(
+                        "{} fields where the header has {}: the file is truncated or malformed",
+                        c.len(),
+                        header.len()
+                    ),
+                ));
+            }
             idx.iter()
                 .zip(names)
                 .map(|(&i, n)| {
@@ -132,6 +143,19 @@ pub fn read_liggghts(dir: &Path) -> Result<LiggghtsRun> {
     if dir.join("broken_bonds_vs_time.csv").exists() {
         let file = dir.join("broken_bonds_vs_time.csv");
         let breaks = breaks(&file, "atom_i", "atom_j")?;
+        let results: serde_json::Value = serde_json::from_str(&read(&dir.join("results.json"))?)
+            .map_err(|e| Error::input(format!("{}: {e}", dir.join("results.json").display())))?;
+        if let Some(total) = results["broken_total"].as_u64() {
+            if total != breaks.len() as u64 {
+                return Err(Error::input(format!(
+                    "{}: {} breaks listed, but {} says broken_total = {total}: the file is \
+                     truncated or from another run",
+                    file.display(),
+                    breaks.len(),
+                    dir.join("results.json").display()
+                )));
+            }
+        }
         let first = columns(&file, &["closure_m"])?.first().map(|r| r[0]);
         let force = columns(
             &dir.join("force_vs_displacement.csv"),
@@ -140,8 +164,6 @@ pub fn read_liggghts(dir: &Path) -> Result<LiggghtsRun> {
         .into_iter()
         .map(|r| (r[0], r[1]))
         .collect();
-        let results: serde_json::Value = serde_json::from_str(&read(&dir.join("results.json"))?)
-            .map_err(|e| Error::input(format!("{}: {e}", dir.join("results.json").display())))?;
         return Ok(LiggghtsRun {
             breaks,
             first_break_closure_m: first,

@@ -818,7 +818,7 @@ impl Interp<'_> {
                     .map(|r| (r.1 - r.0 + 1) as f64)
                     .product::<f64>()
                     * lat.basis.len() as f64;
-                if !(sites <= MAX_ATOMS) {
+                if sites.is_nan() || sites > MAX_ATOMS {
                     return Err(self.err(format!(
                         "create_atoms region {}: {sites:.3e} lattice sites, more atoms than the \
                          {MAX_ATOMS:e} a script may create; use a larger lattice spacing or a \

@@ -650,7 +650,7 @@ const BYTES_PER_BEAD: f64 = 2e3;
 /// larger than [`MAX_BEADS`] or than this machine's memory holds.
 fn bead_count_fits(count: f64, d: f64, vfree: f64) -> Result<()> {
     let mem = crate::cost::machine_memory_bytes().unwrap_or(f64::INFINITY);
-    if !(count <= MAX_BEADS && count * BYTES_PER_BEAD <= mem) {
+    if count.is_nan() || count > MAX_BEADS || count * BYTES_PER_BEAD > mem {
         return Err(Error::input(format!(
             "beads.diameter_m = {d:e} in a free volume of {vfree:.3e} m^3 gives {count:.3e} beads \
              ({} of memory); at most {MAX_BEADS:e} beads and this machine's {} are possible: \
@@ -704,11 +704,16 @@ fn run_built(
     }
     let l = &scene.logging;
     let nc = l.sample_every.max(1) as u64;
-    let mut n_spin = crate::cost::steps((t_spin / dt).round(), "time.spinup_s / time.dt_s")?;
+    let (spin_label, meas_label) = if opts.duration_s.is_some() {
+        ("--duration", "--duration")
+    } else {
+        ("time.spinup_s / time.dt_s", "time.measure_s / time.dt_s")
+    };
+    let mut n_spin = crate::cost::steps((t_spin / dt).round(), spin_label)?;
     if l.sample_every > 0 {
         n_spin -= n_spin % nc;
     }
-    let n_meas = crate::cost::steps((t_meas / dt).round(), "time.measure_s / time.dt_s")?.max(1);
+    let n_meas = crate::cost::steps((t_meas / dt).round(), meas_label)?.max(1);
     let n_total = n_spin + n_meas;
     crate::cost::check(
         &crate::cost::Estimate::dem(
@@ -1243,6 +1248,19 @@ fn run_built(
         timing_s: sim.timing,
         reference,
     };
+    for (what, v) in [
+        ("mean kinetic energy", summary.mean_kinetic_energy_j),
+        ("stirrer torque", summary.stirrer_torque_nm),
+        ("chamber torque", summary.chamber_torque_nm),
+        ("largest bead speed", summary.max_bead_speed_m_s),
+    ] {
+        if !v.is_finite() {
+            return Err(Error::input(format!(
+                "the {what} is not finite after {} steps: the run is unstable (lower time.dt_s)",
+                summary.steps
+            )));
+        }
+    }
     let js = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Internal(format!("summary: {e}")))?;
     dir.write("summary.json", js.as_bytes())?;

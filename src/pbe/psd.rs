@@ -58,7 +58,10 @@ impl Initial {
     /// (a path to an existing file also works without the prefix).
     pub fn parse(spec: &str) -> Result<Self> {
         if let Some(path) = spec.strip_prefix("csv:") {
-            return read_csv(Path::new(path));
+            return read_csv(Path::new(path)).map_err(|e| match e {
+                Error::Io { .. } => Error::input(format!("--initial {spec}: {e}")),
+                e => e,
+            });
         }
         if Path::new(spec).is_file() {
             return read_csv(Path::new(spec));

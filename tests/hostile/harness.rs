@@ -27,6 +27,8 @@ pub struct Case {
     pub stdout_file: Option<PathBuf>,
     /// Commands run first (each must succeed), whose outputs count as pre-existing files.
     pub pre: Vec<Vec<String>>,
+    /// Files written after the `pre` commands (a file the user adds to an output folder).
+    pub late: Vec<(String, Vec<u8>)>,
 }
 
 impl Case {
@@ -40,7 +42,15 @@ impl Case {
             needles: needles.iter().map(|s| s.to_string()).collect(),
             stdout_file: None,
             pre: Vec::new(),
+            late: Vec::new(),
         }
+    }
+
+    /// The same case with `path` written after the `pre` commands.
+    pub fn then_file(mut self, path: &str, bytes: &str) -> Self {
+        self.late
+            .push((path.to_string(), bytes.as_bytes().to_vec()));
+        self
     }
 
     /// The same case after `args` ran successfully in its directory.
@@ -120,6 +130,26 @@ fn snapshot(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     m
 }
 
+/// True when `rel` (relative to the case directory) is an entry that comminute's marker of an
+/// enclosing output directory listed before the command ran (or a marker itself): comminute may
+/// replace its own outputs.
+fn owned_by_comminute(before: &BTreeMap<PathBuf, Vec<u8>>, rel: &Path) -> bool {
+    let comps: Vec<_> = rel.components().collect();
+    if rel.file_name().is_some_and(|n| n == ".comminute-output") {
+        return true;
+    }
+    for k in 0..comps.len().saturating_sub(1) {
+        let dir: PathBuf = comps[..=k].iter().collect();
+        let next = comps[k + 1].as_os_str().to_string_lossy().into_owned();
+        if let Some(bytes) = before.get(&dir.join(".comminute-output")) {
+            if String::from_utf8_lossy(bytes).contains(&format!("\"{next}\"")) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
 /// Runs `case` and judges it.
 pub fn run(case: &Case) -> Outcome {
     let dir = tempfile::tempdir().expect("temporary directory");
@@ -147,6 +177,9 @@ pub fn run(case: &Case) -> Outcome {
                 ),
             };
         }
+    }
+    for (rel, bytes) in &case.late {
+        std::fs::write(dir.path().join(rel), bytes).expect("late case file");
     }
     let before = snapshot(dir.path());
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_comminute"));
@@ -192,7 +225,7 @@ pub fn run(case: &Case) -> Outcome {
     };
     let after = snapshot(dir.path());
     for (p, bytes) in &before {
-        if after.get(p) != Some(bytes) {
+        if after.get(p) != Some(bytes) && !owned_by_comminute(&before, p) {
             return judge(
                 Verdict::DataLoss,
                 format!("{} changed or removed; stderr: {stderr}", p.display()),

@@ -59,7 +59,7 @@ fn output_directories_never_delete() {
         ("pbe", PBE.to_vec()),
         (
             "pbe csv",
-            with(&PBE[..6], &["--initial", "csv:psd.csv", "--times", "1"]),
+            with(&PBE[..5], &["--initial", "csv:psd.csv", "--times", "1"]),
         ),
         ("mill", vec!["mill", "mill.toml"]),
         ("liggghts run", vec!["liggghts", "run", "case/in.liggghts"]),
@@ -118,7 +118,7 @@ fn output_directories_never_delete() {
         ),
         (
             "pbe csv",
-            with(&PBE[..6], &["--initial", "csv:in/psd.csv", "--times", "1"]),
+            with(&PBE[..5], &["--initial", "csv:in/psd.csv", "--times", "1"]),
             "in",
             "in/psd.csv",
         ),
@@ -139,13 +139,28 @@ fn output_directories_never_delete() {
     // A rerun into comminute's own directory keeps the user's file beside the outputs.
     cases.push(
         Case::refused(
-            "aggregate: rerun keeps a file the user added",
+            "aggregate: rerun replaces its outputs and keeps a file the user added",
             base(),
-            &with(AGGREGATE, &["--out", "user/../o"]),
+            &with(AGGREGATE, &["--out", "user/../o", "--count", "1"]),
             &[],
         )
-        .after(&with(AGGREGATE, &["--out", "o"]))
+        .after(&with(AGGREGATE, &["--out", "o", "--count", "2"]))
+        .then_file("o/notes.txt", "the user's notes beside the outputs")
         .code(0),
+    );
+    cases.push(
+        Case::refused(
+            "aggregate: a new output never overwrites a user file of the same name",
+            base(),
+            &with(AGGREGATE, &["--out", "o"]),
+            &["not comminute's"],
+        )
+        .after(&with(AGGREGATE, &["--out", "o"]))
+        .then_file("o/stray.csv", "x")
+        .then_file(
+            "o/.comminute-output",
+            "{\"written_by\": \"comminute\", \"entries\": []}",
+        ),
     );
     cases.push(
         Case::refused(
@@ -223,17 +238,24 @@ fn flags_out_of_range() {
         ("--poisson", "0.6", "--poisson"),
         ("--restitution", "0", "--restitution"),
         ("--restitution", "1.5", "--restitution"),
-        ("--friction", "-1", "--friction"),
+        ("--friction=", "-1", "--friction"),
         ("--dt-fraction", "0", "--dt-fraction"),
         ("--dt-fraction", "2", "--dt-fraction"),
         ("--bead-diameter", "0", "--bead-diameter"),
         ("--bond-factor", "0.5", "--bond-factor"),
         ("--max-closure", "0", "--max-closure"),
-        ("--sigma", "-5", "--sigma"),
+        ("--sigma=", "-5", "--sigma"),
         ("--runs", "1000000000", "--runs"),
     ] {
-        let mut a = FRACTURE.to_vec();
-        a.extend([f, v, "--out", "o"]);
+        let mut a: Vec<String> = FRACTURE.iter().map(|s| s.to_string()).collect();
+        if let Some(flag_eq) = f.strip_suffix('=') {
+            // A negative value is given as --flag=-1 (as a separate word it reads as a flag).
+            a.push(format!("{flag_eq}={v}"));
+        } else {
+            a.extend([f.to_string(), v.to_string()]);
+        }
+        a.extend(["--out".to_string(), "o".to_string()]);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
         flag(&format!("fracture {f} {v}"), a, &[needle]);
     }
     flag(
@@ -268,6 +290,7 @@ fn flags_out_of_range() {
         ("--breakage", "bogus"),
         ("--initial", "bogus"),
         ("--initial", "csv:none.csv"),
+        ("--initial", "lognormal:x50=-1,sigma=1"),
         ("--classes", "0"),
     ] {
         let mut a: Vec<&str> = PBE.to_vec();
@@ -282,13 +305,18 @@ fn flags_out_of_range() {
         ("--resolution", "0"),
         ("--box", "1000000"),
         ("--tau", "0.5"),
-        ("--phi", "0.9"),
-        ("--viscosity", "-1"),
+        ("--viscosity=", "-1"),
     ] {
+        let arg = format!("{f}{v}");
+        let a = if f.ends_with('=') {
+            vec!["drag", "--sphere", arg.as_str()]
+        } else {
+            vec!["drag", "--sphere", f, v]
+        };
         flag(
             &format!("drag --sphere {f} {v}"),
-            vec!["drag", "--sphere", f, v],
-            &[f],
+            a,
+            &[f.trim_end_matches('=')],
         );
     }
     flag(
@@ -298,13 +326,19 @@ fn flags_out_of_range() {
     );
     for (f, v) in [
         ("--velocity", "0"),
-        ("--size", "-1"),
+        ("--size=-1", ""),
         ("--df", "4"),
         ("--viscosity", "0"),
         ("--samples", "0"),
         ("--bead-diameter", "nan"),
     ] {
-        flag(&format!("capture {f} {v}"), vec!["capture", f, v], &[f]);
+        let a = if v.is_empty() {
+            vec!["capture", f]
+        } else {
+            vec!["capture", f, v]
+        };
+        let needle = f.split('=').next().unwrap_or(f);
+        flag(&format!("capture {f} {v}"), a, &[needle]);
     }
     flag(
         "capture sweep --velocities empty value",
@@ -320,7 +354,7 @@ fn flags_out_of_range() {
             vec!["mill", "--tip-speed", "nan", "mill.toml"],
             "--tip-speed",
         ),
-        (vec!["mill", "mill.toml", "--duration", "-1"], "--duration"),
+        (vec!["mill", "mill.toml", "--duration=-1"], "--duration"),
         (vec!["mill", "mill.toml", "--max-steps", "0"], "--max-steps"),
         (
             vec!["liggghts", "run", "case/in.liggghts", "--every", "0"],
@@ -342,7 +376,7 @@ fn flags_out_of_range() {
             ],
             "--shard",
         ),
-        (vec!["tables", "merge", "--out", "t"], "shard"),
+        (vec!["tables", "merge", "--out", "t"], "required"),
         (vec!["tables", "show", "nowhere"], "nowhere"),
         (vec!["run", "none.toml"], "none.toml"),
         (vec!["bench", "pbe", "--classes", "0"], "--classes"),
@@ -351,7 +385,7 @@ fn flags_out_of_range() {
         if a.len() == 3 && a[2] == "aggregate" {
             a.extend(["--df", "1.8", "--kf", "1.3", "-n", "10", "--out", "o"]);
         }
-        flag(&format!("{}", args.join(" ")), a, &[needle]);
+        flag(&args.join(" "), a, &[needle]);
     }
     run_all("flags", cases);
 }
@@ -407,12 +441,12 @@ fn malformed_files() {
     }
     // PSD starts of the PBE.
     let pbe_csv = |csv: &str| Files::none().with("p.csv", csv);
-    let pbe = with(&PBE[..6], &["--initial", "csv:p.csv", "--times", "1"]);
+    let pbe = with(&PBE[..5], &["--initial", "csv:p.csv", "--times", "1"]);
     for (name, csv, needles) in [
         (
-            "swapped columns",
-            "mass_fraction,size_um\n0.2,1\n0.5,2\n0.3,4\n",
-            vec!["p.csv", "size_um"],
+            "columns named in another order and a third, unknown one",
+            "mass_fraction,size_um,sieve\n0.2,1,a\n0.5,2,b\n0.3,4,c\n",
+            vec!["p.csv", "line 1", "size_um"],
         ),
         (
             "no header",
@@ -448,6 +482,15 @@ fn malformed_files() {
             &needles,
         ));
     }
+    cases.push(
+        Case::refused(
+            "PSD CSV: columns in the other order are read by their names",
+            pbe_csv("mass_fraction,size_um\n0.2,1\n0.5,2\n0.3,4\n"),
+            &pbe,
+            &[],
+        )
+        .code(0),
+    );
     // Mill scenes.
     let millc = |text: String| Files::none().with("m.toml", text);
     let millcmd = ["mill", "m.toml", "--out", "o"];
@@ -522,12 +565,12 @@ fn malformed_files() {
         (
             "unknown command",
             script(far, "1e-8", "10", "frobnicate all"),
-            vec!["in.liggghts", "line", "frobnicate"],
+            vec!["in.liggghts:36", "frobnicate"],
         ),
         (
             "missing argument",
             script(far, "1e-8", "10", "velocity a1 set"),
-            vec!["in.liggghts", "line"],
+            vec!["in.liggghts:36", "velocity"],
         ),
         (
             "undefined variable",
@@ -540,9 +583,9 @@ fn malformed_files() {
             vec!["in.liggghts", "nogroup"],
         ),
         (
-            "include of itself",
+            "include of itself (the whole script again)",
             script(far, "1e-8", "10", "include in.liggghts"),
-            vec!["in.liggghts", "include"],
+            vec!["in.liggghts:"],
         ),
         (
             "include missing",
@@ -552,7 +595,7 @@ fn malformed_files() {
         (
             "endless jump",
             script(far, "1e-8", "10", "label loop\njump SELF loop"),
-            vec!["in.liggghts", "line"],
+            vec!["in.liggghts:36"],
         ),
         (
             "coincident atoms",
@@ -626,6 +669,12 @@ fn malformed_files() {
         &["w.stl"],
     ));
     cases.push(Case::refused(
+        "LIGGGHTS script: an include that includes itself",
+        sc(script(far, "1e-8", "10", "include a.in")).with("s/a.in", "include a.in\n"),
+        &run,
+        &["a.in", "include"],
+    ));
+    cases.push(Case::refused(
         "LIGGGHTS script: the script is a directory",
         Files::none().with("d/x", ""),
         &["liggghts", "run", "d", "--out", "o"],
@@ -634,13 +683,29 @@ fn malformed_files() {
     // The reference comparison with a truncated reference.
     cases.push(
         Case::refused(
+            "liggghts compare: reference CSV complete but fewer breaks than results.json",
+            base()
+                .with(
+                    "ref/broken_bonds_vs_time.csv",
+                    "step,t_s,closure_m,atom_i,atom_j,mode,sigma_Pa,tau_Pa,n_broken_cumulative\n\
+                     71058,7.1e-04,1.4e-04,62,131,nstress,5.0e+06,5.9e+05,1\n",
+                )
+                .with("ref/results.json", "{\"broken_total\": 278}"),
+            &["liggghts", "compare", "ref", "ours"],
+            &["broken_total = 278"],
+        )
+        .after(&["liggghts", "run", "case/in.liggghts", "--out", "ours"]),
+    );
+    cases.push(
+        Case::refused(
             "liggghts compare: truncated reference CSV",
             base()
                 .with(
                     "ref/broken_bonds_vs_time.csv",
-                    "step,time,closure,atom1,atom2,criterion,sigma,tau\n10,1e-7,0,1,2,sig",
+                    "step,t_s,closure_m,atom_i,atom_j,mode,sigma_Pa,tau_Pa,n_broken_cumulative\n\
+                     71058,7.1e-04,1.4e-04,62,131,nstress,5.0e+06,5.9e+05,1\n74125,7.4e-04,1.4",
                 )
-                .with("ref/results.json", "{\"bonds_broken\": 278}"),
+                .with("ref/results.json", "{\"broken_total\": 278}"),
             &["liggghts", "compare", "ref", "ours"],
             &["broken_bonds_vs_time.csv"],
         )
