@@ -179,7 +179,11 @@ pub fn run(case: &Case) -> Outcome {
         }
     }
     for (rel, bytes) in &case.late {
-        std::fs::write(dir.path().join(rel), bytes).expect("late case file");
+        let p = dir.path().join(rel);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent).expect("case directory");
+        }
+        std::fs::write(&p, bytes).expect("late case file");
     }
     let before = snapshot(dir.path());
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_comminute"));

@@ -668,6 +668,32 @@ fn malformed_files() {
         &run,
         &["w.stl"],
     ));
+    // A copied case resumed from the original's checkpoint, with a changed included file.
+    let inc = script("include atoms.in", "1e-8", "1000", "");
+    cases.push(
+        Case::refused(
+            "LIGGGHTS --resume of a copied case whose included file changed",
+            Files::none()
+                .with("s/in.liggghts", &inc)
+                .with("s/atoms.in", TWO_ATOMS),
+            &["liggghts", "run", "c/in.liggghts", "--out", "o", "--resume"],
+            &["c/atoms.in", "changed"],
+        )
+        .after(&[
+            "liggghts",
+            "run",
+            "s/in.liggghts",
+            "--out",
+            "o",
+            "--max-steps",
+            "500",
+        ])
+        .then_file("c/in.liggghts", &inc)
+        .then_file(
+            "c/atoms.in",
+            &TWO_ATOMS.replace("0.5e-3 0.0 0.0", "0.5e-3 1e-5 0.0"),
+        ),
+    );
     cases.push(Case::refused(
         "LIGGGHTS script: an include that includes itself",
         sc(script(far, "1e-8", "10", "include a.in")).with("s/a.in", "include a.in\n"),
