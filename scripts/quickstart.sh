@@ -17,6 +17,6 @@ fi
 start=$(date +%s)
 cargo build --release --bin comminute
 built=$(date +%s)
-./target/release/comminute run --out "$out"
+"${CARGO_TARGET_DIR:-target}/release/comminute" run --out "$out"
 done=$(date +%s)
 echo "quickstart: build $((built - start)) s, run $((done - built)) s; open $out/report.html" >&2
