@@ -3,6 +3,12 @@
 //! delimiters inserted) must be read or refused with an error, never panic. The case count is
 //! fixed so the run is bounded (`PROPTEST_CASES` raises it for a longer hunt).
 
+// The hostile suite's valid inputs (an aggregate, a PSD, a bonded LIGGGHTS script) are the
+// seeds of the mutations.
+#[allow(dead_code)]
+#[path = "hostile/fixtures.rs"]
+mod fixtures;
+
 use comminute::io::particles_csv::read_spheres;
 use comminute::liggghts::script::{run_script, RunOptions};
 use comminute::pbe::psd::read_csv;
@@ -174,12 +180,10 @@ proptest! {
     #[test]
     fn sphere_and_psd_csv_readers_never_panic(e in edits()) {
         let dir = tempfile::tempdir().unwrap();
-        let agg = "x,y,z,r\n0,0,0,2.5e-7\n5e-7,0,0,2.5e-7\n1e-6,0,0,2.5e-7\n1e-6,5e-7,0,2.5e-7\n";
         let p = dir.path().join("a.csv");
-        std::fs::write(&p, apply(agg.as_bytes(), &e)).unwrap();
+        std::fs::write(&p, apply(fixtures::AGG.as_bytes(), &e)).unwrap();
         let _ = read_spheres(&p);
-        let psd = "size_um,mass_fraction\n1,0.2\n2,0.5\n4,0.3\n";
-        std::fs::write(&p, apply(psd.as_bytes(), &e)).unwrap();
+        std::fs::write(&p, apply(fixtures::PSD.as_bytes(), &e)).unwrap();
         let _ = read_csv(&p);
     }
 
@@ -199,7 +203,7 @@ proptest! {
     fn liggghts_script_never_panics(e in edits()) {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("in.liggghts");
-        std::fs::write(&p, apply(SCRIPT.as_bytes(), &e)).unwrap();
+        std::fs::write(&p, apply(fixtures::good_script().as_bytes(), &e)).unwrap();
         let opts = RunOptions { max_steps: Some(40), sample_every: 10, yes: false };
         let _ = run_script(&p, opts, &indicatif::ProgressBar::hidden());
     }
@@ -257,40 +261,3 @@ fn stl(binary: bool) -> Vec<u8> {
         s.into_bytes()
     }
 }
-
-/// A small bonded LIGGGHTS script (two spheres pulled apart) to mutate.
-const SCRIPT: &str = "variable R equal 0.5e-3
-variable d equal 2*${R}
-atom_style hybrid granular bond/gran n_bondtypes 1 bonds_per_atom 6 disableNormalContact 1
-hard_particles yes
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-region reg block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
-create_box 1 reg
-neighbor 0.2e-3 bin
-neigh_modify delay 0
-fix m1 all property/global youngsModulus peratomtype 1.0e9
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style gran model hertz tangential history
-pair_coeff * *
-bond_style gran
-bond_coeff 1 1.0 0.0 1.0e9 4.0e8 1 0.5 1 1.0e6 1.0e6
-create_atoms 1 single -0.5e-3 0.0 0.0 units box
-create_atoms 1 single 0.5e-3 0.0 0.0 units box
-set group all density 2500 diameter ${d}
-group a1 id 1
-group a2 id 2
-timestep 1e-8
-fix integr all nve/sphere
-fix bondcr all bond/create/gran 1 1 1 1.001 1 6 doNorm yes
-run 1
-fix_modify bondcr every 0
-velocity a1 set -1e-3 0.0 0.0
-velocity a2 set 1e-3 0.0 0.0
-run 30
-";
