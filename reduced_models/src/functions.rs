@@ -77,6 +77,53 @@ fn extra_f64(t: &Table, key: &str) -> Result<f64, TableError> {
         })
 }
 
+/// Rounding allowed in a cumulative mass fraction read from a table.
+const CUM_TOL: f64 = 1e-9;
+
+/// Calls `f` with every multi-index of `shape` (last index fastest), stopping at its first error.
+fn for_each_node(
+    shape: &[usize],
+    mut f: impl FnMut(&[usize]) -> Result<(), TableError>,
+) -> Result<(), TableError> {
+    if shape.contains(&0) {
+        return Ok(());
+    }
+    let mut idx = vec![0usize; shape.len()];
+    loop {
+        f(&idx)?;
+        let mut k = shape.len();
+        loop {
+            if k == 0 {
+                return Ok(());
+            }
+            k -= 1;
+            idx[k] += 1;
+            if idx[k] < shape[k] {
+                break;
+            }
+            idx[k] = 0;
+        }
+    }
+}
+
+/// Refuses a probability column with a value that is not finite or outside [0, 1], naming the
+/// file, the column and the node.
+fn check_probabilities(table: &Table, file: &str, column: &str) -> Result<(), TableError> {
+    let c = table.column(column)?;
+    for_each_node(&table.shape(), |idx| {
+        let v = table.get(c, idx);
+        if (0.0..=1.0).contains(&v) {
+            Ok(())
+        } else {
+            Err(TableError::Format {
+                file: file.into(),
+                field: column.into(),
+                message: format!("node {idx:?}: {v} is not a probability in [0, 1]"),
+            })
+        }
+    })
+}
+
 /// Fracture probability `P_B(SE; N, Df, bond strength)` from the fitted curves: at each node of
 /// (bond strength, Df, N) the fitted CDF in stress energy, blended multilinearly between nodes.
 #[derive(Debug, Clone)]
@@ -98,6 +145,7 @@ impl FractureProbability {
 
     /// From a table with the fracture schema and a fit per (bond strength, Df, N) node.
     pub fn from_table(table: Table) -> Result<Self, TableError> {
+        check_probabilities(&table, "fracture.csv", "p_b")?;
         let shape = table.shape();
         let nodes = shape[0] * shape[1] * shape[2];
         let mut forms = vec![None; nodes];
@@ -249,11 +297,53 @@ pub struct FragmentDistribution {
 }
 
 impl FragmentDistribution {
-    /// Reads `DIR/fragments.{csv,json}`.
+    /// Reads `DIR/fragments.{csv,json}`; at every node with broken parents the cumulative mass
+    /// must be finite, within [0, 1], non-decreasing in xi and end at 1.
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        Ok(Self {
-            table: Table::read(dir, "fragments", &FRAGMENTS)?,
-        })
+        let table = Table::read(dir, "fragments", &FRAGMENTS)?;
+        let (c_cum, c_par) = (table.column("cum_mass")?, table.column("parents")?);
+        let shape = table.shape();
+        let bad = |idx: &[usize], message: String| TableError::Format {
+            file: "fragments.csv".into(),
+            field: "cum_mass".into(),
+            message: format!("node {idx:?}: {message}"),
+        };
+        for_each_node(&shape[..3], |node| {
+            let parents = table.get(c_par, &[node[0], node[1], node[2], 0]);
+            if !(parents.is_finite() && parents >= 0.0) {
+                return Err(TableError::Format {
+                    file: "fragments.csv".into(),
+                    field: "parents".into(),
+                    message: format!("node {node:?}: {parents} is not a count"),
+                });
+            }
+            if parents == 0.0 {
+                return Ok(());
+            }
+            let mut prev = 0.0;
+            for g in 0..shape[3] {
+                let idx = [node[0], node[1], node[2], g];
+                let v = table.get(c_cum, &idx);
+                if !(0.0..=1.0 + CUM_TOL).contains(&v) {
+                    return Err(bad(&idx, format!("{v} is not a mass fraction in [0, 1]")));
+                }
+                if v < prev - CUM_TOL {
+                    return Err(bad(
+                        &idx,
+                        format!("{v} after {prev}: the cumulative mass decreases"),
+                    ));
+                }
+                prev = v;
+            }
+            if (prev - 1.0).abs() > CUM_TOL {
+                return Err(bad(
+                    &[node[0], node[1], node[2], shape[3] - 1],
+                    format!("the cumulative mass ends at {prev}, not 1"),
+                ));
+            }
+            Ok(())
+        })?;
+        Ok(Self { table })
     }
 
     /// `(xi, B(xi))` on the table's xi axis at the given bond strength and Df, pooled over the
@@ -317,11 +407,11 @@ pub struct CaptureProbability {
 }
 
 impl CaptureProbability {
-    /// Reads `DIR/capture.{csv,json}`.
+    /// Reads `DIR/capture.{csv,json}` (every `p_s` finite in [0, 1]).
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        Ok(Self {
-            table: Table::read(dir, "capture", &CAPTURE)?,
-        })
+        let table = Table::read(dir, "capture", &CAPTURE)?;
+        check_probabilities(&table, "capture.csv", "p_s")?;
+        Ok(Self { table })
     }
 
     /// `P_S` for relative bead velocity `velocity_m_s`, bead diameter `bead_diameter_m`,

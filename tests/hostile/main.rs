@@ -737,6 +737,86 @@ fn malformed_files() {
         )
         .after(&["liggghts", "run", "case/in.liggghts", "--out", "ours"]),
     );
+    // Tables whose values are no probabilities or whose fragment distribution is no CDF.
+    let table_files = |edit: &dyn Fn(&str, String) -> String| {
+        let mut f = Files::none();
+        for name in ["fracture", "fragments", "capture", "drag"] {
+            for ext in ["csv", "json"] {
+                let file = format!("{name}.{ext}");
+                let text = std::fs::read_to_string(
+                    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                        .join("data/tables/default")
+                        .join(&file),
+                )
+                .expect("shipped table");
+                f = f.with(&format!("t/{file}"), edit(&file, text));
+            }
+        }
+        f
+    };
+    for (name, file, from, to, needles) in [
+        (
+            "fragment CDF ending at 0.5",
+            "fragments.csv",
+            "1e7,1.8e0,6.4e1,1e0,1e0,3.4e1",
+            "1e7,1.8e0,6.4e1,1e0,5e-1,3.4e1",
+            vec!["fragments.csv", "cum_mass", "0.5"],
+        ),
+        (
+            "NaN p_b",
+            "fracture.csv",
+            "1e7,1.8e0,6.4e1,2.9999999999999967e-15,2.415417097389563e-134,",
+            "1e7,1.8e0,6.4e1,2.9999999999999967e-15,NaN,",
+            vec!["fracture.csv", "p_b"],
+        ),
+        (
+            "p_s of 1.5",
+            "capture.csv",
+            "",
+            "",
+            vec!["capture.csv", "p_s"],
+        ),
+    ] {
+        let files = table_files(&|f: &str, text: String| {
+            if f != file {
+                return text;
+            }
+            if from.is_empty() {
+                // The p_s column of the second row set to 1.5.
+                let mut lines: Vec<String> = text.lines().map(String::from).collect();
+                let header: Vec<&str> = lines[0].split(',').collect();
+                let k = header.iter().position(|h| *h == "p_s").expect("p_s column");
+                let mut row: Vec<String> = lines[1].split(',').map(String::from).collect();
+                row[k] = "1.5".into();
+                lines[1] = row.join(",");
+                return lines.join("\n") + "\n";
+            }
+            assert!(text.contains(from), "{f}: fixture row missing");
+            text.replacen(from, to, 1)
+        });
+        cases.push(Case::refused(
+            &format!("table: {name}"),
+            files,
+            &["tables", "show", "t"],
+            &needles,
+        ));
+    }
+    cases.push(Case::refused(
+        "table: a decreasing fragment CDF",
+        table_files(&|f: &str, text: String| {
+            if f != "fragments.csv" {
+                return text;
+            }
+            // The second xi of the first node above the third.
+            let mut lines: Vec<String> = text.lines().map(String::from).collect();
+            let mut row: Vec<String> = lines[2].split(',').map(String::from).collect();
+            row[4] = "9e-1".into();
+            lines[2] = row.join(",");
+            lines.join("\n") + "\n"
+        }),
+        &["tables", "show", "t"],
+        &["fragments.csv", "decreases"],
+    ));
     // Tables configs.
     let tc = |text: String| Files::none().with("t.toml", text);
     for (name, text, needle) in [
