@@ -474,6 +474,15 @@ mod pbe_from_tables {
                 });
             }
         }
+        // The p_b column holds the fitted curves at the tabulated energies, as `tables build` writes it.
+        let c_pb = t.column("p_b").unwrap();
+        let energies = t.meta.axes[3].points.clone();
+        for f in t.meta.fits.clone() {
+            let form = reduced_models::BernoulliFit::form_of(&f).unwrap();
+            for (k, &e) in energies.iter().enumerate() {
+                t.set(c_pb, &[f.node[0], f.node[1], f.node[2], k], form.cdf(e));
+            }
+        }
         t.write(dir).unwrap();
         // Capture: P_S = 0.3 at 1 mm/s rising to 0.6 at 1 m/s (linear in ln v), any size.
         let mut c = Table::new(

@@ -257,6 +257,15 @@ fn fracture_probability_blends_the_fitted_curves() {
             note: None,
         });
     }
+    // The p_b column holds the fitted curves at the tabulated energies, as `tables build` writes it.
+    let c_pb = t.column("p_b").unwrap();
+    let energies = t.meta.axes[3].points.clone();
+    for f in t.meta.fits.clone() {
+        let form = reduced_models::BernoulliFit::form_of(&f).unwrap();
+        for (k, &e) in energies.iter().enumerate() {
+            t.set(c_pb, &[f.node[0], f.node[1], f.node[2], k], form.cdf(e));
+        }
+    }
     t.write(dir.path()).unwrap();
     let fp = FractureProbability::read(dir.path()).unwrap();
     let p = |e: f64, df: f64| fp.p_b(e, 64.0, df, 1e6, OutOfRange::Error).unwrap();
