@@ -11,12 +11,14 @@
 //!   fragment distribution, capture probability, drag correction, the mill's stress energies.
 #![warn(missing_docs)]
 
+pub mod compression;
 pub mod fit;
 pub mod functions;
 pub mod interp;
 pub mod optimize;
 pub mod table;
 
+pub use compression::{Compression, NodeCurves};
 pub use fit::{BernoulliFit, CdfForm, FragmentFit};
 pub use functions::{
     CaptureProbability, DragCorrection, FractureProbability, FragmentDistribution,

@@ -31,6 +31,8 @@ struct JsonSummary<'a> {
     report: String,
     stages: &'a [pipeline::StageLine],
     x50_um: &'a [pipeline::X50Line],
+    rate_share_outside_tables: f64,
+    mass_below_primary: Option<f64>,
     warnings: &'a [String],
 }
 
@@ -65,6 +67,10 @@ pub fn run(args: RunArgs, out: Output) -> Result<()> {
         ));
     }
     out.say(format!(
+        "breakage rate from outside the tables: {:.2} %",
+        100.0 * s.rate_share_outside_tables
+    ));
+    out.say(format!(
         "report: {} ({:.1} s)",
         s.report.display(),
         t0.elapsed().as_secs_f64()
@@ -74,6 +80,8 @@ pub fn run(args: RunArgs, out: Output) -> Result<()> {
         report: s.report.display().to_string(),
         stages: &s.stages,
         x50_um: &s.x50_um,
+        rate_share_outside_tables: s.rate_share_outside_tables,
+        mass_below_primary: s.mass_below_primary,
         warnings: &s.warnings,
     })
 }

@@ -583,3 +583,176 @@ fn finish<B: BondLaw>(
         series,
     }
 }
+
+/// The state of a compression run when the closure first reached a given strain.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrainSnapshot {
+    /// Compressive strain: closure over the aggregate's initial height (1).
+    pub strain: f64,
+    /// Work done by the plates on the aggregate up to this strain (J).
+    pub work_j: f64,
+    /// Bonds broken so far.
+    pub broken_bonds: usize,
+    /// Fragment masses over the aggregate mass, largest first (1).
+    pub fragment_mass_fractions: Vec<f64>,
+    /// Fragment sizes in primaries, largest first (same order as the masses).
+    pub fragment_primaries: Vec<usize>,
+    /// Largest fragment over the aggregate mass (1).
+    pub largest_fragment_fraction: f64,
+    /// The default verdict at this strain: largest fragment below [`BROKEN_BELOW`].
+    pub broken: bool,
+}
+
+/// A displacement-controlled compression: two plates close at a prescribed speed and the
+/// aggregate's state is recorded at each strain of a list (the mill regime: beads 1e6-1e10
+/// times heavier than an aggregate and 100-1000 times larger are flat plates that do not slow
+/// down over its height).
+#[derive(Debug, Clone, Serialize)]
+pub struct CompressionRun {
+    /// Height of the turned aggregate along the compression axis (m).
+    pub height_m: f64,
+    /// Closing speed of the plates (m/s).
+    pub speed_m_s: f64,
+    /// Bonds at the start.
+    pub bonds_initial: usize,
+    /// One snapshot per requested strain, in the order asked (ascending).
+    pub snapshots: Vec<StrainSnapshot>,
+    /// Largest strain reached (1): the run stops one smallest primary diameter before the
+    /// plates would meet; strains above it repeat the last state (a monolayer cannot be
+    /// compressed further without crushing primaries).
+    pub strain_reached: f64,
+    /// Relative residual of the energy budget at the end.
+    pub energy_residual: f64,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// Fragment mass fractions and sizes (largest first) of the current bonds.
+fn fragment_state<B: BondLaw>(sim: &Simulation<B>) -> (Vec<f64>, Vec<usize>) {
+    let n = sim.particles.len();
+    let (_, roots) = fragments(n, &sim.bonds);
+    let mut by_root: std::collections::BTreeMap<usize, (f64, usize)> = Default::default();
+    for (k, &root) in roots.iter().enumerate() {
+        let e = by_root.entry(root).or_insert((0.0, 0));
+        e.0 += sim.particles.mass[k];
+        e.1 += 1;
+    }
+    let total: f64 = sim.particles.mass.iter().sum();
+    let mut v: Vec<(f64, usize)> = by_root.into_values().collect();
+    v.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+    (
+        v.iter().map(|(m, _)| m / total).collect(),
+        v.iter().map(|(_, c)| *c).collect(),
+    )
+}
+
+/// Compresses the aggregate (`pos` m, `r` m) turned by `orientation` between two plates closing
+/// at `speed_m_s` and records its state at each of `strains` (ascending, in (0, 1)). The
+/// stressing of `cfg` is ignored (plates at the given speed are used); its material, bond,
+/// fluid and time step apply.
+pub fn compress(
+    pos: &[Vector3<f64>],
+    r: &[f64],
+    orientation: &UnitQuaternion<f64>,
+    cfg: &FractureConfig,
+    speed_m_s: f64,
+    strains: &[f64],
+) -> Result<CompressionRun> {
+    match cfg.bond {
+        BondChoice::Liggghts(law) => {
+            compress_with(law, pos, r, orientation, cfg, speed_m_s, strains)
+        }
+        BondChoice::Parallel(law) => {
+            compress_with(law, pos, r, orientation, cfg, speed_m_s, strains)
+        }
+    }
+}
+
+fn compress_with<B: BondLaw>(
+    law: B,
+    pos: &[Vector3<f64>],
+    r: &[f64],
+    orientation: &UnitQuaternion<f64>,
+    cfg: &FractureConfig,
+    speed_m_s: f64,
+    strains: &[f64],
+) -> Result<CompressionRun> {
+    if strains.is_empty()
+        || strains
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        || strains.iter().any(|&e| !(e > 0.0 && e < 1.0))
+    {
+        return Err(Error::input(format!(
+            "compression strains {strains:?}: need ascending values in (0, 1)"
+        )));
+    }
+    let top = strains[strains.len() - 1];
+    let mut c = *cfg;
+    c.stressing = Stressing::Prescribed {
+        diameter_m: f64::INFINITY,
+        speed_m_s,
+        max_closure: top,
+    };
+    let ContactScene {
+        mut sim,
+        bonds_initial,
+        gap_m: gap,
+        height_m: height,
+        r_min_m: r_min,
+        ..
+    } = contact_scene(law, pos, r, orientation, &c)?;
+    let closure =
+        |sim: &Simulation<B>| sim.walls[0].displacement.z - sim.walls[1].displacement.z - 2.0 * gap;
+    let limit = (height - 2.0 * r_min).min(top * height);
+    let t_max = 2.0 * (2.0 * gap + height) / speed_m_s;
+    let steps_max = (t_max / sim.dt).ceil() as u64;
+    let mut snapshots = Vec::with_capacity(strains.len());
+    let mut breaks_seen = sim.breaks.len();
+    let snap = |sim: &Simulation<B>, strain: f64| {
+        let (fractions, sizes) = fragment_state(sim);
+        let largest = fractions.first().copied().unwrap_or(0.0);
+        StrainSnapshot {
+            strain,
+            work_j: sim.energy.wall_work_j,
+            broken_bonds: sim.breaks.len(),
+            fragment_mass_fractions: fractions,
+            fragment_primaries: sizes,
+            largest_fragment_fraction: largest,
+            broken: largest < BROKEN_BELOW,
+        }
+    };
+    let mut next = 0;
+    while sim.step < steps_max && next < strains.len() {
+        sim.step();
+        reshield_on_break(&mut sim, cfg.drag, &mut breaks_seen)?;
+        let z = closure(&sim);
+        while next < strains.len() && z >= strains[next] * height {
+            snapshots.push(snap(&sim, strains[next]));
+            next += 1;
+        }
+        if z >= limit {
+            break;
+        }
+    }
+    let reached = (closure(&sim) / height).max(0.0);
+    // Strains beyond the monolayer repeat the last state.
+    while next < strains.len() {
+        let mut s = snap(&sim, strains[next]);
+        s.strain = strains[next];
+        snapshots.push(s);
+        next += 1;
+    }
+    Ok(CompressionRun {
+        height_m: height,
+        speed_m_s,
+        bonds_initial,
+        snapshots,
+        strain_reached: reached,
+        energy_residual: sim.energy_residual(),
+        dt_s: sim.dt,
+        steps: sim.step,
+    })
+}

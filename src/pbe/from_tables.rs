@@ -186,3 +186,462 @@ pub fn rates_from_sources(
 pub fn rates_on(rate: &dyn SelectionRate, grid: &Grid) -> Vec<f64> {
     grid.pivots().iter().map(|&x| rate.rate(x)).collect()
 }
+
+// ---------------------------------------------------------------------------------------------
+// The strain-indexed rates of the mill regime (DESIGN 3.5a, 3.6; docs/stressing_model.md).
+// ---------------------------------------------------------------------------------------------
+
+use super::stressing::{receive, ContactGeometry};
+use reduced_models::Compression;
+
+/// One kind of logged mill contact: its geometry and its onset-energy histogram.
+#[derive(Debug, Clone)]
+pub struct ContactClass {
+    /// `bead-bead`, `bead-chamber` or `bead-stirrer`.
+    pub kind: &'static str,
+    /// Radius, mass and modulus of the contact.
+    pub geometry: ContactGeometry,
+    /// `(SE_j, contacts per second in the whole mill)` of the non-empty bins; SE the geometric
+    /// bin centre of the normal onset energy `1/2 m* v_n^2` (J).
+    pub bins: Vec<(f64, f64)>,
+}
+
+/// The mill run as the rates need it: every contact kind and the suspension volume.
+#[derive(Debug, Clone)]
+pub struct MillContacts {
+    /// Bead-bead, bead-chamber, bead-stirrer.
+    pub classes: Vec<ContactClass>,
+    /// Volume of the suspension: the free chamber volume less the beads' (m^3).
+    pub suspension_volume_m3: f64,
+    /// Bead diameter (m).
+    pub bead_diameter_m: f64,
+}
+
+fn csv_column(path: &Path, header: &csv::StringRecord, name: &str) -> Result<usize> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .ok_or_else(|| Error::input(format!("{}: missing column '{name}'", path.display())))
+}
+
+fn read_bins(path: &Path, pairs: &[(&str, &str)]) -> Result<Vec<Vec<(f64, f64)>>> {
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+    let header = r
+        .headers()
+        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?
+        .clone();
+    let (lo, hi) = (
+        csv_column(path, &header, "e_lo_j")?,
+        csv_column(path, &header, "e_hi_j")?,
+    );
+    let cols: Vec<(usize, usize)> = pairs
+        .iter()
+        .map(|(c, rt)| {
+            Ok((
+                csv_column(path, &header, c)?,
+                csv_column(path, &header, rt)?,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let mut out = vec![Vec::new(); pairs.len()];
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+        let num = |c: usize, name: &str| -> Result<f64> {
+            rec.get(c)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .ok_or_else(|| {
+                    Error::input(format!(
+                        "{}: row {}: column '{name}' = {:?}: not a finite number >= 0",
+                        path.display(),
+                        line + 2,
+                        rec.get(c).unwrap_or("")
+                    ))
+                })
+        };
+        let (a, b) = (num(lo, "e_lo_j")?, num(hi, "e_hi_j")?);
+        let e = if a > 0.0 { (a * b).sqrt() } else { 0.5 * b };
+        for (k, &(c, rt)) in cols.iter().enumerate() {
+            let (count, rate) = (num(c, pairs[k].0)?, num(rt, pairs[k].1)?);
+            if count > 0.0 && rate > 0.0 && e > 0.0 {
+                out[k].push((e, rate));
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl MillContacts {
+    /// Reads `stress_energy.csv`, `wall_stress_energy.csv` and `summary.json` of a mill run;
+    /// the contact moduli are the real ones: beads `media_youngs_pa`, `media_poisson`, chamber
+    /// and stirrer the same material.
+    pub fn read(mill_dir: &Path, media_youngs_pa: f64, media_poisson: f64) -> Result<Self> {
+        let p = mill_dir.join("summary.json");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
+                .map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+        let get = |k: &str| {
+            v[k].as_f64()
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or_else(|| {
+                    Error::input(format!("{}: field '{k}': no positive number", p.display()))
+                })
+        };
+        let (vfree, n, d, rho) = (
+            get("chamber_volume_m3")?,
+            get("n_beads")?,
+            get("bead_diameter_m")?,
+            get("bead_density_kg_m3")?,
+        );
+        let v_susp = vfree - n * std::f64::consts::PI / 6.0 * d.powi(3);
+        if v_susp.is_nan() || v_susp <= 0.0 {
+            return Err(Error::input(format!(
+                "{}: no suspension volume ({vfree} m3 less {n} beads of {d} m)",
+                p.display()
+            )));
+        }
+        let bb = read_bins(
+            &mill_dir.join("stress_energy.csv"),
+            &[("count", "rate_per_s")],
+        )?;
+        let wall = read_bins(
+            &mill_dir.join("wall_stress_energy.csv"),
+            &[
+                ("count_chamber", "rate_chamber_per_s"),
+                ("count_stirrer", "rate_stirrer_per_s"),
+            ],
+        )?;
+        let bw = ContactGeometry::bead_wall(
+            d,
+            rho,
+            media_youngs_pa,
+            media_poisson,
+            media_youngs_pa,
+            media_poisson,
+        );
+        let [chamber, stirrer]: [Vec<(f64, f64)>; 2] = wall
+            .try_into()
+            .map_err(|_| Error::Internal("two wall columns".into()))?;
+        Ok(Self {
+            classes: vec![
+                ContactClass {
+                    kind: "bead-bead",
+                    geometry: ContactGeometry::bead_bead(d, rho, media_youngs_pa, media_poisson),
+                    bins: bb.into_iter().next().unwrap_or_default(),
+                },
+                ContactClass {
+                    kind: "bead-chamber",
+                    geometry: bw,
+                    bins: chamber,
+                },
+                ContactClass {
+                    kind: "bead-stirrer",
+                    geometry: bw,
+                    bins: stirrer,
+                },
+            ],
+            suspension_volume_m3: v_susp,
+            bead_diameter_m: d,
+        })
+    }
+}
+
+/// One term of a class's rate: contact kind c, energy bin k.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RateTerm {
+    /// PBE class.
+    pub class: usize,
+    /// Index into [`MillContacts::classes`].
+    pub contact: usize,
+    /// Normal onset energy of the bin (J).
+    pub se_j: f64,
+    /// Normal onset velocity (m/s).
+    pub velocity_m_s: f64,
+    /// Contacts per second in the whole mill.
+    pub contacts_per_s: f64,
+    /// Active volume (m^3).
+    pub active_volume_m3: f64,
+    /// Capture probability (1).
+    pub p_s: f64,
+    /// Mean breakage probability over the offsets (1).
+    pub p_b: f64,
+    /// Mean received strain (1).
+    pub mean_strain: f64,
+    /// Share of the offsets where the energy set the strain (1).
+    pub energy_limited_share: f64,
+    /// This term's part of `S` (1/s): `f V_act P_S P_B / V_susp`.
+    pub rate_per_s: f64,
+    /// The part of it from outside the tables (1/s).
+    pub outside_per_s: f64,
+}
+
+/// The breakage functions of the classes: class i's fragments, the mix over its contacts of
+/// the tables' fragment distributions at the strains received, stopped at one primary.
+#[derive(Debug, Clone)]
+pub struct ClassBreakage {
+    pivots: Vec<f64>,
+    /// Per class: the `xi` grid (ascending, ending at 1) and the cumulative mass on it; below
+    /// `xi_primary` nothing, the mass the table puts below is an atom at one primary.
+    classes: Vec<(Vec<f64>, Vec<f64>)>,
+    primary_volume_m3: f64,
+}
+
+impl ClassBreakage {
+    /// From the pivots (m^3), one `(xi, B)` per class and the primary volume (m^3). Each `B`
+    /// must be finite, non-decreasing in [0, 1] and end at 1 on an ascending `xi` ending at 1.
+    pub fn new(
+        pivots: Vec<f64>,
+        classes: Vec<(Vec<f64>, Vec<f64>)>,
+        primary_volume_m3: f64,
+    ) -> Result<Self> {
+        if pivots.len() != classes.len() {
+            return Err(Error::Internal(
+                "class breakage: one curve per class".into(),
+            ));
+        }
+        for (i, (xi, b)) in classes.iter().enumerate() {
+            let ok = xi.len() == b.len()
+                && !xi.is_empty()
+                && xi.windows(2).all(|w| w[1] > w[0])
+                && xi[0] > 0.0
+                && *xi.last().unwrap_or(&0.0) == 1.0
+                && b.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v))
+                && b.windows(2).all(|w| w[1] >= w[0])
+                && *b.last().unwrap_or(&0.0) == 1.0;
+            if !ok {
+                return Err(Error::input(format!(
+                    "class breakage of class {i}: need ascending xi ending at 1 and a \
+                     non-decreasing cumulative mass in [0, 1] ending at 1"
+                )));
+            }
+        }
+        Ok(Self {
+            pivots,
+            classes,
+            primary_volume_m3,
+        })
+    }
+
+    /// Position of the one-primary atom in `u = x/y` for a parent of volume y, a hair below the
+    /// exact ratio so that a pivot placed at the primary volume receives it whole.
+    fn atom(&self, y: f64) -> f64 {
+        (self.primary_volume_m3 / y).min(1.0) * (1.0 - 1e-12)
+    }
+
+    fn class_of(&self, y: f64) -> usize {
+        let i = self.pivots.partition_point(|&p| p < y * (1.0 - 1e-12));
+        i.min(self.pivots.len() - 1)
+    }
+
+    /// Cumulative mass fraction of class `i`'s fragments lighter than `u` parent masses.
+    fn cumulative(&self, i: usize, u: f64, u_p: f64) -> f64 {
+        let (xi, b) = &self.classes[i];
+        if u < u_p {
+            return 0.0;
+        }
+        let u = u.min(1.0);
+        if u <= xi[0] {
+            return b[0] * u / xi[0];
+        }
+        let j = xi.partition_point(|&v| v <= u).clamp(1, xi.len() - 1);
+        let (x0, x1) = (xi[j - 1], xi[j]);
+        b[j - 1] + (b[j] - b[j - 1]) * (u - x0) / (x1 - x0)
+    }
+
+    /// The (xi, B) of class i.
+    pub fn curve(&self, i: usize) -> (&[f64], &[f64]) {
+        (&self.classes[i].0, &self.classes[i].1)
+    }
+}
+
+impl super::kernels::Breakage for ClassBreakage {
+    fn number_between(&self, a: f64, c: f64, y: f64) -> f64 {
+        let i = self.class_of(y);
+        let u_p = self.atom(y);
+        let (ua, uc) = ((a / y).max(0.0), (c / y).min(1.0));
+        let mut sum = 0.0;
+        // The atom at one primary, counted in (a, c] as the cumulative mass counts it.
+        if ua < u_p && u_p <= uc {
+            sum += self.cumulative(i, u_p, u_p) / u_p;
+        }
+        // The continuous part above it: B piecewise linear in u, number density B'(u)/u.
+        let (xi, b) = &self.classes[i];
+        let mut prev: (f64, f64) = (0.0, 0.0);
+        for (&x1, &b1) in xi.iter().zip(b) {
+            let (l, r) = (prev.0.max(ua).max(u_p), x1.min(uc));
+            if r > l && l > 0.0 {
+                let slope = (b1 - prev.1) / (x1 - prev.0);
+                if slope > 0.0 {
+                    sum += slope * (r / l).ln();
+                }
+            }
+            prev = (x1, b1);
+        }
+        sum
+    }
+
+    fn mass_between(&self, a: f64, c: f64, y: f64) -> f64 {
+        let i = self.class_of(y);
+        let u_p = self.atom(y);
+        let cum = |u: f64| {
+            if u >= 1.0 {
+                1.0
+            } else {
+                self.cumulative(i, u, u_p)
+            }
+        };
+        y * (cum(c / y) - cum(a / y))
+    }
+}
+
+/// The strain-indexed rates and breakage functions on a grid.
+#[derive(Debug, Clone)]
+pub struct StressingRates {
+    /// `S_i` (1/s).
+    pub rate_per_s: Vec<f64>,
+    /// The part of `S_i` from outside the tables (1/s).
+    pub outside_per_s: Vec<f64>,
+    /// Every non-zero term.
+    pub terms: Vec<RateTerm>,
+    /// The breakage functions.
+    pub breakage: ClassBreakage,
+    /// Primary volume (m^3).
+    pub primary_volume_m3: f64,
+}
+
+/// Capture size `2 sqrt(5/3) Rg` (m) of `n` primaries of radius `a_m` at `df`, `kf`.
+pub fn capture_size_m(n: f64, a_m: f64, df: f64, kf: f64) -> f64 {
+    2.0 * (5.0f64 / 3.0).sqrt() * a_m * (n.max(1.0) / kf).powf(1.0 / df)
+}
+
+/// `S_i = sum_c sum_k (f_ck / V_susp) V_act,c(x_i) P_S(v_ck, 4 R_c, x_i) <P_B>_ck(x_i)` with
+/// `<P_B>` the mean over the offsets of the strain received ([`super::stressing::receive`]),
+/// and class i's breakage function the same terms' mix of the fragment distributions. A term
+/// is outside the tables when a node coordinate (bond strength, Df, N, closure speed) or the
+/// capture lookup lies outside an axis (then clamped), or, for its part above the top strain
+/// node, when `P_B` there is below 1. Classes of fewer than two primaries do not break.
+pub fn stressing_rates(
+    compression: &Compression,
+    capture: &CaptureProbability,
+    mill: &MillContacts,
+    c: &Conditions,
+    grid: &Grid,
+) -> Result<StressingRates> {
+    let a = compression.primary_radius_m;
+    let v_p = 4.0 / 3.0 * std::f64::consts::PI * a.powi(3);
+    let xi = compression.xi().to_vec();
+    let ng = xi.len();
+    let pivots = grid.pivots().to_vec();
+    let cap_axes = capture.table.meta.axes.clone();
+    let cap_inside = |q: [f64; 5]| {
+        cap_axes
+            .iter()
+            .zip(q)
+            .all(|(ax, v)| v >= ax.points[0] && v <= ax.points[ax.points.len() - 1])
+    };
+    type ClassResult = Result<(f64, f64, Vec<RateTerm>, Vec<f64>)>;
+    let per_class: Vec<ClassResult> = {
+        use rayon::prelude::*;
+        pivots
+            .par_iter()
+            .enumerate()
+            .map(|(i, &x)| {
+                let n = compression.n_of_volume(x);
+                let mut cum = vec![0.0; ng];
+                let mut terms = Vec::new();
+                if n < 2.0 - 1e-9 {
+                    // One primary: does not break (the parent whole, weight 0).
+                    cum[ng - 1] = 1.0;
+                    return Ok((0.0, 0.0, terms, cum));
+                }
+                let size = capture_size_m(n, a, c.df, compression.kf);
+                let (mut s, mut out, mut wsum) = (0.0, 0.0, 0.0);
+                for (ci, cc) in mill.classes.iter().enumerate() {
+                    let g = &cc.geometry;
+                    let v_act = g.active_volume_m3(size);
+                    for &(se, f) in &cc.bins {
+                        let v = g.velocity_m_s(se);
+                        let curves = compression.curves(
+                            c.bond_strength_pa,
+                            c.df,
+                            n,
+                            v,
+                            OutOfRange::Clamp,
+                        )?;
+                        let q = [v, g.capture_diameter_m, size, c.df, c.viscosity_pa_s];
+                        let p_s = capture.p_s(q[0], q[1], q[2], q[3], q[4], OutOfRange::Clamp)?;
+                        if p_s <= 0.0 {
+                            continue;
+                        }
+                        let rec = receive(g, se, size, &curves);
+                        let base = f * v_act * p_s / mill.suspension_volume_m3;
+                        let term = base * rec.p_b;
+                        if term <= 0.0 {
+                            continue;
+                        }
+                        let inside = !curves.outside && cap_inside(q);
+                        let o = if inside { base * rec.p_b_outside } else { term };
+                        s += term;
+                        out += o;
+                        for (qn, &wq) in rec.strain_node_weights.iter().enumerate() {
+                            let w = base * wq;
+                            if w > 0.0 {
+                                wsum += w;
+                                for (g2, cg) in cum.iter_mut().enumerate() {
+                                    *cg += w * curves.cum[qn][g2];
+                                }
+                            }
+                        }
+                        terms.push(RateTerm {
+                            class: i,
+                            contact: ci,
+                            se_j: se,
+                            velocity_m_s: v,
+                            contacts_per_s: f,
+                            active_volume_m3: v_act,
+                            p_s,
+                            p_b: rec.p_b,
+                            mean_strain: rec.mean_strain,
+                            energy_limited_share: rec.energy_limited_share,
+                            rate_per_s: term,
+                            outside_per_s: o,
+                        });
+                    }
+                }
+                if wsum > 0.0 {
+                    for v in &mut cum {
+                        *v /= wsum;
+                    }
+                } else {
+                    // Never broken: any distribution (weight 0); the parent whole.
+                    cum.iter_mut().for_each(|v| *v = 0.0);
+                }
+                for g2 in 1..ng {
+                    cum[g2] = cum[g2].max(cum[g2 - 1]).min(1.0);
+                }
+                cum[ng - 1] = 1.0;
+                Ok((s, out, terms, cum))
+            })
+            .collect()
+    };
+    let mut rate = Vec::with_capacity(pivots.len());
+    let mut outside = Vec::with_capacity(pivots.len());
+    let mut terms = Vec::new();
+    let mut curves = Vec::with_capacity(pivots.len());
+    for r in per_class {
+        let (s, o, t, cum) = r?;
+        rate.push(s);
+        outside.push(o);
+        terms.extend(t);
+        curves.push((xi.clone(), cum));
+    }
+    let breakage = ClassBreakage::new(pivots, curves, v_p)?;
+    Ok(StressingRates {
+        rate_per_s: rate,
+        outside_per_s: outside,
+        terms,
+        breakage,
+        primary_volume_m3: v_p,
+    })
+}

@@ -18,6 +18,7 @@ pub mod integrate;
 pub mod kernels;
 pub mod plot;
 pub mod psd;
+pub mod stressing;
 pub mod system;
 pub mod table_rate;
 

@@ -47,9 +47,19 @@ pub struct RunSummary {
     pub stages: Vec<StageLine>,
     /// x50 (um) over grinding time (with the specific energy where known).
     pub x50_um: Vec<X50Line>,
+    /// Share of the mass-weighted breakage rate from outside the tables, the largest over the
+    /// output times (1); 0 for analytic rates.
+    pub rate_share_outside_tables: f64,
+    /// Largest mass fraction below one primary over the output times (1), when the rates know
+    /// the primary.
+    pub mass_below_primary: Option<f64>,
     /// Warnings of the report.
     pub warnings: Vec<String>,
 }
+
+/// Most of the breakage rate that may come from outside the tables unless the scene says
+/// `outside_tables = "clamp"` (1).
+pub const MAX_SHARE_OUTSIDE_TABLES: f64 = 0.05;
 
 /// Runs the chain for `scene` into `opts.out_dir`.
 pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> {
@@ -111,6 +121,33 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
     pb.finish_and_clear();
     let pbe = pbe?;
     step("pbe", &mut lines, &pbe);
+    let records = stages::read_pbe_records(&pbe.dir)?;
+    let share = records
+        .iter()
+        .map(|r| r.rate_share_outside_tables)
+        .fold(0.0, f64::max);
+    let below = records
+        .iter()
+        .filter_map(|r| r.mass_below_primary)
+        .reduce(f64::max);
+    let clamp = scene
+        .file
+        .material
+        .as_ref()
+        .map(|m| m.policy() == reduced_models::OutOfRange::Clamp)
+        .unwrap_or(false);
+    if share > MAX_SHARE_OUTSIDE_TABLES && !clamp {
+        return Err(crate::Error::input(format!(
+            "{}: {:.1} % of the breakage rate (mass-weighted, largest over the output times) \
+             comes from outside the tables (more than {:.0} %): extend the tables (see \
+             {}/terms.csv for the contacts and classes) or set material.outside_tables = \
+             \"clamp\" to accept the edge values",
+            scene.origin,
+            100.0 * share,
+            100.0 * MAX_SHARE_OUTSIDE_TABLES,
+            rates.dir.display()
+        )));
+    }
     let pb = spinner("report");
     let rep = report::report(
         &ctx,
@@ -143,6 +180,8 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
         report: opts.out_dir.join("report.html"),
         stages: lines,
         x50_um,
+        rate_share_outside_tables: share,
+        mass_below_primary: below,
         warnings,
     })
 }

@@ -254,6 +254,12 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         },
         &[("S(d)".into(), rate_pts)],
     )?);
+    // Where the product's needs lie on the mill's distribution (strain-indexed rates).
+    let tp = up.rates.dir.join("terms.csv");
+    if tp.is_file() {
+        figures.push(needs_figure(&tp, &up.pbe.dir.join("psd.csv"))?);
+        fs::copy(&tp, work.join("terms.csv")).map_err(|e| Error::io(&tp, e))?;
+    }
     // PSD(t).
     let pp = up.pbe.dir.join("psd.csv");
     let (h, c) = read_columns(&pp)?;
@@ -342,6 +348,17 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
             ));
         }
     }
+    let share = records
+        .iter()
+        .map(|r| r.rate_share_outside_tables)
+        .fold(0.0, f64::max);
+    if share > 0.0 {
+        warnings.push(format!(
+            "{:.2} % of the breakage rate (mass-weighted, largest over the output times) came \
+             from outside the tables (edge values used; terms.csv lists every term)",
+            100.0 * share
+        ));
+    }
     let mut x50csv = String::from("t_s,x10_um,x50_um,x90_um,specific_energy_kj_kg\n");
     for r in &x50 {
         let _ = writeln!(
@@ -421,6 +438,10 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         "specific_energy_definition": "E_m = P t / m_P: stirrer power (torque x angular speed) \
             times grinding time over the mass of product solids in the mill, kJ/kg",
         "x50_um": x50,
+        "rate_share_outside_tables": records
+            .iter()
+            .map(|r| r.rate_share_outside_tables)
+            .fold(0.0, f64::max),
         "warnings": warnings,
         "plots": plots,
     });
@@ -442,6 +463,103 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         &tables_html,
     );
     fs::write(work.join("report.html"), html).map_err(|e| Error::io(work, e))
+}
+
+/// The plot of where the breakage comes from on the mill's distribution: against the normal
+/// onset energy SE, the cumulative share of the contacts, the cumulative share of the breakage
+/// rate weighted by the start PSD's mass, and the mean P_B over the offsets of the class that
+/// carries most of it.
+fn needs_figure(terms: &Path, psd: &Path) -> Result<Figure> {
+    let (h, c) = read_columns(terms)?;
+    let (class, se, f, p_b, rate) = (
+        col(&h, &c, "class", terms)?,
+        col(&h, &c, "se_j", terms)?,
+        col(&h, &c, "contacts_per_s", terms)?,
+        col(&h, &c, "p_b", terms)?,
+        col(&h, &c, "rate_per_s", terms)?,
+    );
+    let (hp, cp) = read_columns(psd)?;
+    let (t, mf) = (
+        col(&hp, &cp, "t_s", psd)?,
+        col(&hp, &cp, "mass_fraction", psd)?,
+    );
+    // Mass fractions of the start (the rows of t = 0 are the first, one per class).
+    let n0: Vec<f64> = t
+        .iter()
+        .zip(mf)
+        .take_while(|(t, _)| **t == 0.0)
+        .map(|(_, m)| *m)
+        .collect();
+    let mass = |k: usize| n0.get(class[k] as usize).copied().unwrap_or(0.0);
+    let mut by_class = vec![0.0; n0.len().max(1)];
+    for k in 0..class.len() {
+        if let Some(b) = by_class.get_mut(class[k] as usize) {
+            *b += mass(k) * rate[k];
+        }
+    }
+    let top = by_class
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, _)| i as f64)
+        .unwrap_or(0.0);
+    let mut energies: Vec<f64> = se.to_vec();
+    energies.sort_by(f64::total_cmp);
+    energies.dedup();
+    let cumulative = |w: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+        let per: Vec<f64> = energies
+            .iter()
+            .map(|e| (0..se.len()).filter(|&k| se[k] == *e).map(w).sum())
+            .collect();
+        let total: f64 = per.iter().sum();
+        let mut acc = 0.0;
+        energies
+            .iter()
+            .zip(&per)
+            .map(|(e, p)| {
+                acc += p;
+                (*e, if total > 0.0 { acc / total } else { 0.0 })
+            })
+            .collect()
+    };
+    // Contacts: each (contact kind, bin) once, from the top class's terms.
+    let contacts = cumulative(&|k| if class[k] == top { f[k] } else { 0.0 });
+    let rates = cumulative(&|k| mass(k) * rate[k]);
+    let pb: Vec<(f64, f64)> = energies
+        .iter()
+        .map(|e| {
+            let (mut a, mut b) = (0.0, 0.0);
+            for k in 0..se.len() {
+                if class[k] == top && se[k] == *e {
+                    a += f[k] * p_b[k];
+                    b += f[k];
+                }
+            }
+            (*e, if b > 0.0 { a / b } else { 0.0 })
+        })
+        .collect();
+    figure(
+        "needs",
+        &format!(
+            "Where the product's breakage lies on the mill's distribution: against the normal \
+             onset energy SE of the contacts (bead-bead, bead-chamber, bead-stirrer), the \
+             cumulative share of the contacts, the cumulative share of the breakage rate \
+             (weighted by the start PSD's mass), and the mean P_B over the offsets in the gap \
+             for class {top} (the class carrying most of the rate)."
+        ),
+        &PlotSpec {
+            title: "Stressing: contacts, breakage rate and P_B over SE",
+            x_label: "normal onset energy SE (J)",
+            y_label: "share / P_B",
+            x_scale: Scale::Log,
+            y_scale: Scale::Linear,
+        },
+        &[
+            ("contacts below SE".into(), contacts),
+            ("breakage rate below SE".into(), rates),
+            (format!("mean P_B, class {top}"), pb),
+        ],
+    )
 }
 
 /// The tables used: name, description, axes and provenance of every table sidecar.

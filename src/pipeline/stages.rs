@@ -58,6 +58,36 @@ pub fn grid(scene: &Scene, initial: &Initial) -> Result<Grid> {
     Grid::geometric(x_min, hi, scene.file.pbe.grid_ratio.value)
 }
 
+/// The PBE grid of a scene whose rates come from the strain-indexed (compression) tables: the
+/// smallest pivot is exactly one primary (the grinding limit) and the ratio is the scene's
+/// rounded down so that a whole number of ratios spans primary to coarsest size. Other scenes
+/// get [`grid`].
+pub fn grid_for(scene: &Scene, initial: &Initial, tables: Option<&StageOutcome>) -> Result<Grid> {
+    let primary = match tables {
+        Some(t)
+            if scene.file.rates.analytic_rate.is_none() && scene.file.pbe.d_min_um.is_none() =>
+        {
+            super::wiring::primary_volume_m3(&t.dir)?
+        }
+        _ => None,
+    };
+    let Some(v_p) = primary else {
+        return grid(scene, initial);
+    };
+    let (_, hi) = initial.support();
+    let r0 = scene.file.pbe.grid_ratio.value;
+    if hi <= v_p {
+        return Err(Error::input(format!(
+            "{}: the coarsest size of the start ({:.4} um) is not above one primary",
+            scene.origin,
+            psd::diameter_um_of_volume(hi)
+        )));
+    }
+    let m = ((hi / v_p).ln() / r0.ln()).ceil().max(1.0);
+    let r = (hi / v_p).powf(1.0 / m);
+    Grid::geometric(v_p, hi, r)
+}
+
 /// The stage config that enters the key of the PBE-side stages (grid and start).
 #[derive(Debug, Serialize)]
 struct GridKey<'a> {
@@ -97,12 +127,22 @@ pub fn rates(
 ) -> Result<StageOutcome> {
     let scene = ctx.scene;
     let initial = initial(scene)?;
-    let grid = grid(scene, &initial)?;
+    let grid = grid_for(scene, &initial, tables)?;
     let mut key = KeyBuilder::new("rates");
     key.json("grid", &grid_key(scene)?)?;
     key.json("rates", &scene.file.rates)?;
     if let Some(m) = &scene.file.material {
         key.json("young_modulus_pa", &m.young_modulus_pa.value)?;
+        key.json(
+            "conditions",
+            &serde_json::json!({
+                "df": m.df.as_ref().map(|q| q.value),
+                "bond_strength_pa": m.bond_strength_pa.as_ref().map(|q| q.value),
+                "media_young_modulus_pa": m.media_young_modulus_pa.as_ref().map(|q| q.value),
+                "outside_tables": m.outside_tables.as_ref().map(|s| s.get_ref().clone()),
+                "model": "strain-v1",
+            }),
+        )?;
     }
     // An analytic kernel does not depend on the tables or the mill.
     if scene.file.rates.analytic_rate.is_none() {
@@ -114,6 +154,7 @@ pub fn rates(
     }
     let dir = ctx.stage_dir("rates");
     cache::run_stage(&dir, "rates", &key.finish(), ctx.force, |work| {
+        let mut outside: Option<Vec<f64>> = None;
         let (values, source): (Vec<f64>, String) = match &scene.file.rates.analytic_rate {
             Some(spec) => {
                 let rate = pbe::kernels::parse_rate(spec.get_ref())?;
@@ -130,7 +171,14 @@ pub fn rates(
                         "rates: tables and mill stages missing".into(),
                     ));
                 };
-                super::wiring::table_rates(scene, &grid, &t.dir, &m.dir)?
+                if reduced_models::Compression::present(&t.dir) {
+                    let (sr, source) = super::wiring::strain_rates(scene, &grid, &t.dir, &m.dir)?;
+                    super::wiring::write_strain_outputs(work, &grid, &sr)?;
+                    outside = Some(sr.outside_per_s.clone());
+                    (sr.rate_per_s, source)
+                } else {
+                    super::wiring::table_rates(scene, &grid, &t.dir, &m.dir)?
+                }
             }
         };
         if let Some((i, v)) = values
@@ -143,10 +191,15 @@ pub fn rates(
                 psd::diameter_um_of_volume(grid.x(i))
             )));
         }
-        let mut csv = String::from("class,x_m3,d_um,rate_per_s\n");
+        let mut csv = String::from("class,x_m3,d_um,rate_per_s,rate_outside_tables_per_s\n");
         for (i, s) in values.iter().enumerate() {
             let x = grid.x(i);
-            let _ = writeln!(csv, "{i},{x:e},{:e},{s:e}", psd::diameter_um_of_volume(x));
+            let o = outside.as_ref().map(|o| o[i]).unwrap_or(0.0);
+            let _ = writeln!(
+                csv,
+                "{i},{x:e},{:e},{s:e},{o:e}",
+                psd::diameter_um_of_volume(x)
+            );
         }
         write(work, "rates.csv", csv.as_bytes())?;
         let meta = serde_json::json!({
@@ -161,6 +214,22 @@ pub fn rates(
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
     let p = dir.join(name);
     fs::write(&p, bytes).map_err(|e| Error::io(&p, e))
+}
+
+/// Reads the `rate_outside_tables_per_s` column of a rates stage (one value per class).
+pub fn read_outside_rates(dir: &Path) -> Result<Vec<f64>> {
+    let p = dir.join("rates.csv");
+    let mut r =
+        csv::Reader::from_path(&p).map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+        let v: f64 = rec.get(4).and_then(|s| s.parse().ok()).ok_or_else(|| {
+            Error::input(format!("{}: bad rate_outside_tables_per_s", p.display()))
+        })?;
+        out.push(v);
+    }
+    Ok(out)
 }
 
 /// Reads the `rate_per_s` column of a rates stage (one value per class).
@@ -193,6 +262,13 @@ pub struct PsdRecord {
     pub d90_um: f64,
     /// Relative change of the total mass since t = 0 (conservation check).
     pub mass_rel_change: f64,
+    /// Share of the mass-weighted breakage rate `sum_i x_i n_i S_i` that came from outside the
+    /// tables (1).
+    #[serde(default)]
+    pub rate_share_outside_tables: f64,
+    /// Mass fraction in classes below one primary (1; absent when the rates know no primary).
+    #[serde(default)]
+    pub mass_below_primary: Option<f64>,
 }
 
 /// The PBE stage: PSD(t) from the rates stage's `S(x)` and the breakage function.
@@ -205,7 +281,7 @@ pub fn pbe_stage(
 ) -> Result<StageOutcome> {
     let scene = ctx.scene;
     let initial = initial(scene)?;
-    let grid = grid(scene, &initial)?;
+    let grid = grid_for(scene, &initial, tables)?;
     let mut key = KeyBuilder::new("pbe");
     key.json("grid", &grid_key(scene)?)?;
     key.json("rates_section", &scene.file.rates)?;
@@ -230,8 +306,12 @@ pub fn pbe_stage(
             let i = pivots.partition_point(|&p| p < x).min(pivots.len() - 1);
             s[i]
         };
+        let class_breakage = rates.dir.join("breakage.csv");
         let breakage: Box<dyn pbe::Breakage> = match &scene.file.rates.analytic_breakage {
             Some(b) => Box::new(pbe::kernels::parse_breakage(b.get_ref())?),
+            None if class_breakage.is_file() => {
+                super::wiring::read_class_breakage(&rates.dir, &grid)?
+            }
             None => {
                 let Some(t) = tables else {
                     return Err(Error::Internal("pbe: tables stage missing".into()));
@@ -251,6 +331,9 @@ pub fn pbe_stage(
             Settings::default(),
         )?;
         let mass0 = grid.moments01(&n0).1;
+        let outside = read_outside_rates(&rates.dir)?;
+        let s_in = read_rates(&rates.dir)?;
+        let primary = super::wiring::primary_volume_m3_of_rates(&rates.dir)?;
         let times: Vec<f64> = std::iter::once(0.0)
             .chain(scene.output_times_s.iter().copied())
             .collect();
@@ -266,6 +349,28 @@ pub fn pbe_stage(
                     d50_um: d(0.5),
                     d90_um: d(0.9),
                     mass_rel_change: grid.moments01(n).1 / mass0 - 1.0,
+                    rate_share_outside_tables: {
+                        let (mut a, mut b) = (0.0, 0.0);
+                        for i in 0..grid.len() {
+                            let m = grid.x(i) * n[i];
+                            a += m * outside[i];
+                            b += m * s_in[i];
+                        }
+                        if b > 0.0 {
+                            a / b
+                        } else {
+                            0.0
+                        }
+                    },
+                    mass_below_primary: primary.map(|v_p| {
+                        let total = grid.moments01(n).1;
+                        (0..grid.len())
+                            .filter(|&i| grid.x(i) < v_p * (1.0 - 1e-9))
+                            .map(|i| grid.x(i) * n[i])
+                            .sum::<f64>()
+                            / total
+                            + 0.0 // an empty f64 sum is -0
+                    }),
                 }
             })
             .collect();

@@ -242,6 +242,195 @@ pub fn table_rates(
     ))
 }
 
+/// Volume of one primary (m^3) when the tables hold the strain-indexed compression tables.
+pub fn primary_volume_m3(tables_dir: &Path) -> Result<Option<f64>> {
+    if !reduced_models::Compression::present(tables_dir) {
+        return Ok(None);
+    }
+    let c =
+        reduced_models::Compression::read(tables_dir).map_err(|e| Error::input(e.to_string()))?;
+    Ok(Some(
+        4.0 / 3.0 * std::f64::consts::PI * c.primary_radius_m.powi(3),
+    ))
+}
+
+/// The primary volume (m^3) a strain-indexed rates stage used (`primary.json`), if any.
+pub fn primary_volume_m3_of_rates(rates_dir: &Path) -> Result<Option<f64>> {
+    let p = rates_dir.join("primary.json");
+    if !p.is_file() {
+        return Ok(None);
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
+            .map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+    Ok(v["primary_volume_m3"].as_f64())
+}
+
+/// Checks the scene's point on the compression tables' material axes (`material.df`,
+/// `material.bond_strength_pa`): outside them only with `outside_tables = "clamp"`.
+fn check_material_axes(scene: &Scene, c: &reduced_models::Compression) -> Result<()> {
+    let m = scene
+        .file
+        .material
+        .as_ref()
+        .ok_or_else(|| Error::Internal("rates: no [material]".into()))?;
+    if m.policy() == reduced_models::OutOfRange::Clamp {
+        return Ok(());
+    }
+    let checks = [
+        (
+            "material.bond_strength_pa",
+            m.bond_strength_pa
+                .as_ref()
+                .map(|q| (q.value, q.span.clone())),
+            0,
+            "Pa",
+        ),
+        (
+            "material.df",
+            m.df.as_ref().map(|q| (q.value, q.span.clone())),
+            1,
+            "",
+        ),
+    ];
+    for (key, q, axis, unit) in checks {
+        let Some((value, span)) = q else { continue };
+        let pts = &c.axis(axis).points;
+        let (lo, hi) = (pts[0], pts[pts.len() - 1]);
+        if !(value >= lo && value <= hi) {
+            return Err(scene.error_at(
+                span,
+                &format!(
+                    "{key} = {value} {unit}: outside the tables' {} axis {lo} .. {hi} {unit} \
+                     (compression.json); use a material inside them or outside_tables = \"clamp\"",
+                    c.axis(axis).name
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The strain-indexed rates (DESIGN 3.5a/3.6, `pbe::from_tables::stressing_rates`) of the scene
+/// on `grid`, with a description of the source.
+pub fn strain_rates(
+    scene: &Scene,
+    grid: &Grid,
+    tables_dir: &Path,
+    mill_dir: &Path,
+) -> Result<(crate::pbe::from_tables::StressingRates, String)> {
+    let e = |e: reduced_models::TableError| Error::input(e.to_string());
+    let c = conditions(scene)?;
+    let comp = reduced_models::Compression::read(tables_dir).map_err(e)?;
+    check_material_axes(scene, &comp)?;
+    let cap = reduced_models::CaptureProbability::read(tables_dir).map_err(e)?;
+    let ms = super::mill_stage::mill_scene(scene)?;
+    let mill = crate::pbe::from_tables::MillContacts::read(
+        mill_dir,
+        c.young_media_pa,
+        ms.material.poisson,
+    )?;
+    let sr = crate::pbe::from_tables::stressing_rates(&comp, &cap, &mill, &c, grid)?;
+    Ok((
+        sr,
+        format!(
+            "compression tables x capture table x mill contacts (bead-bead, bead-chamber, \
+             bead-stirrer; per suspension volume {:.4e} m3): Df {}, bond strength {} Pa, \
+             viscosity {} Pa s, media modulus {} Pa",
+            mill.suspension_volume_m3, c.df, c.bond_strength_pa, c.viscosity_pa_s, c.young_media_pa
+        ),
+    ))
+}
+
+/// Writes what a strain-indexed rates stage adds: `breakage.csv` (class, xi, cum_mass),
+/// `terms.csv` (every term of every class's rate) and `primary.json`.
+pub fn write_strain_outputs(
+    dir: &Path,
+    grid: &Grid,
+    sr: &crate::pbe::from_tables::StressingRates,
+) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut b = String::from("class,xi,cum_mass\n");
+    for i in 0..grid.len() {
+        let (xi, cum) = sr.breakage.curve(i);
+        for (x, c) in xi.iter().zip(cum) {
+            let _ = writeln!(b, "{i},{x:e},{c:e}");
+        }
+    }
+    let w = |name: &str, bytes: &[u8]| {
+        let p = dir.join(name);
+        fs::write(&p, bytes).map_err(|e| Error::io(&p, e))
+    };
+    w("breakage.csv", b.as_bytes())?;
+    let mut t = String::from(
+        "class,d_um,contact,contact_index,se_j,velocity_m_s,contacts_per_s,active_volume_m3,p_s,\
+         p_b,mean_strain,energy_limited_share,rate_per_s,rate_outside_tables_per_s\n",
+    );
+    let kinds = ["bead-bead", "bead-chamber", "bead-stirrer"];
+    for r in &sr.terms {
+        let _ = writeln!(
+            t,
+            "{},{:e},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            r.class,
+            crate::pbe::psd::diameter_um_of_volume(grid.x(r.class)),
+            kinds.get(r.contact).unwrap_or(&"?"),
+            r.contact,
+            r.se_j,
+            r.velocity_m_s,
+            r.contacts_per_s,
+            r.active_volume_m3,
+            r.p_s,
+            r.p_b,
+            r.mean_strain,
+            r.energy_limited_share,
+            r.rate_per_s,
+            r.outside_per_s
+        );
+    }
+    w("terms.csv", t.as_bytes())?;
+    w(
+        "primary.json",
+        serde_json::json!({ "primary_volume_m3": sr.primary_volume_m3 })
+            .to_string()
+            .as_bytes(),
+    )
+}
+
+/// The class breakage functions a strain-indexed rates stage wrote (`breakage.csv`).
+pub fn read_class_breakage(rates_dir: &Path, grid: &Grid) -> Result<Box<dyn Breakage>> {
+    let p = rates_dir.join("breakage.csv");
+    let (h, c) = super::report::read_columns(&p)?;
+    let idx = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .ok_or_else(|| Error::input(format!("{}: missing column '{n}'", p.display())))
+    };
+    let (ci, xi, cm) = (idx("class")?, idx("xi")?, idx("cum_mass")?);
+    let mut curves = vec![(Vec::new(), Vec::new()); grid.len()];
+    for (r, &k) in c[ci].iter().enumerate() {
+        if !(k >= 0.0 && (k as usize) < grid.len()) {
+            return Err(Error::input(format!(
+                "{}: row {}: class {k}",
+                p.display(),
+                r + 2
+            )));
+        }
+        curves[k as usize].0.push(c[xi][r]);
+        curves[k as usize].1.push(c[cm][r]);
+    }
+    let v_p = primary_volume_m3_of_rates(rates_dir)?.ok_or_else(|| {
+        Error::input(format!(
+            "{}: missing",
+            rates_dir.join("primary.json").display()
+        ))
+    })?;
+    Ok(Box::new(crate::pbe::from_tables::ClassBreakage::new(
+        grid.pivots().to_vec(),
+        curves,
+        v_p,
+    )?))
+}
+
 /// The breakage function from the fragment table (pooled over the aggregate sizes at the
 /// product's Df and bond strength).
 pub fn table_breakage(scene: &Scene, tables_dir: &Path) -> Result<Box<dyn Breakage>> {

@@ -41,6 +41,19 @@ pub enum CaseSpec {
         /// Realisation.
         realisation: usize,
     },
+    /// A plate compression at a prescribed closing speed, recorded at every strain node.
+    Compression {
+        /// Bond strength index.
+        strength: usize,
+        /// Df index.
+        df: usize,
+        /// N index.
+        n: usize,
+        /// Closure speed index.
+        speed: usize,
+        /// Realisation.
+        realisation: usize,
+    },
     /// One capture node (Monte Carlo over positions).
     Capture {
         /// Velocity index.
@@ -63,6 +76,7 @@ impl CaseSpec {
             CaseSpec::Fracture { .. } => "fracture",
             CaseSpec::Drag { .. } => "drag",
             CaseSpec::Capture { .. } => "capture",
+            CaseSpec::Compression { .. } => "compression",
         }
     }
 }
@@ -114,6 +128,26 @@ pub fn enumerate(res: &Resolved) -> Vec<CaseSpec> {
                                 size,
                                 df,
                                 mu,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Last, so that adding a compression study to a sweep keeps the other cases' numbers.
+    if let (Some(ax), Some(c)) = (&res.compression, &res.config.compression) {
+        for strength in 0..ax[0].len() {
+            for df in 0..ax[1].len() {
+                for n in 0..ax[2].len() {
+                    for speed in 0..ax[3].len() {
+                        for realisation in 0..c.realisations {
+                            v.push(CaseSpec::Compression {
+                                strength,
+                                df,
+                                n,
+                                speed,
+                                realisation,
                             });
                         }
                     }
@@ -227,6 +261,45 @@ pub struct CaptureRecord {
     pub samples: usize,
 }
 
+/// The record of a compression case: the aggregate's state at each strain node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompressionRecord {
+    /// Bond tensile strength (Pa).
+    pub strength_pa: f64,
+    /// Fractal dimension.
+    pub df: f64,
+    /// Primaries.
+    pub n_primaries: f64,
+    /// Closing speed of the plates (m/s).
+    pub closure_speed_m_s: f64,
+    /// Realisation.
+    pub realisation: usize,
+    /// Height of the turned aggregate along the compression axis (m).
+    pub height_m: f64,
+    /// Bonds at the start.
+    pub bonds_initial: usize,
+    /// Largest strain the plates reached (1).
+    pub strain_reached: f64,
+    /// Strain nodes (1).
+    pub strain: Vec<f64>,
+    /// Work done by the plates up to each strain (J).
+    pub work_j: Vec<f64>,
+    /// Bonds broken up to each strain.
+    pub broken_bonds: Vec<usize>,
+    /// Largest fragment over the aggregate mass at each strain (1).
+    pub largest_fragment_fraction: Vec<f64>,
+    /// Fragment sizes in primaries (largest first) at each strain.
+    pub fragment_primaries: Vec<Vec<usize>>,
+    /// Fragment mass fractions (largest first) at each strain (1).
+    pub fragment_mass_fractions: Vec<Vec<f64>>,
+    /// Relative residual of the energy budget at the end.
+    pub energy_residual: f64,
+    /// Time steps.
+    pub steps: u64,
+    /// Time step (s).
+    pub dt_s: f64,
+}
+
 /// A finished case, as stored in `DIR/cases/`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -237,6 +310,8 @@ pub enum CaseRecord {
     Drag(DragRecord),
     /// Capture.
     Capture(CaptureRecord),
+    /// Compression.
+    Compression(CompressionRecord),
 }
 
 fn bond_choice(res: &Resolved, strength_pa: f64) -> BondChoice {
@@ -381,6 +456,86 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 rg_m: ch.rg_m,
                 rh_over_rg: rh / ch.rg_m,
                 iterations: rpy.iterations,
+            }))
+        }
+        CaseSpec::Compression {
+            strength,
+            df,
+            n,
+            speed,
+            realisation,
+        } => {
+            let ax = res
+                .compression
+                .as_ref()
+                .ok_or_else(|| Error::Internal("compression case without a study".into()))?;
+            let c = res
+                .config
+                .compression
+                .as_ref()
+                .ok_or_else(|| Error::Internal("compression case without a study".into()))?;
+            let (strength_pa, df_v, n_v, speed_v) =
+                (ax[0][strength], ax[1][df], ax[2][n], ax[3][speed]);
+            let agg = fracture_aggregate(res, df_v, n_v as usize, realisation)?;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed_hash(&[
+                res.config.seed,
+                TAG_ORIENTATION,
+                df_v.to_bits(),
+                n_v as u64,
+                realisation as u64,
+            ]));
+            let orientation = crate::fracture::random_rotation(&mut rng);
+            let m = &res.config.material;
+            let cfg = FractureConfig {
+                material: PrimaryMaterial {
+                    density_kg_m3: m.density_kg_m3,
+                    youngs_pa: m.youngs_pa,
+                    poisson: m.poisson,
+                    restitution: m.restitution,
+                    friction: m.friction,
+                },
+                bond: bond_choice(res, strength_pa),
+                bond_factor: res.config.bond.bond_factor,
+                stressing: Stressing::Prescribed {
+                    diameter_m: f64::INFINITY,
+                    speed_m_s: speed_v,
+                    max_closure: 0.5,
+                },
+                viscosity_pa_s: c.viscosity_pa_s,
+                drag: Default::default(),
+                dt_fraction: c.dt_fraction,
+                samples: 0,
+            };
+            let run = crate::fracture::compress(
+                &agg.pos_m,
+                &agg.r_m,
+                &orientation,
+                &cfg,
+                speed_v,
+                &ax[4],
+            )?;
+            let s = &run.snapshots;
+            Ok(CaseRecord::Compression(CompressionRecord {
+                strength_pa,
+                df: df_v,
+                n_primaries: n_v,
+                closure_speed_m_s: speed_v,
+                realisation,
+                height_m: run.height_m,
+                bonds_initial: run.bonds_initial,
+                strain_reached: run.strain_reached,
+                strain: s.iter().map(|q| q.strain).collect(),
+                work_j: s.iter().map(|q| q.work_j).collect(),
+                broken_bonds: s.iter().map(|q| q.broken_bonds).collect(),
+                largest_fragment_fraction: s.iter().map(|q| q.largest_fragment_fraction).collect(),
+                fragment_primaries: s.iter().map(|q| q.fragment_primaries.clone()).collect(),
+                fragment_mass_fractions: s
+                    .iter()
+                    .map(|q| q.fragment_mass_fractions.clone())
+                    .collect(),
+                energy_residual: run.energy_residual,
+                steps: run.steps,
+                dt_s: run.dt_s,
             }))
         }
         CaseSpec::Capture { v, d, size, df, mu } => {

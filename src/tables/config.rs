@@ -171,6 +171,31 @@ pub struct FractureSweep {
     pub dt_fraction: f64,
 }
 
+/// The compression study (the mill regime, DESIGN 3.5a): aggregates compressed between two
+/// plates closing at prescribed speeds, their state recorded at each strain of an axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompressionSweep {
+    /// Bond tensile strengths (Pa); the bond law's other parameters are those of `[bond]`.
+    pub strength_pa: AxisSpec,
+    /// Fractal dimensions.
+    pub df: AxisSpec,
+    /// Primaries per aggregate.
+    pub n_primaries: AxisSpec,
+    /// Closing speeds of the plates (m/s): the normal onset velocities of the mill's contacts.
+    pub closure_speed_m_s: AxisSpec,
+    /// Compressive strains at which the state is recorded (1, ascending in (0, 1)).
+    pub strain: AxisSpec,
+    /// Realisations (aggregate + orientation) per node.
+    pub realisations: usize,
+    /// Fluid viscosity for Stokes drag on the primaries (Pa s); dry if absent.
+    #[serde(default)]
+    pub viscosity_pa_s: Option<f64>,
+    /// Time step as a fraction of the critical one.
+    #[serde(default = "dt_fraction")]
+    pub dt_fraction: f64,
+}
+
 /// The drag study: Rh/Rg of generated aggregates (RPY).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -226,6 +251,9 @@ pub struct SweepConfig {
     /// The capture study.
     #[serde(default)]
     pub capture: Option<CaptureSweep>,
+    /// The compression study (strain-indexed fracture at the mill's closure speeds).
+    #[serde(default)]
+    pub compression: Option<CompressionSweep>,
 }
 
 /// The config with its axes expanded and checked.
@@ -243,6 +271,8 @@ pub struct Resolved {
     pub drag: Option<(Vec<f64>, Vec<f64>)>,
     /// Capture axes: v, d_GM, size, df, mu.
     pub capture: Option<[Vec<f64>; 5]>,
+    /// Compression axes: bond strength, df, N, closure speed, strain.
+    pub compression: Option<[Vec<f64>; 5]>,
 }
 
 fn positive(file: &str, field: &str, v: f64) -> Result<()> {
@@ -383,9 +413,44 @@ impl Resolved {
             }
             None => None,
         };
-        if fracture.is_none() && drag.is_none() && capture.is_none() {
+        let compression = match &config.compression {
+            Some(c) => {
+                if let Some(mu) = c.viscosity_pa_s {
+                    positive(file, "compression.viscosity_pa_s", mu)?;
+                }
+                if !(c.dt_fraction > 0.0 && c.dt_fraction <= 1.0) {
+                    return Err(Error::input(format!(
+                        "{file}: compression.dt_fraction = {}: must lie in (0, 1]",
+                        c.dt_fraction
+                    )));
+                }
+                if c.realisations == 0 {
+                    return Err(Error::input(format!(
+                        "{file}: compression.realisations = 0: need at least one"
+                    )));
+                }
+                let strain = c.strain.points(file, "compression.strain", true)?;
+                if let Some(e) = strain.iter().find(|e| **e >= 1.0) {
+                    return Err(Error::input(format!(
+                        "{file}: compression.strain: {e}: a compressive strain lies in (0, 1)"
+                    )));
+                }
+                Some([
+                    c.strength_pa
+                        .points(file, "compression.strength_pa", true)?,
+                    df_axis(file, "compression.df", &c.df)?,
+                    n_axis(file, "compression.n_primaries", &c.n_primaries)?,
+                    c.closure_speed_m_s
+                        .points(file, "compression.closure_speed_m_s", true)?,
+                    strain,
+                ])
+            }
+            None => None,
+        };
+        if fracture.is_none() && drag.is_none() && capture.is_none() && compression.is_none() {
             return Err(Error::input(format!(
-                "{file}: no study: give at least one of [fracture], [drag], [capture]"
+                "{file}: no study: give at least one of [fracture], [drag], [capture], \
+                 [compression]"
             )));
         }
         Ok(Self {
@@ -395,6 +460,7 @@ impl Resolved {
             fracture,
             drag,
             capture,
+            compression,
         })
     }
 

@@ -9,7 +9,8 @@
 //! date aside).
 
 use super::cases::{
-    enumerate, run_case, CaptureRecord, CaseRecord, CaseSpec, DragRecord, FractureRecord,
+    enumerate, run_case, CaptureRecord, CaseRecord, CaseSpec, CompressionRecord, DragRecord,
+    FractureRecord,
 };
 use super::config::Resolved;
 use crate::error::{Error, Result};
@@ -128,6 +129,9 @@ fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
     }
     if old.config.capture.is_none() {
         trimmed.capture = None;
+    }
+    if old.config.compression.is_none() {
+        trimmed.compression = None;
     }
     if trimmed != old.config {
         return Ok(false);
@@ -351,8 +355,23 @@ pub fn assemble(res: &Resolved, dir: &Path, git_revision: Option<String>) -> Res
         })
         .collect();
     if let Some(axes) = &res.capture {
-        capture_table(res, dir, &cr, axes, git_revision)?;
+        capture_table(res, dir, &cr, axes, git_revision.clone())?;
         names.push("capture".into());
+    }
+    let pr: Vec<(usize, &CompressionRecord)> = records
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (_, r))| match r {
+            CaseRecord::Compression(c) => Some((i, c)),
+            _ => None,
+        })
+        .collect();
+    if let Some(axes) = &res.compression {
+        compression_tables(res, dir, &pr, axes, git_revision)?;
+        names.extend([
+            "compression".to_string(),
+            "compression_fragments".to_string(),
+        ]);
     }
     Ok(names)
 }
@@ -679,5 +698,199 @@ fn capture_table(
         "fluid_density_kg_m3": c.map(|c| c.fluid_density_kg_m3),
     });
     t.write(dir)?;
+    Ok(())
+}
+
+/// Mass fraction of the fragments `(mass fractions)` with `m/m_parent <= xi`.
+fn cum_at(fractions: &[f64], xi: f64) -> f64 {
+    fractions
+        .iter()
+        .filter(|&&v| v <= xi * (1.0 + 1e-12))
+        .sum::<f64>()
+        .min(1.0)
+        + 0.0 // an empty f64 sum is -0
+}
+
+/// The compression tables: `compression` (P_B, work and height by bond strength, Df, N, closure
+/// speed and strain) and `compression_fragments` (the cumulative fragment mass of the broken runs
+/// at each strain).
+fn compression_tables(
+    res: &Resolved,
+    dir: &Path,
+    pr: &[(usize, &CompressionRecord)],
+    axes: &[Vec<f64>; 5],
+    git_revision: Option<String>,
+) -> Result<()> {
+    let c = res
+        .config
+        .compression
+        .as_ref()
+        .ok_or_else(|| Error::Internal("compression tables without a study".into()))?;
+    let mk_axes = || {
+        vec![
+            Axis::new("bond_strength", "Pa", axes[0].clone(), true),
+            Axis::new("df", "1", axes[1].clone(), false),
+            Axis::new("n_primaries", "1", axes[2].clone(), true),
+            Axis::new("closure_speed", "m/s", axes[3].clone(), true),
+            Axis::new("strain", "1", axes[4].clone(), false),
+        ]
+    };
+    let mut table = Table::new(
+        "compression",
+        "an aggregate compressed between two plates closing at a prescribed speed (the mill's \
+         heavy beads): fraction of runs broken (largest fragment < 0.9 of the mass) by the time \
+         the closure reaches the strain, mean work done on it up to there, its mean height",
+        mk_axes(),
+        vec![
+            Column::new(
+                "p_b",
+                "1",
+                "fraction of runs broken at or before the strain",
+            ),
+            Column::new("work", "J", "mean work of the plates up to the strain"),
+            Column::new(
+                "height",
+                "m",
+                "mean height of the aggregate along the compression",
+            ),
+            Column::new("runs", "1", "runs at the node"),
+        ],
+        provenance(res, git_revision.clone()),
+    )?;
+    let xi = xi_grid();
+    let mut fa = mk_axes();
+    fa.push(Axis::new("xi", "1", xi.clone(), true));
+    let mut frag = Table::new(
+        "compression_fragments",
+        "cumulative mass B(xi) of the fragments (xi = fragment mass / aggregate mass) at each \
+         strain, mean over the runs broken by then (over all runs where none is broken, weight 0 \
+         in any rate); a fragment holds at least one primary",
+        fa,
+        vec![
+            Column::new(
+                "cum_mass",
+                "1",
+                "mass fraction of fragments with m/m_parent <= xi",
+            ),
+            Column::new(
+                "parents",
+                "1",
+                "broken runs averaged (0: all runs, none broken)",
+            ),
+        ],
+        provenance(res, git_revision),
+    )?;
+    let mut runs_csv = String::from(
+        "case,strength_pa,df,n_primaries,closure_speed_m_s,realisation,height_m,strain,work_j,\
+         broken_bonds,bonds_initial,largest_fragment_fraction,fragments,broken,strain_reached,\
+         energy_residual,steps,dt_s\n",
+    );
+    for (i, r) in pr {
+        for (q, &e) in r.strain.iter().enumerate() {
+            let _ = writeln!(
+                runs_csv,
+                "{i},{:e},{},{},{:e},{},{:e},{},{:e},{},{},{:e},{},{},{:e},{:e},{},{:e}",
+                r.strength_pa,
+                r.df,
+                r.n_primaries,
+                r.closure_speed_m_s,
+                r.realisation,
+                r.height_m,
+                e,
+                r.work_j[q],
+                r.broken_bonds[q],
+                r.bonds_initial,
+                r.largest_fragment_fraction[q],
+                r.fragment_primaries[q].len(),
+                r.largest_fragment_fraction[q] < crate::fracture::BROKEN_BELOW,
+                r.strain_reached,
+                r.energy_residual,
+                r.steps,
+                r.dt_s
+            );
+        }
+    }
+    let shape = table.shape();
+    for s in 0..shape[0] {
+        for d in 0..shape[1] {
+            for n in 0..shape[2] {
+                for v in 0..shape[3] {
+                    let node: Vec<&CompressionRecord> = pr
+                        .iter()
+                        .map(|(_, r)| *r)
+                        .filter(|r| {
+                            r.strength_pa == axes[0][s]
+                                && r.df == axes[1][d]
+                                && r.n_primaries == axes[2][n]
+                                && r.closure_speed_m_s == axes[3][v]
+                        })
+                        .collect();
+                    let runs = node.len().max(1) as f64;
+                    let height = node.iter().map(|r| r.height_m).sum::<f64>() / runs;
+                    for q in 0..shape[4] {
+                        let broken: Vec<&&CompressionRecord> = node
+                            .iter()
+                            .filter(|r| {
+                                r.largest_fragment_fraction[q] < crate::fracture::BROKEN_BELOW
+                            })
+                            .collect();
+                        let idx = [s, d, n, v, q];
+                        table.set(0, &idx, broken.len() as f64 / runs);
+                        table.set(
+                            1,
+                            &idx,
+                            node.iter().map(|r| r.work_j[q]).sum::<f64>() / runs,
+                        );
+                        table.set(2, &idx, height);
+                        table.set(3, &idx, node.len() as f64);
+                        let parents: Vec<&[f64]> = if broken.is_empty() {
+                            node.iter()
+                                .map(|r| &r.fragment_mass_fractions[q][..])
+                                .collect()
+                        } else {
+                            broken
+                                .iter()
+                                .map(|r| &r.fragment_mass_fractions[q][..])
+                                .collect()
+                        };
+                        let mut prev = 0.0f64;
+                        for (g, &xg) in xi.iter().enumerate() {
+                            let b = if g + 1 == xi.len() {
+                                1.0
+                            } else {
+                                let m = parents.iter().map(|p| cum_at(p, xg)).sum::<f64>()
+                                    / parents.len().max(1) as f64;
+                                m.max(prev)
+                            };
+                            prev = b;
+                            frag.set(0, &[s, d, n, v, q, g], b);
+                            frag.set(1, &[s, d, n, v, q, g], broken.len() as f64);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let extra = serde_json::json!({
+        "primary_radius_m": res.config.material.primary_radius_m,
+        "primary_density_kg_m3": res.config.material.density_kg_m3,
+        "primary_youngs_pa": res.config.material.youngs_pa,
+        "kf": res.config.material.kf,
+        "bond_law": res.config.bond.law,
+        "bond_youngs_pa": res.config.bond.youngs_pa,
+        "shear_over_tensile": res.config.bond.shear_over_tensile,
+        "viscosity_pa_s": c.viscosity_pa_s,
+        "broken_definition": format!(
+            "largest fragment below {} of the aggregate mass",
+            crate::fracture::BROKEN_BELOW
+        ),
+        "realisations": c.realisations,
+    });
+    table.meta.samples = Some("compression_runs.csv".into());
+    table.meta.extra = extra.clone();
+    frag.meta.extra = extra;
+    write_atomic(&dir.join("compression_runs.csv"), runs_csv.as_bytes())?;
+    table.write(dir)?;
+    frag.write(dir)?;
     Ok(())
 }
