@@ -429,3 +429,49 @@ fn fragments_stop_at_one_primary_and_mass_is_conserved() {
         .sum();
     assert!(below / m0 < 1e-6);
 }
+
+/// The energy-limited branch against the project's own light-bead reference runs: the shipped
+/// `[fracture]` study stresses the same aggregates between two free 10 um beads at given
+/// stress energies (reduced mass 75-300 times the aggregate's: energy-limited). The stressing
+/// model built from the plate compressions alone predicts, for an aggregate on the axis, the
+/// strain `W^-1(SE)` and so `P_B(SE)`; its 50 % energy must match the bead runs' fitted E50.
+#[test]
+fn energy_limited_branch_predicts_the_light_bead_runs() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/tables/default");
+    let comp = Compression::read(&dir).unwrap();
+    let beads = reduced_models::FractureProbability::read(&dir).unwrap();
+    let m_bead = 6000.0 * std::f64::consts::PI / 6.0 * 1e-15; // 10 um, 6000 kg/m^3
+    for n in [64.0, 256.0] {
+        let p = |ln_se: f64| {
+            let se = ln_se.exp();
+            // SE = 1/2 (m/2) v^2 for the two equal beads.
+            let v = (4.0 * se / m_bead).sqrt();
+            let c = comp.curves(1e7, 2.2, n, v, OutOfRange::Clamp).unwrap();
+            let eps = c.strain_of_work(se).unwrap_or(1.0);
+            c.p_b_at(eps)
+        };
+        let (mut a, mut b) = ((1e-16f64).ln(), (1e-10f64).ln());
+        assert!(p(a) < 0.5 && p(b) >= 0.5);
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if p(m) < 0.5 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        let predicted = (0.5 * (a + b)).exp();
+        let observed = beads
+            .e50_j(n, 2.2, 1e7, OutOfRange::Error)
+            .unwrap()
+            .unwrap();
+        // Plates against 10 um spheres of the aggregate's size, on-axis only, 6 and 8 runs per
+        // node (P_B steps of 1/6 and 1/8 between energy nodes a factor 2.7 apart): the same E50
+        // within a factor 3 (measured 1.03 at N = 64, 1.89 at N = 256).
+        let ratio = predicted / observed;
+        assert!(
+            ratio > 1.0 / 3.0 && ratio < 3.0,
+            "N {n}: predicted {predicted:e} J, bead runs {observed:e} J"
+        );
+    }
+}

@@ -52,8 +52,13 @@ fn tables() -> (Table, Table) {
     for flat in 0..t.nodes() {
         let idx = t.unflat(flat);
         let e = STRAIN[idx[4]];
-        let e0 = if idx[0] == 0 { 0.3 } else { 0.5 };
-        t.set(0, &idx, ((e - e0) / 0.4).clamp(0.0, 1.0));
+        // clamp((eps - e0)/0.4) at the nodes, written exactly.
+        let p = if idx[0] == 0 {
+            [0.0, 0.25, 0.75, 1.0]
+        } else {
+            [0.0, 0.0, 0.25, 0.75]
+        };
+        t.set(0, &idx, p[idx[4]]);
         t.set(1, &idx, 1e-13 * e * e * (1.0 + idx[2] as f64));
         t.set(2, &idx, 2e-6 * (1.0 + idx[2] as f64));
         t.set(3, &idx, 8.0);
@@ -90,7 +95,13 @@ fn curves_hit_the_nodes_and_interpolate_between() {
     let m = c
         .curves((1e7f64 * 2e7).sqrt(), 2.2, 16.0, 0.1, OutOfRange::Error)
         .unwrap();
-    assert!((m.p_b[2] - 0.5 * (0.75 + 0.25)).abs() < 1e-15);
+    // The weight comes from logarithms near ln(1e7) = 16: round-off ~16 x 2.2e-16 / ln 2 = 5e-15
+    // in the weight, times the 0.5 difference of the nodes.
+    assert!(
+        (m.p_b[2] - 0.5 * (0.75 + 0.25)).abs() < 1e-14,
+        "{:?}",
+        m.p_b
+    );
     // The energy inversion: W = 1e-13 eps^2 at N = 16; W(0.4) = 1.6e-14 J exactly at a node.
     assert!((k.strain_of_work(1.6e-14).unwrap() - 0.4).abs() < 1e-15);
     assert_eq!(k.strain_of_work(1.0), None);

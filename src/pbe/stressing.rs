@@ -140,7 +140,8 @@ pub fn receive(g: &ContactGeometry, se_j: f64, size_m: f64, c: &NodeCurves) -> R
     // The energy limit: the strain at which the aggregate has taken the whole normal energy.
     let eps_energy = c.strain_of_work(se_j);
     let top = c.strain[nq - 1];
-    let saturated = c.p_b[nq - 1] >= 1.0;
+    // Every run broken at the top node (a blend of ones may round to 1 - 1e-16).
+    let saturated = c.p_b[nq - 1] >= 1.0 - 1e-12;
     let (mut p, mut p_out, mut e_mean, mut limited) = (0.0, 0.0, 0.0, 0.0);
     let du = 1.0 / OFFSET_POINTS as f64;
     for k in 0..OFFSET_POINTS {
