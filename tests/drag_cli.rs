@@ -59,6 +59,10 @@ fn bad_input_exits_2_with_a_clear_message() {
         ),
         (vec!["--doublet".into(), "--gap=-1".into()], "--gap -1"),
         (
+            vec!["--doublet".into(), "--correction".into(), "hasimoto".into()],
+            "--correction",
+        ),
+        (
             vec!["--sphere-array".into(), "--steady-tol".into(), "2".into()],
             "--steady-tol 2",
         ),
@@ -146,5 +150,47 @@ fn auto_picks_the_cheapest_method_meeting_the_tolerance() {
         // Touching doublet: Rh between one sphere (1e-7) and two free spheres (2e-7).
         let rh = v["rh_m"].as_f64().unwrap();
         assert!(rh > 1e-7 && rh < 2e-7, "rh {rh}");
+    }
+}
+
+#[test]
+fn doublet_says_which_correction_ran_and_its_error() {
+    // Touching doublet, 3 units per radius, box 6 radii: the one-box estimate is above the
+    // 0.5 % at which `auto` runs a second box (measured 1.1 %), so auto takes two boxes.
+    let base = [
+        "drag",
+        "--doublet",
+        "--resolution",
+        "3",
+        "--box",
+        "6",
+        "--json",
+        "--quiet",
+    ];
+    let get = |extra: &str| {
+        let mut a = base.to_vec();
+        a.extend(["--correction", extra]);
+        let (code, out, err) = run(&a);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    let one = get("one-box");
+    assert_eq!(one["correction"], "periodic_stokeslet_sum");
+    assert!(one["detail_larger_box"].is_null());
+    let e1 = one["estimated_relative_error"].as_f64().unwrap();
+    assert!(e1 > 0.005 && e1 < 0.05, "{e1}");
+    let auto = get("auto");
+    assert_eq!(auto["correction"], "periodic_stokeslet_sum_two_boxes");
+    let d2 = &auto["detail_larger_box"];
+    assert!(d2.is_object());
+    // The two-box error is at least the measured difference of the two corrected values.
+    let l1 = auto["detail"]["lambda_per_sphere"].as_f64().unwrap();
+    let l2 = d2["lambda_per_sphere"].as_f64().unwrap();
+    let e2 = auto["estimated_relative_error"].as_f64().unwrap();
+    assert!(e2 >= (l2 / l1 - 1.0).abs());
+    assert_eq!(auto["lambda_per_sphere"].as_f64().unwrap(), l2);
+    // Both near Stimson & Jeffery's 0.6451 (3 units per radius: within 2 %).
+    for l in [l1, l2] {
+        assert!((l / 0.6451 - 1.0).abs() < 0.02, "{l}");
     }
 }

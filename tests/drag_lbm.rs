@@ -3,7 +3,7 @@
 //! and the full study are in `comminute bench drag`).
 
 use comminute::drag::solver::{Boundary, Precision, RunParams};
-use comminute::drag::{doublet, single_sphere, sphere_array, Axis};
+use comminute::drag::{single_sphere, sphere_array};
 
 fn params() -> RunParams {
     RunParams::default()
@@ -117,16 +117,6 @@ fn halfway_bounce_back_is_worse_than_cli() {
         c.k,
         h.k
     );
-}
-
-#[test]
-fn touching_doublet_along_its_axis() {
-    // Stimson & Jeffery: 0.6451 per sphere. Radius 4 in a 40^3 box, Hasimoto-extrapolated with
-    // the doublet's own Rh: measured 0.6358 (-1.4 %); 1.5 % is the figure.
-    let d = doublet(0.0, Axis::Along, 4.0, 10.0, &params()).unwrap();
-    assert!(d.run.converged);
-    let lam = d.lambda_per_sphere.unwrap();
-    assert!((lam / 0.6451 - 1.0).abs() < 0.015, "lambda = {lam}");
 }
 
 #[test]

@@ -90,8 +90,19 @@ pub struct DoubletRow {
     pub box_over_a: f64,
     /// Periodic drag per sphere over 6 pi mu a U.
     pub lambda_box: f64,
-    /// Extrapolated.
-    pub lambda_per_sphere: Option<f64>,
+    /// Corrected by the periodic Stokeslet sum of the measured force distribution.
+    pub lambda_per_sphere: f64,
+    /// Hasimoto's sphere series at the doublet's Rh (the older correction).
+    pub lambda_hasimoto: Option<f64>,
+    /// Estimated relative error of the correction.
+    pub estimated_error: f64,
+    /// Reference: Stimson & Jeffery along, the regularised-Stokeslet solver across
+    /// ([`drag::exact`]).
+    pub reference: f64,
+    /// `lambda_per_sphere / reference - 1`.
+    pub relative_error: f64,
+    /// Time steps.
+    pub steps: usize,
     /// Wall time (s).
     pub wall_seconds: f64,
 }
@@ -241,19 +252,49 @@ pub fn single_spheres(radius: f64, boxes: &[f64], p: &RunParams) -> Result<Vec<S
         .collect()
 }
 
+/// Points per sphere of the regularised-Stokeslet reference (extrapolated from this and four
+/// times as many).
+pub const REFERENCE_POINTS: usize = 300;
+
+/// Reference drag per sphere of a doublet: Stimson & Jeffery along the line of centres, the
+/// extrapolated regularised-Stokeslet solver across it.
+pub fn doublet_reference(gap: f64, axis: Axis) -> f64 {
+    match axis {
+        Axis::Along => drag::exact::stimson_jeffery(gap),
+        Axis::Across => {
+            drag::exact::cluster_lambda_extrapolated(
+                &drag::exact::doublet_centres(gap),
+                nalgebra::Vector3::y(),
+                REFERENCE_POINTS,
+            )
+            .0
+        }
+    }
+}
+
 /// Doublets at `gaps`, both axes, radius `radius`, box `box_over_a` radii.
 pub fn doublets(
     gaps: &[f64],
     radius: f64,
     boxes: &[f64],
+    length_boxes: &[f64],
     p: &RunParams,
 ) -> Result<Vec<DoubletRow>> {
     let mut rows = Vec::new();
     for &g in gaps {
+        let boxes: Vec<f64> = if length_boxes.is_empty() {
+            boxes.to_vec()
+        } else {
+            length_boxes
+                .iter()
+                .map(|f| (f * (4.0 + g)).ceil())
+                .collect()
+        };
         for axis in [Axis::Along, Axis::Across] {
-            for &b in boxes {
+            for &b in &boxes {
                 let t = Instant::now();
                 let d = drag::doublet(g, axis, radius, b, p)?;
+                let reference = doublet_reference(g, axis);
                 rows.push(DoubletRow {
                     gap: g,
                     axis,
@@ -261,9 +302,88 @@ pub fn doublets(
                     box_over_a: b,
                     lambda_box: d.lambda_box,
                     lambda_per_sphere: d.lambda_per_sphere,
+                    lambda_hasimoto: d.lambda_hasimoto,
+                    estimated_error: d.correction.estimated_error,
+                    reference,
+                    relative_error: d.lambda_per_sphere / reference - 1.0,
+                    steps: d.run.steps,
                     wall_seconds: t.elapsed().as_secs_f64(),
                 });
             }
+        }
+    }
+    Ok(rows)
+}
+
+/// One row of the straight-chain study.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChainRow {
+    /// Touching spheres in the chain.
+    pub n: usize,
+    /// Along or across the chain's axis.
+    pub axis: Axis,
+    /// Radius (lattice units).
+    pub radius: f64,
+    /// Box side in radii.
+    pub box_over_a: f64,
+    /// Periodic drag per sphere over 6 pi mu a U.
+    pub lambda_box: f64,
+    /// Corrected by the periodic Stokeslet sum.
+    pub lambda_per_sphere: f64,
+    /// Hasimoto's sphere series at the chain's Rh.
+    pub lambda_hasimoto: Option<f64>,
+    /// Estimated relative error of the correction.
+    pub estimated_error: f64,
+    /// Regularised-Stokeslet reference (extrapolated from [`CHAIN_REFERENCE_POINTS`] and four
+    /// times as many points per sphere).
+    pub reference: f64,
+    /// RPY (rigid-body mobility of the primaries) for comparison.
+    pub rpy: f64,
+    /// `lambda_per_sphere / reference - 1`.
+    pub relative_error: f64,
+    /// Time steps.
+    pub steps: usize,
+    /// Wall time of the LBM run (s).
+    pub wall_seconds: f64,
+    /// Wall time of the correction (s).
+    pub correction_seconds: f64,
+}
+
+/// Points per sphere of the chain reference (extrapolated from this and four times as many).
+pub const CHAIN_REFERENCE_POINTS: usize = 150;
+
+/// Straight chains of `ns` touching spheres along x, driven along and across, in a cube of
+/// `length_box` chain lengths (2 n a), rounded up to whole radii.
+pub fn chains(ns: &[usize], radius: f64, length_box: f64, p: &RunParams) -> Result<Vec<ChainRow>> {
+    let mut rows = Vec::new();
+    for &n in ns {
+        let centres = drag::exact::chain_centres(n);
+        let c: Vec<[f64; 3]> = centres.iter().map(|v| [v.x, v.y, v.z]).collect();
+        let b = (length_box * 2.0 * n as f64).ceil();
+        let pos: Vec<nalgebra::Vector3<f64>> = centres.iter().map(|v| v * 1e-7).collect();
+        let rpy = drag::rpy::friction(&pos, &vec![1e-7; n], 1.0).friction;
+        for (axis, k) in [(Axis::Along, 0usize), (Axis::Across, 1)] {
+            let dir = nalgebra::Vector3::ith(k, 1.0);
+            let reference =
+                drag::exact::cluster_lambda_extrapolated(&centres, dir, CHAIN_REFERENCE_POINTS).0;
+            let t = Instant::now();
+            let r = drag::cluster(&c, radius, b, k, p)?;
+            rows.push(ChainRow {
+                n,
+                axis,
+                radius,
+                box_over_a: b,
+                lambda_box: r.lambda_box,
+                lambda_per_sphere: r.lambda_per_sphere,
+                lambda_hasimoto: r.lambda_hasimoto,
+                estimated_error: r.correction.estimated_error,
+                reference,
+                rpy: rpy[(k, k)] / (n as f64 * 6.0 * std::f64::consts::PI * 1e-7),
+                relative_error: r.lambda_per_sphere / reference - 1.0,
+                steps: r.run.steps,
+                wall_seconds: t.elapsed().as_secs_f64(),
+                correction_seconds: r.correction.seconds,
+            });
         }
     }
     Ok(rows)
@@ -433,7 +553,7 @@ pub fn table(dfs: &[f64], ns: &[usize], count: usize) -> Result<Vec<TableRow>> {
 /// Arguments of `comminute bench drag`.
 #[derive(Debug, clap::Args)]
 pub struct DragBenchArgs {
-    /// Parts to run: arrays, precision, sphere, doublet, throughput, methods, table.
+    /// Parts to run: arrays, precision, sphere, doublet, chains, throughput, methods, table.
     #[arg(long, value_delimiter = ',', default_values_t = vec!["arrays".to_string(), "precision".into(), "sphere".into(), "doublet".into(), "throughput".into(), "methods".into()])]
     pub parts: Vec<String>,
     /// Solid fractions of the sphere-array study (Zick & Homsy values).
@@ -466,6 +586,19 @@ pub struct DragBenchArgs {
     /// Doublet box sides in radii.
     #[arg(long, value_delimiter = ',', default_values_t = vec![10.0, 14.0])]
     pub doublet_boxes: Vec<f64>,
+    /// Chains: numbers of touching spheres.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![4usize, 8, 16])]
+    pub chain_ns: Vec<usize>,
+    /// Chains: radius (lattice units).
+    #[arg(long, default_value_t = 4.0)]
+    pub chain_radius: f64,
+    /// Chains: box side in chain lengths.
+    #[arg(long, default_value_t = 1.3)]
+    pub chain_box: f64,
+    /// Doublet box sides as multiples of the doublet's length (4 + gap) a, rounded up to whole
+    /// radii; replaces --doublet-boxes when given.
+    #[arg(long, value_delimiter = ',')]
+    pub doublet_length_boxes: Vec<f64>,
     /// Aggregates for the method comparison: fractal dimensions.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1.8, 2.1, 2.5])]
     pub dfs: Vec<f64>,
@@ -576,18 +709,29 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 );
             }
             "doublet" => {
-                let rows = doublets(&args.gaps, args.doublet_radius, &args.doublet_boxes, &p)?;
-                let _ = writeln!(t, "doublets (per sphere / 6 pi mu a U):\n  gap   axis    a    L/a   lambda_box  lambda   wall s");
+                let rows = doublets(
+                    &args.gaps,
+                    args.doublet_radius,
+                    &args.doublet_boxes,
+                    &args.doublet_length_boxes,
+                    &p,
+                )?;
+                let _ = writeln!(t, "doublets (per sphere / 6 pi mu a U; lambda: periodic Stokeslet sum; ref: Stimson-Jeffery along, regularised Stokeslets across):\n  gap   axis    a    L/a   lambda_box  lambda   est.err   hasimoto  ref      error %  steps  wall s");
                 for r in &rows {
                     let _ = writeln!(
                         t,
-                        "  {:<5} {:<7} {:<4} {:<5} {:<11.5} {:<8.5} {:.1}",
+                        "  {:<5} {:<7} {:<4} {:<5} {:<11.5} {:<8.5} {:<9.2e} {:<9.5} {:<8.5} {:<+8.3} {:<6} {:.1}",
                         r.gap,
                         format!("{:?}", r.axis),
                         r.radius,
                         r.box_over_a,
                         r.lambda_box,
-                        r.lambda_per_sphere.unwrap_or(f64::NAN),
+                        r.lambda_per_sphere,
+                        r.estimated_error,
+                        r.lambda_hasimoto.unwrap_or(f64::NAN),
+                        r.reference,
+                        100.0 * r.relative_error,
+                        r.steps,
                         r.wall_seconds
                     );
                 }
@@ -615,6 +759,34 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                 }
                 doc.insert(
                     "throughput".into(),
+                    serde_json::to_value(rows).unwrap_or_default(),
+                );
+            }
+            "chains" => {
+                let rows = chains(&args.chain_ns, args.chain_radius, args.chain_box, &p)?;
+                let _ = writeln!(t, "straight chains of touching spheres (per sphere / 6 pi mu a U; ref: regularised Stokeslets):\n  n    axis    a    L/a   lambda_box  lambda   est.err   hasimoto  ref      rpy      error %  steps  wall s  corr s");
+                for r in &rows {
+                    let _ = writeln!(
+                        t,
+                        "  {:<4} {:<7} {:<4} {:<5} {:<11.5} {:<8.5} {:<9.2e} {:<9.5} {:<8.5} {:<8.5} {:<+8.3} {:<6} {:<7.1} {:.2}",
+                        r.n,
+                        format!("{:?}", r.axis),
+                        r.radius,
+                        r.box_over_a,
+                        r.lambda_box,
+                        r.lambda_per_sphere,
+                        r.estimated_error,
+                        r.lambda_hasimoto.unwrap_or(f64::NAN),
+                        r.reference,
+                        r.rpy,
+                        100.0 * r.relative_error,
+                        r.steps,
+                        r.wall_seconds,
+                        r.correction_seconds
+                    );
+                }
+                doc.insert(
+                    "chains".into(),
                     serde_json::to_value(rows).unwrap_or_default(),
                 );
             }
@@ -674,7 +846,7 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
             }
             other => {
                 return Err(Error::input(format!(
-                    "--parts {other}: unknown (arrays, precision, sphere, doublet, throughput, methods, table)"
+                    "--parts {other}: unknown (arrays, precision, sphere, doublet, chains, throughput, methods, table)"
                 )))
             }
         }

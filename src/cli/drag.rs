@@ -1,6 +1,7 @@
 //! `comminute drag`: resolved drag of sphere arrays, doublets and aggregates.
 
 use crate::drag::{self, solver::Boundary, solver::Precision, solver::RunParams, Axis};
+use crate::drag::{KR_RH_ERROR, RPY_RH_ERROR};
 use crate::error::{Error, Result};
 use crate::output::Output;
 use clap::{ArgGroup, Args, ValueEnum};
@@ -23,6 +24,22 @@ pub enum Method {
     Auto,
 }
 
+/// Choice of the periodic-image correction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Correction {
+    /// One box; a second, larger one when the estimated error exceeds [`TWO_BOX_ABOVE`].
+    Auto,
+    /// The periodic Stokeslet sum in one box.
+    OneBox,
+    /// The periodic Stokeslet sum in two boxes (the larger one reported, the difference as the
+    /// residual).
+    TwoBoxes,
+}
+
+/// Estimated relative error of the one-box correction above which `--correction auto` runs a
+/// second box.
+pub const TWO_BOX_ABOVE: f64 = 0.005;
+
 /// Arguments of `comminute drag`.
 #[derive(Debug, Args)]
 #[command(group(ArgGroup::new("problem").required(true).args(["sphere_array", "sphere", "doublet", "aggregate"])))]
@@ -42,10 +59,13 @@ pub struct DragArgs {
     /// Doublet surface gap over the sphere radius (0 = touching).
     #[arg(long, default_value_t = 0.0)]
     pub gap: f64,
-    /// Doublet: also run a box 1.4 times larger and extrapolate the Hasimoto-corrected values
-    /// assuming an O(L^-3) remainder (the next term of the series).
-    #[arg(long)]
-    pub extrapolate: bool,
+    /// Periodic-image correction of --doublet and --sphere: `one-box` removes the images by the
+    /// periodic Stokeslet sum of the measured force distribution; `two-boxes` also runs a box
+    /// 1.4 times larger, reports its corrected value and takes the difference of the two as the
+    /// measured residual; `auto` runs the second box only when the one-box estimated error
+    /// exceeds 0.5 %.
+    #[arg(long, value_enum, default_value_t = Correction::Auto)]
+    pub correction: Correction,
     /// Doublet motion along or across its line of centres.
     #[arg(long, value_enum, default_value_t = Axis::Along)]
     pub axis: Axis,
@@ -85,17 +105,6 @@ pub struct DragArgs {
     #[arg(long, default_value_t = 1e-3)]
     pub viscosity: f64,
 }
-
-/// Largest relative error on Rh of RPY against LBM measured by `comminute bench drag --parts
-/// methods --method-resolution 2` (kf 1.3, seed 1, N 32 ... 256; largest: Df 2.5 N 32 -2.55 %,
-/// -3.29 % at 3 units per radius; N 64 ... 256 -2.15 ... +0.22 %) and the Df 1.4 chain of
-/// `tests/drag_aggregate.rs` (-1.0 %), rounded up. Used by `--method auto`.
-pub const RPY_RH_ERROR: f64 = 0.04;
-/// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
-/// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 %, -15.6 % at N 32, 64, 128, 256;
-/// Df 2.1 down to -13.4 %, Df 1.8 to -11.3 % at N 128, chain -4.8 %), rounded up likewise
-/// (measured for N = 32 ... 256 at Df 1.8, 2.1, 2.5; at N = 256: -11.4 %, -13.2 %, -15.6 %).
-pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Runs `comminute drag`.
 pub fn run(args: DragArgs, out: Output) -> Result<()> {
@@ -151,12 +160,15 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         let s = drag::single_sphere(args.resolution, cells, &p)?;
         warn(&out, &s.run);
         out.say(format!(
-            "single sphere a = {} in {}^3: K = {:.5}, Hasimoto K = {:.5}, unbounded drag / Stokes = {:.5}",
-            s.radius, s.box_cells, s.k_box, s.k_hasimoto, s.unbounded_over_stokes
+            "single sphere a = {} in {}^3: K = {:.5}, Hasimoto K = {:.5}, unbounded drag / Stokes = {:.5} (periodic Stokeslet sum; Hasimoto's series: {:.5})",
+            s.radius, s.box_cells, s.k_box, s.k_hasimoto, s.corrected_over_stokes, s.unbounded_over_stokes
         ));
         p.progress.finish_and_clear();
         return out.summary(&json!({
-            "problem": "sphere", "K": s.k_box, "unbounded_over_stokes": s.unbounded_over_stokes,
+            "problem": "sphere", "K": s.k_box, "unbounded_over_stokes": s.corrected_over_stokes,
+            "hasimoto_over_stokes": s.unbounded_over_stokes,
+            "correction": s.correction.method,
+            "estimated_relative_error": s.correction.estimated_error,
             "resolution": args.resolution, "method": "lbm",
             "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": s.run.mlups, "detail": s,
         }));
@@ -165,45 +177,56 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         let b = args.r#box.unwrap_or(12.0);
         let d = drag::doublet(args.gap, args.axis, args.resolution, b, &p)?;
         warn(&out, &d.run);
-        let too_small =
-            || Error::input("the box is too small for the periodic correction: raise --box");
-        let lam1 = d.lambda_per_sphere.ok_or_else(too_small)?;
+        let two = match args.correction {
+            Correction::OneBox => false,
+            Correction::TwoBoxes => true,
+            Correction::Auto => d.correction.estimated_error > TWO_BOX_ABOVE,
+        };
         let mut mlups = d.run.mlups;
+        let mut corr = d.correction.clone();
+        let mut lam = d.lambda_per_sphere;
         let mut second = None;
-        let lam = if args.extrapolate {
+        if two {
             let d2 = drag::doublet(args.gap, args.axis, args.resolution, 1.4 * b, &p)?;
             warn(&out, &d2.run);
-            let lam2 = d2.lambda_per_sphere.ok_or_else(too_small)?;
-            let (l1, l2) = (d.box_cells as f64, d2.box_cells as f64);
             mlups = (mlups + d2.run.mlups) / 2.0;
-            let ex = (lam2 * l2.powi(3) - lam1 * l1.powi(3)) / (l2.powi(3) - l1.powi(3));
+            let residual = (d2.lambda_per_sphere / d.lambda_per_sphere - 1.0).abs();
+            corr = d2.correction.clone();
+            corr.method = "periodic_stokeslet_sum_two_boxes".into();
+            corr.estimated_error = corr.estimated_error.max(residual);
+            lam = d2.lambda_per_sphere;
             second = Some(d2);
-            ex
-        } else {
-            lam1
-        };
+        }
+        if !lam.is_finite() || lam <= 0.0 {
+            return Err(Error::input(
+                "the box is too small for the periodic correction (corrected drag not positive): raise --box",
+            ));
+        }
         out.say(format!(
-            "doublet gap {} {:?}: lambda per sphere = {:.5} (box {}^3: periodic {:.5}, corrected {:.5}{})",
+            "doublet gap {} {:?}: lambda per sphere = {:.5} +- {:.2} % ({}; box {}^3: periodic {:.5}, corrected {:.5}{})",
             d.gap,
             d.axis,
             lam,
+            100.0 * corr.estimated_error,
+            corr.method,
             d.box_cells,
             d.lambda_box,
-            lam1,
+            d.lambda_per_sphere,
             second
                 .as_ref()
                 .map(|s| format!(
-                    "; box {}^3: corrected {:.5}",
-                    s.box_cells,
-                    s.lambda_per_sphere.unwrap_or(f64::NAN)
+                    "; box {}^3: periodic {:.5}, corrected {:.5}",
+                    s.box_cells, s.lambda_box, s.lambda_per_sphere
                 ))
                 .unwrap_or_default()
         ));
         p.progress.finish_and_clear();
         return out.summary(&json!({
             "problem": "doublet", "lambda_per_sphere": lam, "resolution": args.resolution,
-            "method": "lbm", "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": mlups,
-            "extrapolated": args.extrapolate, "detail": d, "detail_larger_box": second,
+            "method": "lbm", "correction": corr.method,
+            "estimated_relative_error": corr.estimated_error,
+            "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": mlups,
+            "detail": d, "detail_larger_box": second,
         }));
     }
     let path = args
@@ -230,7 +253,7 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
         m => m,
     };
     let mu = args.viscosity;
-    let (xi, rh, mlups, detail) = match method {
+    let (xi, rh, mlups, detail, correction, est) = match method {
         Method::Lbm => {
             let b = args.r#box.unwrap_or(2.0);
             let res = drag::aggregate_lbm(&pos, &r, args.resolution, b, mu, &p)?;
@@ -238,11 +261,17 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
                 warn(&out, run);
             }
             let mlups = res.runs.iter().map(|r| r.mlups).sum::<f64>() / 3.0;
+            let (c, e) = (
+                Some(res.correction.method.clone()),
+                res.correction.estimated_error,
+            );
             (
                 res.friction,
                 res.rh_m,
                 mlups,
                 serde_json::to_value(&res).unwrap_or_default(),
+                c,
+                e,
             )
         }
         Method::Rpy => {
@@ -251,27 +280,39 @@ pub fn run(args: DragArgs, out: Output) -> Result<()> {
                 .ok_or_else(|| Error::Internal("singular RPY friction".into()))?;
             let m = res.friction;
             let arr = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
-            (arr, rh, 0.0, json!({ "cg_iterations": res.iterations }))
+            (
+                arr,
+                rh,
+                0.0,
+                json!({ "cg_iterations": res.iterations }),
+                None,
+                RPY_RH_ERROR,
+            )
         }
         Method::Kr | Method::Auto => {
             let rh = drag::kr::hydrodynamic_radius(&pos, &r);
             let m = Matrix3::identity() * (6.0 * PI * mu * rh);
             let arr = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
-            (arr, rh, 0.0, json!({}))
+            (arr, rh, 0.0, json!({}), None, KR_RH_ERROR)
         }
     };
     let name = format!("{method:?}").to_lowercase();
     out.say(format!(
-        "aggregate {} ({} primaries), {name}: Rh = {:.5e} m, Rh/a = {:.4}",
+        "aggregate {} ({} primaries), {name}: Rh = {:.5e} m +- {:.2} % ({}), Rh/a = {:.4}",
         path.display(),
         pos.len(),
         rh,
+        100.0 * est,
+        correction
+            .as_deref()
+            .unwrap_or("measured bound of the method against LBM"),
         rh * pos.len() as f64 / r.iter().sum::<f64>()
     ));
     p.progress.finish_and_clear();
     out.summary(&json!({
         "problem": "aggregate", "file": path.display().to_string(), "n": pos.len(),
         "rh_m": rh, "friction_tensor": xi, "viscosity_pa_s": mu,
+        "correction": correction, "estimated_relative_error": est,
         "resolution": args.resolution, "method": name,
         "wall_seconds": t0.elapsed().as_secs_f64(), "mlups": mlups, "detail": detail,
     }))

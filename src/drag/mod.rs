@@ -12,8 +12,10 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod collision;
+pub mod exact;
 pub mod geometry;
 pub mod hasimoto;
+pub mod images;
 pub mod kr;
 pub mod lattice;
 pub mod rpy;
@@ -72,6 +74,58 @@ pub fn scene(dims: Dims, spheres: &[Sphere], p: &RunParams) -> (Vec<bool>, Optio
     let walls = (p.boundary != solver::Boundary::Halfway)
         .then(|| geometry::wall_fractions(dims, spheres, &owner));
     (solid, walls)
+}
+
+/// The periodic-image correction applied to a run ([`images`]): the Stokeslet sum of the body's
+/// own momentum-exchange force distribution over its periodic images, removed from one box.
+#[derive(Debug, Clone, Serialize)]
+pub struct PeriodicCorrection {
+    /// Which correction: `"periodic_stokeslet_sum"` (one box) or
+    /// `"periodic_stokeslet_sum_two_boxes"` (the value of the larger box, the smaller one as a
+    /// check).
+    pub method: String,
+    /// Points of the binned force distribution.
+    pub points: usize,
+    /// Bin side (cells).
+    pub bin_cells: f64,
+    /// Relative change of the mobility by the correction, `M_box / M_inf - 1` (per axis run).
+    pub mobility_change: Vec<f64>,
+    /// Estimated relative error of the corrected drag (hence Rh):
+    /// [`images::ERROR_FACTOR`] times the second-order remainder `(6 pi mu R du_rms)^2` of
+    /// [`images`], or in two boxes the larger of that and the relative difference of the two
+    /// corrected values.
+    pub estimated_error: f64,
+    /// Wall time of the correction itself (binning and Ewald sums), s.
+    pub seconds: f64,
+}
+
+/// Applies the periodic-image correction to one run driven along `axis` in a cube of `l`
+/// cells with apparent radius `r_box` (lattice units); returns the unbounded radius.
+pub fn correct_run(
+    l: usize,
+    run: &RunResult,
+    axis: usize,
+    r_box: f64,
+) -> (f64, PeriodicCorrection) {
+    let t0 = std::time::Instant::now();
+    let lf = l as f64;
+    let bin = images::bin_side(lf);
+    let d = images::Distribution::binned(&run.wall_forces, lf, bin);
+    let c = images::correction(lf, &[&d], &[axis]);
+    let m_box = 1.0 / (6.0 * PI * r_box);
+    let m_inf = m_box - c.c[0][0];
+    let r = 1.0 / (6.0 * PI * m_inf);
+    (
+        r,
+        PeriodicCorrection {
+            method: "periodic_stokeslet_sum".into(),
+            points: c.points,
+            bin_cells: bin,
+            mobility_change: vec![m_box / m_inf - 1.0],
+            estimated_error: images::ERROR_FACTOR * (6.0 * PI * r * c.du_rms[0]).powi(2),
+            seconds: t0.elapsed().as_secs_f64(),
+        },
+    )
 }
 
 /// Result of a periodic simple cubic sphere array.
@@ -145,8 +199,13 @@ pub struct SingleSphere {
     pub k_box: f64,
     /// Hasimoto's K at `a/L`.
     pub k_hasimoto: f64,
-    /// Drag extrapolated to an unbounded fluid over Stokes' `6 pi mu a U` (1 when exact).
+    /// Drag extrapolated to an unbounded fluid with Hasimoto's series, over Stokes'
+    /// `6 pi mu a U` (1 when exact).
     pub unbounded_over_stokes: f64,
+    /// The same with the periodic Stokeslet sum of the measured force distribution.
+    pub corrected_over_stokes: f64,
+    /// The correction.
+    pub correction: PeriodicCorrection,
     /// The run.
     pub run: RunResult,
 }
@@ -172,12 +231,15 @@ pub fn single_sphere(radius: f64, box_cells: usize, p: &RunParams) -> Result<Sin
     )?;
     let k_box = r_box / radius;
     let kh = hasimoto::k_periodic(radius / box_cells as f64);
+    let (r_inf, correction) = correct_run(box_cells, &run, 0, r_box);
     Ok(SingleSphere {
         radius,
         box_cells,
         k_box,
         k_hasimoto: kh,
         unbounded_over_stokes: k_box / kh,
+        corrected_over_stokes: r_inf / radius,
+        correction,
         run,
     })
 }
@@ -205,8 +267,14 @@ pub struct Doublet {
     pub box_cells: usize,
     /// Drag per sphere over `6 pi mu a U_s` in the periodic box.
     pub lambda_box: f64,
-    /// The same extrapolated to an unbounded fluid (Hasimoto with the doublet's own Rh).
-    pub lambda_per_sphere: Option<f64>,
+    /// The same corrected to an unbounded fluid by the periodic Stokeslet sum of the measured
+    /// force distribution ([`images`]).
+    pub lambda_per_sphere: f64,
+    /// The same extrapolated with Hasimoto's sphere series at the doublet's own Rh (the older
+    /// correction, kept for comparison; `None` beyond its range).
+    pub lambda_hasimoto: Option<f64>,
+    /// The correction applied.
+    pub correction: PeriodicCorrection,
     /// The run.
     pub run: RunResult,
 }
@@ -253,17 +321,105 @@ pub fn doublet(
     };
     let (r_box, run) = drive(dims, &spheres, dir, p)?;
     let lambda_box = r_box / (2.0 * a);
-    let lambda = hasimoto::unbounded_radius(r_box, l as f64).map(|r| r / (2.0 * a));
+    let lambda_h = hasimoto::unbounded_radius(r_box, l as f64).map(|r| r / (2.0 * a));
+    let (r_inf, correction) = correct_run(l, &run, dir, r_box);
     Ok(Doublet {
         gap,
         axis,
         radius: a,
         box_cells: l,
         lambda_box,
-        lambda_per_sphere: lambda,
+        lambda_per_sphere: r_inf / (2.0 * a),
+        lambda_hasimoto: lambda_h,
+        correction,
         run,
     })
 }
+
+/// Result of a rigid cluster of equal spheres driven along one lattice axis.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cluster {
+    /// Radius (lattice units).
+    pub radius: f64,
+    /// Box side (cells).
+    pub box_cells: usize,
+    /// Drive axis (0 = x).
+    pub axis: usize,
+    /// Drag per sphere over `6 pi mu a U_s` in the periodic box.
+    pub lambda_box: f64,
+    /// The same corrected by the periodic Stokeslet sum of the measured force distribution.
+    pub lambda_per_sphere: f64,
+    /// The same with Hasimoto's sphere series at the cluster's Rh (`None` beyond its range).
+    pub lambda_hasimoto: Option<f64>,
+    /// The correction applied.
+    pub correction: PeriodicCorrection,
+    /// The run.
+    pub run: RunResult,
+}
+
+/// A rigid cluster of spheres of radius `resolution` (lattice units) with centres
+/// `centres_over_a` (in radii, about the origin) in a cube of `box_over_a` radii, driven along
+/// lattice axis `axis`.
+pub fn cluster(
+    centres_over_a: &[[f64; 3]],
+    resolution: f64,
+    box_over_a: f64,
+    axis: usize,
+    p: &RunParams,
+) -> Result<Cluster> {
+    check_resolution(resolution)?;
+    let a = resolution;
+    let l = (box_over_a * a).round() as usize;
+    let c = (l as f64 - 1.0) / 2.0;
+    let spheres: Vec<Sphere> = centres_over_a
+        .iter()
+        .map(|q| Sphere {
+            centre: std::array::from_fn(|k| c + q[k] * a),
+            radius: a,
+        })
+        .collect();
+    for k in 0..3 {
+        let lo = spheres
+            .iter()
+            .map(|s| s.centre[k])
+            .fold(f64::INFINITY, f64::min);
+        let hi = spheres
+            .iter()
+            .map(|s| s.centre[k])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if hi - lo + 2.0 * a + 2.0 > l as f64 {
+            return Err(Error::input(format!(
+                "box of {box_over_a} radii ({l} cells) cannot hold the cluster ({:.1} cells long)",
+                hi - lo + 2.0 * a
+            )));
+        }
+    }
+    let dims = Dims::cube(l);
+    let (r_box, run) = drive(dims, &spheres, axis, p)?;
+    let n = spheres.len() as f64;
+    let (r_inf, correction) = correct_run(l, &run, axis, r_box);
+    Ok(Cluster {
+        radius: a,
+        box_cells: l,
+        axis,
+        lambda_box: r_box / (n * a),
+        lambda_per_sphere: r_inf / (n * a),
+        lambda_hasimoto: hasimoto::unbounded_radius(r_box, l as f64).map(|r| r / (n * a)),
+        correction,
+        run,
+    })
+}
+
+/// Largest relative error on Rh of RPY against LBM measured by `comminute bench drag --parts
+/// methods --method-resolution 2` (kf 1.3, seed 1, N 32 ... 256; largest: Df 2.5 N 32 -2.55 %,
+/// -3.29 % at 3 units per radius; N 64 ... 256 -2.15 ... +0.22 %) and the Df 1.4 chain of
+/// `tests/drag_aggregate.rs` (-1.0 %), rounded up. Used by `--method auto`.
+pub const RPY_RH_ERROR: f64 = 0.04;
+/// Largest relative error on Rh of Kirkwood-Riseman against LBM in the same runs: it grows with
+/// N for compact aggregates (Df 2.5: -13.4 %, -15.0 %, -15.2 %, -15.6 % at N 32, 64, 128, 256;
+/// Df 2.1 down to -13.4 %, Df 1.8 to -11.3 % at N 128, chain -4.8 %), rounded up likewise
+/// (measured for N = 32 ... 256 at Df 1.8, 2.1, 2.5; at N = 256: -11.4 %, -13.2 %, -15.6 %).
+pub const KR_RH_ERROR: f64 = 0.16;
 
 /// Hydrodynamic radius from a translational friction tensor: `3 / (6 pi mu tr(xi^-1))`
 /// (orientation-averaged mobility).
@@ -282,12 +438,18 @@ pub const RH_OVER_L_MAX: f64 = 0.15;
 pub struct AggregateLbm {
     /// Friction tensor in the periodic box (N s/m).
     pub friction_box: [[f64; 3]; 3],
-    /// Friction tensor extrapolated to an unbounded fluid (scaled by `Rh / Rh_box`).
+    /// Friction tensor corrected to an unbounded fluid: the inverse of the box mobility minus
+    /// the periodic Stokeslet sum of the measured force distributions ([`images`]).
     pub friction: [[f64; 3]; 3],
     /// Hydrodynamic radius in the box (m).
     pub rh_box_m: f64,
-    /// Hydrodynamic radius extrapolated to an unbounded fluid (m).
+    /// Hydrodynamic radius corrected to an unbounded fluid (m), from `friction`.
     pub rh_m: f64,
+    /// The older correction: Hasimoto's sphere series at the body's own Rh (m; `None` beyond
+    /// the series' range).
+    pub rh_hasimoto_m: Option<f64>,
+    /// The correction applied (estimated error: the largest over the three runs).
+    pub correction: PeriodicCorrection,
     /// Lattice spacing (m).
     pub dx_m: f64,
     /// Box side (cells).
@@ -374,21 +536,55 @@ pub fn aggregate_lbm(
     let xi_box = (xi_box + xi_box.transpose()) / 2.0;
     let rh_box =
         rh_from_friction(&xi_box, mu).ok_or_else(|| Error::Internal("singular friction".into()))?;
-    let rh = hasimoto::unbounded_radius(rh_box / dx, l as f64)
+    let rh = hasimoto::unbounded_radius(rh_box / dx, l as f64).map(|r| r * dx);
+    // Mobility at viscosity 1 (lattice units): U / (F nu) per unit force along each axis.
+    let m_box = um * (nu / (DRIVE * dims.cells() as f64));
+    let m_box = (m_box + m_box.transpose()) / 2.0;
+    let t_corr = std::time::Instant::now();
+    let lf = l as f64;
+    let bin = images::bin_side(lf);
+    let dists: Vec<images::Distribution> = runs
+        .iter()
+        .map(|r| images::Distribution::binned(&r.wall_forces, lf, bin))
+        .collect();
+    let refs: Vec<&images::Distribution> = dists.iter().collect();
+    let c = images::correction(lf, &refs, &[0, 1, 2]);
+    let cm = Matrix3::from_fn(|i, j| c.c[i][j]);
+    let m_inf = m_box - cm;
+    let xi_inf = m_inf
+        .try_inverse()
+        .ok_or_else(|| Error::Internal("singular corrected mobility".into()))?
+        * (mu * dx);
+    let rh_inf = rh_from_friction(&xi_inf, mu)
+        .filter(|r| r.is_finite() && *r > 0.0)
         .ok_or_else(|| {
             Error::input(format!(
-                "the box ({l} cells) is too small for the periodic correction (Rh_box/L = {:.3} > 0.3): raise --box",
-                rh_box / dx / l as f64
+                "the box ({l} cells) is too small for the periodic correction (corrected mobility not positive): raise --box"
             ))
-        })?
-        * dx;
-    let xi = xi_box * (rh / rh_box);
+        })?;
+    let est = c
+        .du_rms
+        .iter()
+        .map(|d| images::ERROR_FACTOR * (6.0 * PI * rh_inf / dx * d).powi(2))
+        .fold(0.0, f64::max);
+    let correction = PeriodicCorrection {
+        method: "periodic_stokeslet_sum".into(),
+        points: c.points,
+        bin_cells: bin,
+        mobility_change: (0..3)
+            .map(|k| m_box[(k, k)] / m_inf[(k, k)] - 1.0)
+            .collect(),
+        estimated_error: est,
+        seconds: t_corr.elapsed().as_secs_f64(),
+    };
     let arr = |m: &Matrix3<f64>| std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
     Ok(AggregateLbm {
         friction_box: arr(&xi_box),
-        friction: arr(&xi),
+        friction: arr(&xi_inf),
         rh_box_m: rh_box,
-        rh_m: rh,
+        rh_m: rh_inf,
+        rh_hasimoto_m: rh,
+        correction,
         dx_m: dx,
         box_cells: l,
         solid_cells,

@@ -252,6 +252,12 @@ pub struct RunResult {
     pub wall_seconds: f64,
     /// Million fluid-cell updates per second.
     pub mlups: f64,
+    /// Momentum-exchange force on the walls from each boundary (fluid) cell at the steady state:
+    /// (where it acts: the mean wall point `x + q c_i` of the cell's links weighted by the
+    /// magnitude of their force, force), lattice units, in the order of the cells; the force distribution
+    /// that the periodic-image correction (`super::images`) sums over. Not serialised.
+    #[serde(skip)]
+    pub wall_forces: Vec<([f64; 3], [f64; 3])>,
 }
 
 #[derive(Clone, Copy)]
@@ -293,6 +299,13 @@ pub struct Lattice<T: Storage> {
     lag: Vec<[f64; Q]>,
     /// Per z-plane sums: force (3), velocity (3).
     partials: Vec<[f64; 6]>,
+    /// Boundary cells in index order (all wall treatments).
+    wall_cells: Vec<usize>,
+    /// Per cell: index into `wall_cells` (boundary cells only, else `u32::MAX`).
+    windex: Vec<u32>,
+    /// Per boundary cell: its momentum-exchange force in the last recording step and where it
+    /// acts relative to the cell centre (mean wall point of its links, weighted by |force|).
+    wall_force: Vec<[[f64; 3]; 2]>,
 }
 
 /// Wall treatment of the solid cells.
@@ -466,6 +479,10 @@ struct Sweep<'a, T: Storage, const L: usize> {
     lagp: SyncPtr<[f64; Q]>,
     odd: bool,
     measure: bool,
+    /// Write each boundary cell's momentum-exchange force to `wallp[windex[cell]]`.
+    record: bool,
+    windex: &'a [u32],
+    wallp: SyncPtr<[[f64; 3]; 2]>,
 }
 
 impl<T: Storage, const L: usize> Sweep<'_, T, L> {
@@ -651,6 +668,10 @@ impl<T: Storage, const L: usize> Sweep<'_, T, L> {
             Some(&self.qtab[qi])
         };
         let mut out = f;
+        let mut own = [0.0f64; 3];
+        // Where the force acts: the wall points x + q c_i of the links, weighted by |force|.
+        let mut at = [0.0f64; 3];
+        let mut wsum = 0.0;
         for i in 1..Q {
             if kind[up[i]] != SOLID {
                 continue;
@@ -667,9 +688,27 @@ impl<T: Storage, const L: usize> Sweep<'_, T, L> {
             }
             if self.measure {
                 let m = f[i] + out[i];
-                acc[0] += m * C[i][0] as f64;
-                acc[1] += m * C[i][1] as f64;
-                acc[2] += m * C[i][2] as f64;
+                own[0] += m * C[i][0] as f64;
+                own[1] += m * C[i][1] as f64;
+                own[2] += m * C[i][2] as f64;
+                if self.record {
+                    let q = qs.map_or(0.5, |qs| qs[i] as f64);
+                    let w = m.abs();
+                    for a in 0..3 {
+                        at[a] += w * q * C[i][a] as f64;
+                    }
+                    wsum += w;
+                }
+            }
+        }
+        if self.measure {
+            for a in 0..3 {
+                acc[a] += own[a];
+            }
+            if self.record {
+                let off = at.map(|v| if wsum > 0.0 { v / wsum } else { 0.0 });
+                // SAFETY: entry windex[idx] belongs to this cell alone.
+                unsafe { *self.wallp.get().add(self.windex[idx] as usize) = [own, off] };
             }
         }
         // SAFETY: as above.
@@ -759,6 +798,14 @@ impl<T: Storage> Lattice<T> {
                 }
             }
         }
+        let mut windex = vec![u32::MAX; n];
+        let mut wall_cells = Vec::new();
+        for (idx, k) in kind.iter().enumerate() {
+            if *k == BOUNDARY {
+                windex[idx] = wall_cells.len() as u32;
+                wall_cells.push(idx);
+            }
+        }
         let stride = (n * T::BYTES).div_ceil(4096) * 4096 / T::BYTES + 192 / T::BYTES;
         let f = vec![T::default(); Q * stride + 64 / T::BYTES];
         let base = f.as_ptr().align_offset(64).min(64 / T::BYTES);
@@ -778,6 +825,9 @@ impl<T: Storage> Lattice<T> {
             lag: vec![[0.0; Q]; bcells.len()],
             bcells,
             partials: vec![[0.0; 6]; dims.nz],
+            wall_force: vec![[[0.0; 3]; 2]; wall_cells.len()],
+            wall_cells,
+            windex,
         })
     }
 
@@ -790,9 +840,13 @@ impl<T: Storage> Lattice<T> {
     /// neighbours. With `measure`, returns the force by momentum exchange and the velocity sum
     /// over the fluid cells; otherwise zeros.
     pub fn step(&mut self, odd: bool, measure: bool) -> ([f64; 3], [f64; 3]) {
+        self.step_inner(odd, measure, false)
+    }
+
+    fn step_inner(&mut self, odd: bool, measure: bool, record: bool) -> ([f64; 3], [f64; 3]) {
         match T::LANES {
-            16 => self.sweep::<16>(odd, measure),
-            _ => self.sweep::<8>(odd, measure),
+            16 => self.sweep::<16>(odd, measure, record),
+            _ => self.sweep::<8>(odd, measure, record),
         }
         if !self.q.is_empty() {
             self.correct(odd);
@@ -813,7 +867,7 @@ impl<T: Storage> Lattice<T> {
 
     /// The stream-collide sweep over all planes: one contiguous slab of z-planes per thread
     /// (each thread streams through its own part of every direction array), per-plane sums.
-    fn sweep<const L: usize>(&mut self, odd: bool, measure: bool) {
+    fn sweep<const L: usize>(&mut self, odd: bool, measure: bool, record: bool) {
         let sweep = Sweep::<T, L> {
             d: self.dims,
             // SAFETY: `base + Q * stride <= f.len()` by construction in `new`.
@@ -827,6 +881,9 @@ impl<T: Storage> Lattice<T> {
             lagp: SyncPtr(self.lag.as_mut_ptr()),
             odd,
             measure,
+            record,
+            windex: &self.windex,
+            wallp: SyncPtr(self.wall_force.as_mut_ptr()),
         };
         let nz = self.dims.nz;
         let slab = nz.div_ceil(rayon::current_num_threads().max(1)).max(1);
@@ -979,6 +1036,22 @@ impl<T: Storage> Lattice<T> {
                 }
             }
         }
+        // One more (steady) step pair, recording the force of every boundary cell.
+        self.step_inner(false, true, true);
+        self.step(true, false);
+        steps += 2;
+        let wall_forces = self
+            .wall_cells
+            .iter()
+            .zip(&self.wall_force)
+            .map(|(&idx, f)| {
+                let x = idx % d.nx;
+                let y = (idx / d.nx) % d.ny;
+                let z = idx / (d.nx * d.ny);
+                let o = f[1];
+                ([x as f64 + o[0], y as f64 + o[1], z as f64 + o[2]], f[0])
+            })
+            .collect();
         let wall = t0.elapsed().as_secs_f64();
         let cells = d.cells();
         RunResult {
@@ -993,6 +1066,7 @@ impl<T: Storage> Lattice<T> {
             cells,
             wall_seconds: wall,
             mlups: (self.fluid_cells as f64 * steps as f64) / wall.max(1e-9) / 1e6,
+            wall_forces,
         }
     }
 }
