@@ -559,6 +559,19 @@ fn fracture_tables(
     Ok(())
 }
 
+/// Half width of the 95 % interval of a drag-table cell: Student's t times the standard error of
+/// the mean over `m` realisations (NaN for one), plus RPY's measured bound against the
+/// periodic-corrected LBM ([`crate::drag::RPY_RH_ERROR`]) times the mean, added linearly
+/// because it is systematic.
+fn drag_ci_half_width(mean: f64, sd: f64, m: usize) -> f64 {
+    // Two-sided 95 % quantiles of Student's t for 1 ... 10 degrees of freedom, then 1.96.
+    const T95: [f64; 10] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+    ];
+    let t = T95.get(m.saturating_sub(2)).copied().unwrap_or(1.96);
+    t * sd / (m as f64).sqrt() + crate::drag::RPY_RH_ERROR * mean
+}
+
 fn drag_table(
     res: &Resolved,
     dir: &Path,
@@ -581,6 +594,13 @@ fn drag_table(
             Column::new("rh_over_a", "1", "mean Rh over the primary radius"),
             Column::new("rg_over_a", "1", "mean Rg over the primary radius"),
             Column::new("realisations", "1", "aggregates"),
+            Column::new(
+                "rh_over_rg_ci_low",
+                "1",
+                "lower end of the 95 % interval: mean - t sd/sqrt(n) - RPY's bound against \
+                 the corrected LBM times the mean",
+            ),
+            Column::new("rh_over_rg_ci_high", "1", "upper end of the same interval"),
         ],
         provenance(res, git_revision),
     )?;
@@ -611,6 +631,9 @@ fn drag_table(
             t.set(2, &[d, n], v.iter().map(|r| r.rh_m / a).sum::<f64>() / m);
             t.set(3, &[d, n], v.iter().map(|r| r.rg_m / a).sum::<f64>() / m);
             t.set(4, &[d, n], m);
+            let half = drag_ci_half_width(mean, sd, v.len());
+            t.set(5, &[d, n], mean - half);
+            t.set(6, &[d, n], mean + half);
         }
     }
     t.meta.samples = Some("drag_samples.csv".into());
@@ -618,6 +641,7 @@ fn drag_table(
         "primary_radius_m": a,
         "kf": res.config.material.kf,
         "method": "rpy",
+        "rpy_rh_error_bound": crate::drag::RPY_RH_ERROR,
     });
     write_atomic(&dir.join("drag_samples.csv"), samples.as_bytes())?;
     t.write(dir)?;
