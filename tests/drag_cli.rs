@@ -144,9 +144,13 @@ fn auto_picks_the_cheapest_method_meeting_the_tolerance() {
             "resolution",
             "wall_seconds",
             "mlups",
+            "correction",
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
+        // The fast paths report their measured bound against the corrected LBM as the error.
+        let e = v["estimated_relative_error"].as_f64().unwrap();
+        assert!(e > 0.0 && e <= tol.parse::<f64>().unwrap(), "error {e}");
         // Touching doublet: Rh between one sphere (1e-7) and two free spheres (2e-7).
         let rh = v["rh_m"].as_f64().unwrap();
         assert!(rh > 1e-7 && rh < 2e-7, "rh {rh}");

@@ -398,8 +398,13 @@ pub struct MethodRow {
     pub n: usize,
     /// LBM resolution (lattice units per radius).
     pub resolution: f64,
-    /// LBM Rh over the primary radius (extrapolated to an unbounded fluid).
+    /// LBM Rh over the primary radius (corrected to an unbounded fluid by the periodic
+    /// Stokeslet sum).
     pub rh_lbm_a: f64,
+    /// LBM Rh over a with Hasimoto's sphere series instead (the older correction).
+    pub rh_lbm_hasimoto_a: Option<f64>,
+    /// Estimated relative error of the periodic correction.
+    pub lbm_estimated_error: f64,
     /// RPY Rh over a.
     pub rh_rpy_a: f64,
     /// KR Rh over a.
@@ -453,6 +458,8 @@ pub fn methods(
                 n,
                 resolution,
                 rh_lbm_a: lbm.rh_m / a,
+                rh_lbm_hasimoto_a: lbm.rh_hasimoto_m.map(|r| r / a),
+                lbm_estimated_error: lbm.correction.estimated_error,
                 rh_rpy_a: rh_rpy / a,
                 rh_kr_a: rh_kr / a,
                 rpy_error: rh_rpy / lbm.rh_m - 1.0,
@@ -798,14 +805,16 @@ pub fn run(args: DragBenchArgs, out: crate::output::Output) -> Result<()> {
                     args.method_box,
                     &p,
                 )?;
-                let _ = writeln!(t, "RPY and KR against LBM (Rh/a, kf 1.3, seed 1):\n  Df   N     LBM     RPY     KR      RPY err %  KR err %  LBM s   RPY s   L     steps   MLUPS");
+                let _ = writeln!(t, "RPY and KR against LBM (Rh/a, kf 1.3, seed 1; LBM corrected by the periodic Stokeslet sum, Hasimoto's series beside it):\n  Df   N     LBM     est.err   Hasimoto  RPY     KR      RPY err %  KR err %  LBM s   RPY s   L     steps   MLUPS");
                 for r in &rows {
                     let _ = writeln!(
                         t,
-                        "  {:<4} {:<5} {:<7.3} {:<7.3} {:<7.3} {:+9.2}  {:+8.2}  {:<7.1} {:<7.3} {:<5} {:<7} {:.1}",
+                        "  {:<4} {:<5} {:<7.3} {:<9.2e} {:<9.3} {:<7.3} {:<7.3} {:+9.2}  {:+8.2}  {:<7.1} {:<7.3} {:<5} {:<7} {:.1}",
                         r.df,
                         r.n,
                         r.rh_lbm_a,
+                        r.lbm_estimated_error,
+                        r.rh_lbm_hasimoto_a.unwrap_or(f64::NAN),
                         r.rh_rpy_a,
                         r.rh_kr_a,
                         100.0 * r.rpy_error,
