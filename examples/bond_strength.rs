@@ -114,6 +114,7 @@ fn real_main() -> comminute::Result<()> {
                 comminute::output::Output {
                     json: false,
                     quiet: true,
+                    yes: false,
                 },
             )?;
             let x50: Vec<(f64, f64)> = s.x50_um.iter().map(|r| (r.t_s, r.x50_um)).collect();

@@ -398,6 +398,7 @@ pub fn cluster(
         }
     }
     let dims = Dims::cube(l);
+    dims.check_memory()?;
     let (r_box, run) = drive(dims, &spheres, axis, p)?;
     let n = spheres.len() as f64;
     let (r_inf, correction) = correct_run(l, &run, axis, r_box);
