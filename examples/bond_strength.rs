@@ -5,7 +5,7 @@
 //! mean and the spread over the seeds.
 //!
 //! ```sh
-//! cargo run --release --example bond_strength -- [--out out/bond_strength] [--target-um 1.8]
+//! cargo run --release --example bond_strength -- [--out out/bond_strength] [--target-um 1.95]
 //! ```
 //!
 //! Every case is a full `comminute run`; the mill stage of a seed is computed once and reused
@@ -70,7 +70,7 @@ fn real_main() -> comminute::Result<()> {
                 .map_err(|_| comminute::Error::input(format!("--target-um {s}")))
         })
         .transpose()?
-        .unwrap_or(1.8);
+        .unwrap_or(1.95);
     let base_dir = pipeline::scene::default_scene_dir();
     let mill_path = base_dir.join("default_mill.toml");
     let mill_text =
