@@ -13,16 +13,16 @@ const MU: f64 = 1e-3;
 #[test]
 fn one_sphere_as_an_aggregate() {
     let p = RunParams::default();
-    // Radius 4; the box is set by Rh_KR <= 0.15 L: 27 cells, the sphere centred on a lattice
-    // node (cells exactly on its surface). Measured Rh/a = 0.9893 with the periodic Stokeslet
-    // sum (Hasimoto's series: 0.9840); 1.5 % is the discretisation error measured at 4 units
-    // per radius on the sphere arrays (up to 1.4 %, README).
-    let r = aggregate_lbm(&[Vector3::zeros()], &[A], 4.0, 3.0, MU, &p).unwrap();
-    assert_eq!(r.box_cells, 27);
-    assert!((r.rh_m / A - 1.0).abs() < 0.015, "Rh/a = {}", r.rh_m / A);
+    // Radius 6; the box is set by Rh_KR <= 0.15 L: 40 cells. Measured Rh/a = 0.99835 with the
+    // periodic Stokeslet sum -> 1 % (the sphere arrays' discretisation error at 6 units per
+    // radius is within 0.3 % at this dilution, README; at 4 units per radius it reaches 1.4 %,
+    // where this sphere gives 0.9893).
+    let r = aggregate_lbm(&[Vector3::zeros()], &[A], 6.0, 3.0, MU, &p).unwrap();
+    assert_eq!(r.box_cells, 40);
+    assert!((r.rh_m / A - 1.0).abs() < 0.01, "Rh/a = {}", r.rh_m / A);
     // The aggregate path (three runs, mobility tensor) is the single-sphere path run three
     // times: same corrected drag to the steady-state tolerance (1e-5).
-    let s = comminute::drag::single_sphere(4.0, 27, &p).unwrap();
+    let s = comminute::drag::single_sphere(6.0, 40, &p).unwrap();
     assert!(
         (r.rh_m / A / s.corrected_over_stokes - 1.0).abs() < 1e-5,
         "{} vs {}",
@@ -31,9 +31,9 @@ fn one_sphere_as_an_aggregate() {
     );
     let xi = r.friction;
     for i in 0..3 {
-        // Stokes friction on the diagonal (same 1.5 %), and isotropy: the voxelised sphere is
+        // Stokes friction on the diagonal (same 1 %), and isotropy: the voxelised sphere is
         // symmetric, off-diagonal terms are rounding (measured < 1e-6 of the diagonal).
-        assert!((xi[i][i] / (6.0 * PI * MU * A) - 1.0).abs() < 0.015);
+        assert!((xi[i][i] / (6.0 * PI * MU * A) - 1.0).abs() < 0.01);
         for j in 0..3 {
             if i != j {
                 assert!(
