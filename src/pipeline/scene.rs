@@ -552,6 +552,17 @@ impl Scene {
                     }
                 }
             }
+            if let Some(q) = &m.df {
+                if !(q.value > 1.0 && q.value <= 3.0) {
+                    return Err(self.error_at(
+                        q.span.clone(),
+                        &format!(
+                            "material.df = {}: a fractal dimension lies in (1, 3]",
+                            q.value
+                        ),
+                    ));
+                }
+            }
             if let Some(p) = &m.outside_tables {
                 if !["error", "clamp", "extrapolate"].contains(&p.get_ref().as_str()) {
                     return Err(self.error_at(

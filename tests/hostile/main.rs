@@ -817,6 +817,39 @@ fn malformed_files() {
         &["tables", "show", "t"],
         &["fragments.csv", "decreases"],
     ));
+    // Run scenes.
+    let default_scene = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/default.toml"),
+    )
+    .expect("default scene");
+    for (name, from, to, needles) in [
+        (
+            "Df of 5",
+            "df = 2.2",
+            "df = 5",
+            vec!["s.toml", "line", "material.df"],
+        ),
+        (
+            "unknown key",
+            "df = 2.2",
+            "df = 2.2\nbogus = 1",
+            vec!["s.toml", "bogus"],
+        ),
+        (
+            "x50 in the wrong unit",
+            "x50_um = 2.0",
+            "x50_um = \"0.002 mm\"",
+            vec!["s.toml", "x50_um"],
+        ),
+    ] {
+        assert!(default_scene.contains(from), "default scene: {from}");
+        cases.push(Case::refused(
+            &format!("run scene: {name}"),
+            Files::none().with("s.toml", default_scene.replacen(from, to, 1)),
+            &["run", "s.toml", "--out", "o"],
+            &needles,
+        ));
+    }
     // Tables configs.
     let tc = |text: String| Files::none().with("t.toml", text);
     for (name, text, needle) in [
