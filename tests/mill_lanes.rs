@@ -6,9 +6,9 @@
 //! blocks, over several steps of history.
 
 use comminute::dem::contact::{ContactHistory, HertzMindlin};
+use comminute::mill::contact::ContactState;
 use comminute::mill::contact::LeanHertz;
 use comminute::mill::pair_lanes::{pair_block, pair_force, BeadView, PairForce, PairStep, LANES};
-use comminute::mill::sim::ContactState;
 use comminute::mill::WetModel;
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};

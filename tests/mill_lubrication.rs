@@ -5,7 +5,8 @@
 use comminute::dem::contact::HertzMindlin;
 use comminute::dem::particles::Particles;
 use comminute::mill::lubrication::Lubrication;
-use comminute::mill::sim::{MillSim, WetModel};
+use comminute::mill::sim::MillSim;
+use comminute::mill::wet::WetModel;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;

@@ -18,9 +18,11 @@ pub mod pair_lanes;
 pub mod scene;
 pub mod sim;
 pub mod stats;
+pub mod wet;
 
 pub use scene::MillScene;
-pub use sim::{ContactKind, MillSim, WetModel};
+pub use sim::{ContactKind, MillSim};
+pub use wet::WetModel;
 
 use crate::dem::contact::HertzMindlin;
 use crate::dem::mesh::Triangle;

@@ -9,8 +9,9 @@
 //! data and a per-contact `beta` (wet restitution), its normal is `d / |d|` (a division, where
 //! the engine multiplies by the reciprocal) and it needs none of the energy budget.
 
+use super::contact::ContactState;
 use super::contact::LeanHertz;
-use super::sim::{ContactState, WetModel};
+use super::wet::WetModel;
 use crate::dem::contact::PairGeometry;
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
 use nalgebra::Vector3;
@@ -89,7 +90,7 @@ impl PairStep {
     #[inline]
     fn begin(&self, b: &BeadView<'_>, i: usize, vn: f64, s: &mut ContactState) {
         let rho = b.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * b.radius[i].powi(3));
-        s.beta = super::sim::onset_beta(
+        s.beta = super::wet::onset_beta(
             &self.wet,
             self.dry_beta,
             self.e_dry,

@@ -18,6 +18,7 @@ pub mod integrate;
 pub mod kernels;
 pub mod plot;
 pub mod psd;
+pub mod scheme;
 pub mod stressing;
 pub mod system;
 pub mod table_rate;
@@ -26,7 +27,8 @@ pub use grid::Grid;
 pub use integrate::{Settings, Stats};
 pub use kernels::{Breakage, PowerLawRate, PowerSumBreakage, SelectionRate, TabulatedBreakage};
 pub use psd::Initial;
-pub use system::{BreakageMatrix, Scheme};
+pub use scheme::Scheme;
+pub use system::BreakageMatrix;
 
 use crate::error::Result;
 

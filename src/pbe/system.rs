@@ -5,7 +5,7 @@
 //! `A_kk = -S_k (1 - n_kk)` (<= 0). Mass conservation is `sum_i x_i n_ik = x_k` for every k.
 
 use super::grid::Grid;
-use super::kernels::{Breakage, SelectionRate};
+use super::kernels::SelectionRate;
 use crate::error::{Error, Result};
 
 /// The upper-triangular breakage matrix, packed by rows: row i holds columns `i..n`
@@ -134,46 +134,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-/// Which discretisation of the birth term.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheme {
-    /// Kumar & Ramkrishna (1996) fixed pivot.
-    FixedPivot,
-    /// Kumar et al. (2006) cell average (birth averaged per parent class and cell).
-    CellAverage,
-}
-
-impl Scheme {
-    /// Parses `fixed-pivot` or `cell-average`.
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "fixed-pivot" => Ok(Self::FixedPivot),
-            "cell-average" => Ok(Self::CellAverage),
-            _ => Err(Error::input(format!(
-                "--scheme {s}: unknown scheme (known: fixed-pivot, cell-average)"
-            ))),
-        }
-    }
-
-    /// The breakage matrix of this scheme.
-    pub fn matrix(
-        self,
-        grid: &Grid,
-        rate: &dyn SelectionRate,
-        breakage: &dyn Breakage,
-    ) -> Result<BreakageMatrix> {
-        match self {
-            Self::FixedPivot => super::fixed_pivot::matrix(grid, rate, breakage),
-            Self::CellAverage => super::cell_average::matrix(grid, rate, breakage),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::pbe::kernels::{PowerLawRate, PowerSumBreakage};
+    use crate::pbe::Scheme;
 
     #[test]
     fn columns_conserve_mass_and_signs_hold() {

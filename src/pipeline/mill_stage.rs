@@ -3,8 +3,8 @@
 //! it reads (meshes, bead bed, reference), the overrides.
 
 use super::cache::{self, KeyBuilder, StageOutcome};
+use super::context::Ctx;
 use super::scene::Scene;
-use super::stages::Ctx;
 use crate::error::{Error, Result};
 use crate::mill::{MillOptions, MillScene};
 use serde::Deserialize;

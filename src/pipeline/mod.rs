@@ -13,6 +13,8 @@
 //! `stage.json`.
 
 pub mod cache;
+pub mod columns;
+pub mod context;
 pub mod mill_stage;
 pub mod report;
 pub mod scene;
@@ -21,10 +23,10 @@ pub mod wiring;
 
 use crate::error::Result;
 use crate::output::Output;
+use context::Ctx;
 pub use report::{StageLine, X50Line};
 pub use scene::Scene;
 use serde::Serialize;
-use stages::Ctx;
 use std::path::{Path, PathBuf};
 
 /// Options of a run.
@@ -111,7 +113,7 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
         None
     };
     let mill = if scene.file.mill.is_some() {
-        let m = wiring::mill_stage(&ctx)?;
+        let m = mill_stage::mill_stage(&ctx)?;
         step("mill", &mut lines, &m);
         Some(m)
     } else {
@@ -193,7 +195,7 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
 }
 
 fn read_x50(p: &Path) -> Result<Vec<X50Line>> {
-    let (h, c) = report::read_columns(p)?;
+    let (h, c) = columns::read_columns(p)?;
     let get = |name: &str| {
         h.iter()
             .position(|x| x == name)

@@ -8,7 +8,9 @@
 //! subtracted: the DEM stirrer has no bearings or seals).
 
 use super::cache::{self, KeyBuilder, StageOutcome};
-use super::stages::{self, Ctx, PsdRecord};
+use super::columns::{col, read_columns};
+use super::context::Ctx;
+use super::stages::{self, PsdRecord};
 use crate::error::{Error, Result};
 use crate::plot::{line_plot_svg, Curve, PlotSpec, Scale};
 use serde::Serialize;
@@ -92,33 +94,6 @@ fn esc(s: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
-}
-
-/// Parses a CSV with a header into named f64 columns (non-numeric cells become NaN).
-pub fn read_columns(p: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let mut r =
-        csv::Reader::from_path(p).map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
-    let head: Vec<String> = r
-        .headers()
-        .map_err(|e| Error::input(format!("{}: {e}", p.display())))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let mut cols = vec![Vec::new(); head.len()];
-    for rec in r.records() {
-        let rec = rec.map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
-        for (c, v) in cols.iter_mut().zip(rec.iter()) {
-            c.push(v.trim().parse().unwrap_or(f64::NAN));
-        }
-    }
-    Ok((head, cols))
-}
-
-fn col<'a>(head: &[String], cols: &'a [Vec<f64>], name: &str, file: &Path) -> Result<&'a [f64]> {
-    head.iter()
-        .position(|h| h == name)
-        .map(|i| cols[i].as_slice())
-        .ok_or_else(|| Error::input(format!("{}: no column {name}", file.display())))
 }
 
 struct Figure {

@@ -3,36 +3,14 @@
 //! writes its outputs into its own directory of the run directory (see [`super::cache`]).
 
 use super::cache::{self, KeyBuilder, StageOutcome};
+use super::context::Ctx;
 use super::scene::Scene;
 use crate::error::{Error, Result};
-use crate::output::Output;
 use crate::pbe::{self, psd, Grid, Initial, Scheme, Settings};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::fs;
-use std::path::{Path, PathBuf};
-
-/// Where the run goes and how.
-#[derive(Debug, Clone)]
-pub struct Ctx<'a> {
-    /// The scene.
-    pub scene: &'a Scene,
-    /// The run directory.
-    pub out_dir: PathBuf,
-    /// Recompute every stage.
-    pub force: bool,
-    /// Build missing tables with `comminute tables build`.
-    pub build_tables: bool,
-    /// Human output and progress.
-    pub out: Output,
-}
-
-impl Ctx<'_> {
-    /// The directory of stage `name`.
-    pub fn stage_dir(&self, name: &str) -> PathBuf {
-        self.out_dir.join("stages").join(name)
-    }
-}
+use std::path::Path;
 
 /// The initial PSD of the scene.
 pub fn initial(scene: &Scene) -> Result<Initial> {

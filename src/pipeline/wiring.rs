@@ -3,8 +3,8 @@
 //! (`comminute::pbe::from_tables`).
 
 use super::cache::{self, KeyBuilder, StageOutcome};
+use super::context::Ctx;
 use super::scene::Scene;
-use super::stages::Ctx;
 use crate::error::{Error, Result};
 use crate::pbe::{Breakage, Grid};
 use crate::plot::{Curve, PlotSpec, Scale};
@@ -167,11 +167,6 @@ fn check_tables(dir: &Path) -> Result<()> {
     reduced_models::FragmentDistribution::read(dir).map_err(e)?;
     reduced_models::CaptureProbability::read(dir).map_err(e)?;
     Ok(())
-}
-
-/// The mill stage (see [`super::mill_stage`]).
-pub fn mill_stage(ctx: &Ctx) -> Result<StageOutcome> {
-    super::mill_stage::mill_stage(ctx)
 }
 
 /// The product and process conditions of the table lookups: the scene's material (Df, bond
@@ -399,7 +394,7 @@ pub fn write_strain_outputs(
 /// The class breakage functions a strain-indexed rates stage wrote (`breakage.csv`).
 pub fn read_class_breakage(rates_dir: &Path, grid: &Grid) -> Result<Box<dyn Breakage>> {
     let p = rates_dir.join("breakage.csv");
-    let (h, c) = super::report::read_columns(&p)?;
+    let (h, c) = super::columns::read_columns(&p)?;
     let idx = |n: &str| {
         h.iter()
             .position(|x| x == n)

@@ -8,109 +8,14 @@
 //!
 //! The lanes are [`crate::dem::lanes8::F`].
 
-use super::liggghts_gran::GranConstants;
+use super::gran_params::{GranBlock, GranTable, LiggghtsGran};
 use super::{
-    BlockTopology, BondResponse, BreakCriterion, ConstantTable, ContactEnergies, HistoryBlock,
-    LiggghtsGran, SphereView, LANES,
+    BlockTopology, BondResponse, BreakCriterion, ContactEnergies, HistoryBlock, SphereView, LANES,
 };
 use crate::dem::contact::bonded_lanes::contact_lanes;
 use crate::dem::contact::lane_law::Pair;
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
 use crate::dem::lanes8::{gather_v, load, load_v, select, store_v, to_arrays, Idx, F};
-
-/// The constants of [`LANES`] consecutive bonds, one array per field (see [`GranConstants`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-#[repr(C, align(64))]
-pub struct GranBlock {
-    /// Normal stiffness Kn (N/m).
-    pub kn: [f64; LANES],
-    /// Shear stiffness Kt (N/m).
-    pub kt: [f64; LANES],
-    /// Twisting stiffness Ktor (N m/rad).
-    pub ktor: [f64; LANES],
-    /// Bending stiffness Kben (N m/rad).
-    pub kben: [f64; LANES],
-    /// Normal damping coefficient `2 beta sqrt(Me Kn)` (N s/m).
-    pub damp_n: [f64; LANES],
-    /// Shear damping coefficient (N s/m).
-    pub damp_t: [f64; LANES],
-    /// Twisting damping coefficient (N m s/rad).
-    pub damp_tor: [f64; LANES],
-    /// Bending damping coefficient (N m s/rad).
-    pub damp_ben: [f64; LANES],
-    /// 1 / A (1/m^2).
-    pub inv_a: [f64; LANES],
-    /// (r_out - r_in) / J (1/m^3).
-    pub lever_over_j: [f64; LANES],
-    /// 1 / (2 Kt) (m/N).
-    pub half_inv_kt: [f64; LANES],
-    /// 1 / (2 Ktor) (1/(N m)).
-    pub half_inv_ktor: [f64; LANES],
-    /// 1 / (2 Kben) (1/(N m)).
-    pub half_inv_kben: [f64; LANES],
-}
-
-/// Constants of every bond of a scene for [`LiggghtsGran`]: bond `b` in lane `b % LANES` of
-/// block `b / LANES`.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct GranTable {
-    /// The blocks.
-    pub blocks: Vec<GranBlock>,
-    /// Bonds in the table.
-    pub len: usize,
-}
-
-impl ConstantTable<GranConstants> for GranTable {
-    fn push_bond(&mut self, c: GranConstants) {
-        let k = self.len % LANES;
-        if k == 0 {
-            self.blocks.push(GranBlock::default());
-        }
-        let b = self.blocks.last_mut().expect("a block was pushed");
-        b.kn[k] = c.kn;
-        b.kt[k] = c.kt;
-        b.ktor[k] = c.ktor;
-        b.kben[k] = c.kben;
-        b.damp_n[k] = c.damp_n;
-        b.damp_t[k] = c.damp_t;
-        b.damp_tor[k] = c.damp_tor;
-        b.damp_ben[k] = c.damp_ben;
-        b.inv_a[k] = c.inv_a;
-        b.lever_over_j[k] = c.lever_over_j;
-        b.half_inv_kt[k] = c.half_inv_kt;
-        b.half_inv_ktor[k] = c.half_inv_ktor;
-        b.half_inv_kben[k] = c.half_inv_kben;
-        self.len += 1;
-    }
-
-    fn bonds(&self) -> usize {
-        self.len
-    }
-
-    fn get(&self, b: usize) -> GranConstants {
-        let (blk, k) = (&self.blocks[b / LANES], b % LANES);
-        GranConstants {
-            kn: blk.kn[k],
-            kt: blk.kt[k],
-            ktor: blk.ktor[k],
-            kben: blk.kben[k],
-            damp_n: blk.damp_n[k],
-            damp_t: blk.damp_t[k],
-            damp_tor: blk.damp_tor[k],
-            damp_ben: blk.damp_ben[k],
-            inv_a: blk.inv_a[k],
-            lever_over_j: blk.lever_over_j[k],
-            half_inv_kt: blk.half_inv_kt[k],
-            half_inv_ktor: blk.half_inv_ktor[k],
-            half_inv_kben: blk.half_inv_kben[k],
-        }
-    }
-
-    fn clear_bonds(&mut self) {
-        self.blocks.clear();
-        self.len = 0;
-    }
-}
 
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude (as
 /// `project_plane_keep_magnitude` of the scalar law).

@@ -5,94 +5,12 @@
 //! of the stress); torque of the elastic shear force with the sphere radius as lever arm; stress
 //! break with |Fn| (compression counts) after the update.
 
-use super::gran_lanes::GranTable;
+use super::gran_params::{GranConstants, GranTable, LiggghtsGran};
 use super::{
     BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BreakCriterion, HistoryBlock,
     SphereView,
 };
 use nalgebra::Vector3;
-use std::f64::consts::PI;
-
-/// Parameters of a `bond_coeff` line (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct LiggghtsGran {
-    /// Bond radius factor ro: r_out = ro min(Ri, Rj).
-    pub ro: f64,
-    /// Hollow-bond factor ri: r_in = ri min(Ri, Rj) (0 = solid).
-    pub ri: f64,
-    /// Bond Young's modulus Yb (Pa).
-    pub youngs_pa: f64,
-    /// Bond shear modulus Gb (Pa).
-    pub shear_pa: f64,
-    /// Damping ratio beta of damp_type 1 (0 = damp_type 0).
-    pub beta: f64,
-    /// Tensile strength sigma_max (Pa).
-    pub sigma_max_pa: f64,
-    /// Shear strength tau_max (Pa).
-    pub tau_max_pa: f64,
-}
-
-/// Cross-section of a bond: r_out, r_in, A, J, I.
-#[derive(Debug, Clone, Copy)]
-struct Section {
-    r_out: f64,
-    r_in: f64,
-    a: f64,
-    j: f64,
-    i: f64,
-}
-
-/// Per-bond constants: stiffnesses, damping coefficients and the stress factors. LIGGGHTS
-/// recomputes them every step from the same inputs; computing them once gives the same numbers.
-#[derive(Debug, Clone, Copy)]
-pub struct GranConstants {
-    pub(super) kn: f64,
-    pub(super) kt: f64,
-    pub(super) ktor: f64,
-    pub(super) kben: f64,
-    /// `2 beta sqrt(Me K)` for the four springs.
-    pub(super) damp_n: f64,
-    pub(super) damp_t: f64,
-    pub(super) damp_tor: f64,
-    pub(super) damp_ben: f64,
-    pub(super) inv_a: f64,
-    /// `(r_out - r_in) / J`.
-    pub(super) lever_over_j: f64,
-    /// `1 / (2 K)` of the shear, twisting and bending springs, for their energies.
-    pub(super) half_inv_kt: f64,
-    pub(super) half_inv_ktor: f64,
-    pub(super) half_inv_kben: f64,
-}
-
-impl LiggghtsGran {
-    /// The `bond_coeff` line of the LIGGGHTS reference cases c1, c3 and d
-    /// (`1 0.5 0.0 1.0e9 4.0e8 1 0.5 1 5.0e6 5.0e6`): ro 0.5, Yb 1 GPa, Gb 0.4 GPa, beta 0.5,
-    /// sigma = tau = 5 MPa. An input of those cases, used by tests and benchmarks.
-    pub const REFERENCE_CASES: LiggghtsGran = LiggghtsGran {
-        ro: 0.5,
-        ri: 0.0,
-        youngs_pa: 1e9,
-        shear_pa: 4e8,
-        beta: 0.5,
-        sigma_max_pa: 5e6,
-        tau_max_pa: 5e6,
-    };
-
-    fn section(&self, r1: f64, r2: f64) -> Section {
-        let rmin = r1.min(r2);
-        let r_out = self.ro * rmin;
-        let r_in = self.ri * rmin;
-        let a = PI * (r_out * r_out - r_in * r_in);
-        let j = PI / 2.0 * (r_out.powi(4) - r_in.powi(4));
-        Section {
-            r_out,
-            r_in,
-            a,
-            j,
-            i: j / 2.0,
-        }
-    }
-}
 
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude.
 #[inline]

@@ -2,10 +2,11 @@
 //! law trait, and one file per law.
 
 pub mod gran_lanes;
+pub mod gran_params;
 pub mod liggghts_gran;
 pub mod parallel_bond;
 
-pub use liggghts_gran::LiggghtsGran;
+pub use gran_params::LiggghtsGran;
 pub use parallel_bond::ParallelBond;
 
 use crate::dem::contact::bonded_lanes::ContactBlock;

@@ -1,0 +1,87 @@
+//! The wet part of a mill scene: the modelled fluid flow, the collision Stokes number and the
+//! wet restitution that sets each contact's damping at its onset.
+
+use super::lubrication::Lubrication;
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// The wet part of a scene: drag toward a fluid flow, buoyancy, wet restitution.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct WetModel {
+    /// Dynamic viscosity (Pa s).
+    pub viscosity_pa_s: f64,
+    /// Fluid density (kg/m3).
+    pub density_kg_m3: f64,
+    /// Fluid angular velocity inside the disc radius as a fraction of the stirrer's (-): the
+    /// modelled flow is `u_theta = f omega r` for `r <= r_disc`, decaying linearly to zero at the
+    /// chamber wall.
+    pub swirl_fraction: f64,
+    /// Disc (tip) radius (m).
+    pub disc_radius_m: f64,
+    /// Chamber radius (m).
+    pub chamber_radius_m: f64,
+    /// Reduce the restitution per collision by `exp(-35/St)` (DESIGN 3.4).
+    pub wet_restitution: bool,
+    /// Squeeze-film lubrication between approaching beads before contact (`None`: off).
+    pub lubrication: Option<Lubrication>,
+}
+
+impl WetModel {
+    /// Modelled fluid velocity at `x` for a stirrer at `omega` (rad/s about +z) (m/s).
+    #[inline]
+    pub fn fluid_velocity(&self, x: &V3, omega: f64) -> V3 {
+        let r = (x.x * x.x + x.y * x.y).sqrt();
+        if r == 0.0 {
+            return V3::zeros();
+        }
+        let rd = self.disc_radius_m;
+        let u = if r <= rd {
+            self.swirl_fraction * omega * r
+        } else {
+            let w = ((self.chamber_radius_m - r) / (self.chamber_radius_m - rd)).clamp(0.0, 1.0);
+            self.swirl_fraction * omega * rd * w
+        };
+        V3::new(-x.y / r * u, x.x / r * u, 0.0)
+    }
+
+    /// Collision Stokes number `(rho_b + rho_f/2) v d / (9 mu)` of a bead of density `rho_b`,
+    /// diameter `d` hitting at normal speed `v`.
+    #[inline]
+    pub fn stokes(&self, rho_b: f64, d: f64, v: f64) -> f64 {
+        (rho_b + 0.5 * self.density_kg_m3) * v * d / (9.0 * self.viscosity_pa_s)
+    }
+}
+
+/// `beta_e` of a restitution coefficient (LIGGGHTS `ln e / sqrt(ln^2 e + pi^2)`).
+#[inline]
+pub fn beta_of(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    let le = e.max(1e-12).ln();
+    le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
+}
+
+/// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a bead
+/// of diameter `d` and density `rho` (m, kg/m3).
+#[inline]
+pub(crate) fn onset_beta(
+    wet: &Option<WetModel>,
+    dry_beta: f64,
+    e_dry: f64,
+    rho: f64,
+    d: f64,
+    vn: f64,
+) -> f64 {
+    match wet {
+        Some(w) if w.wet_restitution => {
+            let st = w.stokes(rho, d, vn.abs());
+            if st <= 0.0 {
+                return -1.0;
+            }
+            beta_of(e_dry * (-35.0 / st).exp())
+        }
+        _ => dry_beta,
+    }
+}
