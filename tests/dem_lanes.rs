@@ -5,8 +5,8 @@
 //! ending, with and without a force limit).
 
 use comminute::dem::bond::{
-    BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BondState, ConstantTable,
-    HistoryBlock, LiggghtsGran, SphereView, LANES,
+    evaluate_block, BlockResponse, BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse,
+    BondState, ConstantTable, HistoryBlock, LiggghtsGran, SphereView, LANES,
 };
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -171,10 +171,9 @@ fn four_bonds_at_once_give_the_one_bond_numbers() {
             contact: None,
         };
         let dt = 1e-8;
-        let mut got: Vec<(usize, BondResponse)> = Vec::new();
-        law.evaluate_block(&table, 0, topo, &spheres, &mut block, dt, |k, r| {
-            got.push((k, *r))
-        });
+        let mut out = BlockResponse::default();
+        evaluate_block(&law, &table, 0, topo, &spheres, &mut block, dt, &mut out);
+        let got: Vec<(usize, BondResponse)> = lanes_of(&out, topo.i.len());
         let expected_lanes: Vec<usize> = (0..nb).filter(|&k| active[k]).collect();
         assert_eq!(
             got.iter().map(|g| g.0).collect::<Vec<_>>(),
@@ -304,12 +303,10 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
             active,
             contact: None,
         };
-        let mut got = None;
         let mut b = block;
-        law.evaluate_block(&table, 0, topo, &spheres, &mut b, 1e-8, |_, r| {
-            got = Some(*r)
-        });
-        let got = got.expect("lane 0 evaluated");
+        let mut out = BlockResponse::default();
+        evaluate_block(&law, &table, 0, topo, &spheres, &mut b, 1e-8, &mut out);
+        let got = out.get(0).expect("lane 0 evaluated");
         assert_eq!(got.broke, expected.broke, "trial {trial}, {ulps} ulp");
         if got.broke.is_some() {
             same(got.sigma, expected.sigma, "sigma at break");
@@ -524,10 +521,17 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
         };
         let dt = 1e-8;
         let (mut lanes_block, mut one_block) = (block, block);
-        let (mut got, mut expected) = (Vec::new(), Vec::new());
-        law.evaluate_block(&table, 0, topo, &spheres, &mut lanes_block, dt, |k, r| {
-            got.push((k, *r))
-        });
+        let (mut got, mut expected) = (BlockResponse::default(), BlockResponse::default());
+        evaluate_block(
+            &law,
+            &table,
+            0,
+            topo,
+            &spheres,
+            &mut lanes_block,
+            dt,
+            &mut got,
+        );
         evaluate_one_by_one(
             &law,
             &table,
@@ -536,8 +540,10 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
             &spheres,
             &mut one_block,
             dt,
-            |k, r| expected.push((k, *r)),
+            &mut expected,
         );
+        let n = topo.i.len();
+        let (got, expected) = (lanes_of(&got, n), lanes_of(&expected, n));
         let lanes: Vec<usize> = got.iter().map(|g| g.0).collect();
         let want: Vec<usize> = (0..nb).filter(|&k| active[k] || on[k]).collect();
         assert_eq!(lanes, want, "lanes handed over, in order");
@@ -591,4 +597,9 @@ fn bonds_with_their_contacts_give_the_one_by_one_numbers() {
         "{touching} touching ({sliding} sliding), {apart} apart, {contact_only} contact only, \
          {broke} broke"
     );
+}
+
+/// The lanes of the first `n` that have a response, with it, in lane order.
+fn lanes_of(out: &BlockResponse, n: usize) -> Vec<(usize, BondResponse)> {
+    (0..n).filter_map(|k| out.get(k).map(|r| (k, r))).collect()
 }

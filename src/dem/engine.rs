@@ -3,13 +3,14 @@
 //! without bonds or walls pays nothing for them.
 
 use super::bond::{
-    BlockTopology, BondLaw, BondResponse, BondedContact, Bonds, BreakCriterion, ConstantTable,
-    SphereView, LANES,
+    BlockResponse, BlockTopology, BondLaw, BondResponse, BondedContact, Bonds, BreakCriterion,
+    ConstantTable, HistoryBlock, SphereView, LANES,
 };
 use super::contact::hertz_lanes::{pair_group, PairOut, PairSpheres, PAIR_GROUP};
 use super::contact::{ContactHistory, HertzMindlin, PairGeometry};
 use super::neighbor::NeighborList;
 use super::particles::{Motion, Particles};
+use super::simd::{self, Pack8};
 use super::wall::Wall;
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
@@ -186,6 +187,51 @@ fn block_topology<'a>(
             t_over_n,
             on,
         }),
+    }
+}
+
+/// The bond blocks of one parallel chunk (bonds from `b_first`), evaluated into `outs`.
+struct BondChunk<'a, 's, B: BondLaw, const E: bool> {
+    law: &'a B,
+    constants: &'a B::Table,
+    spheres: &'a SphereView<'s>,
+    /// Bond ends, lengths and which are intact.
+    topology: (&'a [u32], &'a [u32], &'a [f64], &'a [bool]),
+    /// Contact law, its `t_over_n` and the bonds whose pair contact is evaluated.
+    contact: (&'a HertzMindlin, f64, &'a [bool]),
+    b_first: usize,
+    nb: usize,
+    dt: f64,
+    hists: &'a mut [HistoryBlock],
+    outs: &'a mut [Option<BondResponse>],
+    broke: &'a mut bool,
+}
+
+impl<B: BondLaw, const E: bool> simd::Kernel8 for BondChunk<'_, '_, B, E> {
+    #[inline(always)]
+    fn run<P: Pack8>(self) {
+        let (bi, bj, l0, intact) = self.topology;
+        let (contact, t_over_n, contact_on) = self.contact;
+        let mut out = BlockResponse::default();
+        for (m, hist) in self.hists.iter_mut().enumerate() {
+            let b0 = self.b_first + m * LANES;
+            let b1 = (b0 + LANES).min(self.nb);
+            let outs = &mut self.outs[m * LANES..m * LANES + (b1 - b0)];
+            let topo = block_topology(bi, bj, l0, intact, contact, t_over_n, contact_on, b0, b1);
+            self.law.evaluate_block::<P, E>(
+                self.constants,
+                b0,
+                topo,
+                self.spheres,
+                hist,
+                self.dt,
+                &mut out,
+            );
+            for (k, o) in outs.iter_mut().enumerate() {
+                *o = out.get(k);
+                *self.broke |= out.present[k] && out.broke[k].is_some();
+            }
+        }
     }
 }
 
@@ -920,6 +966,19 @@ impl<B: BondLaw> Simulation<B> {
     // step (4 % per bond after the wall lists, `examples/dem_probe.rs`).
     #[inline(never)]
     fn bonds_serial<const ENERGY: bool>(&mut self) {
+        struct Serial<'a, B: BondLaw, const E: bool>(&'a mut Simulation<B>);
+        impl<B: BondLaw, const E: bool> simd::Kernel8 for Serial<'_, B, E> {
+            #[inline(always)]
+            fn run<P: Pack8>(self) {
+                self.0.bonds_serial_on::<P, E>()
+            }
+        }
+        simd::run8(Serial::<B, ENERGY>(self))
+    }
+
+    /// [`Self::bonds_serial`] on the pack `P`.
+    #[inline(always)]
+    fn bonds_serial_on<P: Pack8, const ENERGY: bool>(&mut self) {
         let dt = self.dt;
         let Particles {
             pos,
@@ -952,6 +1011,7 @@ impl<B: BondLaw> Simulation<B> {
         let contact_energy = &mut self.contact_energy;
         let t_over_n = self.contact.damping_ratio_t_over_n();
         let live_blocks = self.live_bonds.min(nb).div_ceil(LANES);
+        let mut out = BlockResponse::default();
         for (blk, hist) in history.iter_mut().enumerate().take(live_blocks) {
             let b0 = blk * LANES;
             let b1 = (b0 + LANES).min(nb);
@@ -966,45 +1026,50 @@ impl<B: BondLaw> Simulation<B> {
                 b0,
                 b1,
             );
-            self.bond_law.evaluate_block(
+            self.bond_law.evaluate_block::<P, ENERGY>(
                 &self.bond_constants,
                 b0,
                 topo,
                 &spheres,
                 hist,
                 dt,
-                |k, res| {
-                    let b = b0 + k;
-                    let (i, j) = (bi[b] as usize, bj[b] as usize);
-                    if ENERGY {
-                        energy.bond_dissipated_j += res.dissipated;
-                        *contact_energy += res.contact.elastic;
-                        energy.contact_dissipated_j += res.contact.dissipated;
-                        energy.history_artifact_j += res.contact.artifact;
-                    }
-                    force[i] += res.force_i;
-                    force[j] -= res.force_i;
-                    torque[i] += res.torque_i;
-                    torque[j] += res.torque_j;
-                    if let Some(criterion) = res.broke {
-                        intact[b] = false;
-                        if ENERGY {
-                            energy.released_by_breakage_j += res.elastic_energy;
-                        }
-                        breaks.push(BreakEvent {
-                            step,
-                            time_s: time,
-                            i: i as u32,
-                            j: j as u32,
-                            criterion,
-                            sigma_pa: res.sigma,
-                            tau_pa: res.tau,
-                        });
-                    } else if ENERGY {
-                        *bond_energy += res.elastic_energy;
-                    }
-                },
+                &mut out,
             );
+            for k in 0..b1 - b0 {
+                if !out.present[k] {
+                    continue;
+                }
+                let b = b0 + k;
+                let (i, j) = (bi[b] as usize, bj[b] as usize);
+                if ENERGY {
+                    energy.bond_dissipated_j += out.dissipated[k];
+                    *contact_energy += out.contact_elastic[k];
+                    energy.contact_dissipated_j += out.contact_dissipated[k];
+                    energy.history_artifact_j += out.contact_artifact[k];
+                }
+                let f = out.force_i(k);
+                force[i] += f;
+                force[j] -= f;
+                torque[i] += out.torque_i(k);
+                torque[j] += out.torque_j(k);
+                if let Some(criterion) = out.broke[k] {
+                    intact[b] = false;
+                    if ENERGY {
+                        energy.released_by_breakage_j += out.elastic_energy[k];
+                    }
+                    breaks.push(BreakEvent {
+                        step,
+                        time_s: time,
+                        i: i as u32,
+                        j: j as u32,
+                        criterion,
+                        sigma_pa: out.sigma[k],
+                        tau_pa: out.tau[k],
+                    });
+                } else if ENERGY {
+                    *bond_energy += out.elastic_energy[k];
+                }
+            }
         }
     }
 
@@ -1057,18 +1122,27 @@ impl<B: BondLaw> Simulation<B> {
                 .zip(self.chunk_broke.par_iter_mut())
                 .enumerate()
                 .for_each(|(c, ((hists, outs), broke))| {
-                    for (m, hist) in hists.iter_mut().enumerate() {
-                        let b0 = c * CHUNK + m * LANES;
-                        let b1 = (b0 + LANES).min(nb);
-                        let outs = &mut outs[m * LANES..m * LANES + (b1 - b0)];
-                        outs.fill(None);
-                        let topo = block_topology(
-                            bi, bj, l0, intact, contact, t_over_n, contact_on, b0, b1,
-                        );
-                        law.evaluate_block(constants, b0, topo, &spheres, hist, dt, |k, res| {
-                            *broke |= res.broke.is_some();
-                            outs[k] = Some(*res);
-                        });
+                    macro_rules! chunk {
+                        ($e:literal) => {
+                            simd::run8(BondChunk::<B, $e> {
+                                law,
+                                constants,
+                                spheres: &spheres,
+                                topology: (bi, bj, l0, intact),
+                                contact: (contact, t_over_n, contact_on),
+                                b_first: c * CHUNK,
+                                nb,
+                                dt,
+                                hists,
+                                outs,
+                                broke,
+                            })
+                        };
+                    }
+                    if energy {
+                        chunk!(true)
+                    } else {
+                        chunk!(false)
                     }
                 });
         }

@@ -1,6 +1,6 @@
-//! Three-vectors on packs of f64 lanes ([`Lanes`]: four `wide::f64x4` lanes for the contacts
-//! in `contact::hertz_lanes`, eight [`crate::dem::lanes8::F`] lanes for the bonds in
-//! `bond::gran_lanes`): each operation in the order nalgebra does it on one `Vector3<f64>`, so
+//! Three-vectors on packs of f64 lanes ([`Lanes`]: the four-lane packs of the contacts in
+//! `contact::hertz_lanes` and `mill::pair_lanes`, the eight-lane packs of the bonds in
+//! `bond::gran_lanes`, see [`crate::dem::simd`]): each operation in the order nalgebra does it on one `Vector3<f64>`, so
 //! a lane gets the numbers of the one-item code to the last bit (IEEE add, mul, div, sqrt per
 //! lane; no FMA).
 //!
@@ -11,8 +11,7 @@
 use std::ops::{Add, Mul, Sub};
 use wide::f64x4 as F;
 
-/// A pack of f64 lanes with IEEE arithmetic per lane: `wide::f64x4` here, and the eight lanes
-/// of [`crate::dem::lanes8`].
+/// A pack of f64 lanes with IEEE arithmetic per lane (the packs of [`crate::dem::simd`]).
 pub trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
     /// `-x` per lane, exact (sign bit flipped).
     fn neg(self) -> Self;
@@ -144,5 +143,31 @@ impl LaneMath for F {
 /// `t` where the mask is set, `f` elsewhere, per component.
 #[inline(always)]
 pub fn select_v<L: LaneMath>(m: L::Mask, t: &V<L>, f: &V<L>) -> V<L> {
-    V(std::array::from_fn(|c| L::select(m, t.0[c], f.0[c])))
+    V([
+        L::select(m, t.0[0], f.0[0]),
+        L::select(m, t.0[1], f.0[1]),
+        L::select(m, t.0[2], f.0[2]),
+    ])
 }
+
+/// `V([e(0), e(1), e(2)])` with the component index bound to `$c` in `$e`, written out without
+/// a closure (a closure would be compiled apart from the kernel's instruction set, see
+/// [`crate::dem::simd`]).
+macro_rules! each3 {
+    ($c:ident => $e:expr) => {{
+        let x = {
+            let $c = 0;
+            $e
+        };
+        let y = {
+            let $c = 1;
+            $e
+        };
+        let z = {
+            let $c = 2;
+            $e
+        };
+        $crate::dem::lanes::V([x, y, z])
+    }};
+}
+pub(crate) use each3;

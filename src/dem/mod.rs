@@ -9,13 +9,13 @@ pub mod engine;
 pub mod fluid;
 pub mod fragments;
 pub(crate) mod lanes;
-mod lanes8;
 pub mod lattice;
 pub mod mesh;
 pub mod mesh_grid;
 pub mod neighbor;
 pub mod particles;
 pub mod shielding;
+pub mod simd;
 pub mod wall;
 
 pub use engine::{BreakEvent, CriticalStep, EnergyBudget, Simulation, Timing};

@@ -1,6 +1,6 @@
 //! The mill's bead-bead contacts four at a time: the pair geometry and the [`LeanHertz`] force
-//! of [`pair_force`] (the one-pair code, kept as the reference) in the same order on `f64x4`
-//! lanes ([`crate::dem::lanes`]), with the branches (Coulomb cut or not, zero displacement,
+//! of [`pair_force`] (the one-pair code, kept as the reference) in the same order on four
+//! lanes (a [`Pack4`] of the SIMD level in use, [`crate::dem::simd::level`]), with the branches (Coulomb cut or not, zero displacement,
 //! force limit) as lane selections, so every pair gets the same numbers to the last bit (IEEE
 //! add, mul, div, sqrt per lane; no FMA). The onset bookkeeping (wet restitution, onset speed)
 //! stays scalar per lane: onsets are a few per cent of the contacts.
@@ -13,9 +13,9 @@ use super::contact::ContactState;
 use super::contact::LeanHertz;
 use super::wet::WetModel;
 use crate::dem::contact::PairGeometry;
-use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
+use crate::dem::lanes::{add, cross, dot, each3, neg, scale, sub, times, V};
+use crate::dem::simd::{self, load_v4, prefetch, to_arrays4, Pack4};
 use nalgebra::Vector3;
-use wide::{f64x4 as F, CmpEq, CmpGt, CmpLt};
 
 type V3 = Vector3<f64>;
 
@@ -151,7 +151,7 @@ pub fn pair_force(
 /// `v / s` per component (nalgebra's `v / s`: three divisions; the engine multiplies by the
 /// reciprocal instead).
 #[inline(always)]
-fn over(v: &V, s: F) -> V {
+fn over<P: Pack4>(v: &V<P>, s: P) -> V<P> {
     V([v.0[0] / s, v.0[1] / s, v.0[2] / s])
 }
 
@@ -162,9 +162,157 @@ fn lane(a: &[[f64; LANES]; 3], l: usize) -> V3 {
 }
 
 /// [`pair_force`] of 1 to [`LANES`] touching pairs at once: `pairs[l]` with state `states[l]`
-/// (as many; updated in place) into `out[l]` (lanes past `pairs.len()` are not written).
-#[inline]
+/// (as many; updated in place) into `out[l]` (lanes past `pairs.len()` are not written), on the
+/// SIMD level in use.
 pub fn pair_block(
+    c: &PairStep,
+    b: &BeadView<'_>,
+    pairs: &[(u32, u32)],
+    states: &mut [&mut ContactState],
+    out: &mut [PairForce; LANES],
+) {
+    struct Block<'s, 'a, 'b, 'c> {
+        c: &'s PairStep,
+        b: &'s BeadView<'a>,
+        pairs: &'s [(u32, u32)],
+        states: &'s mut [&'b mut ContactState],
+        out: &'c mut [PairForce; LANES],
+    }
+    impl simd::Kernel4 for Block<'_, '_, '_, '_> {
+        #[inline(always)]
+        fn run<P: Pack4>(self) {
+            pair_block_on::<P>(self.c, self.b, self.pairs, self.states, self.out)
+        }
+    }
+    simd::run4(Block {
+        c,
+        b,
+        pairs,
+        states,
+        out,
+    })
+}
+
+/// The touching bead-bead pairs of a step with their contact states, evaluated [`LANES`] at a
+/// time by [`TouchingPairs::eval_range`].
+pub struct TouchingPairs<'a> {
+    step: &'a PairStep,
+    beads: BeadView<'a>,
+    pairs: &'a [(u32, u32)],
+    touching: &'a [u32],
+    states: *mut ContactState,
+}
+
+// SAFETY: the states are reached only through `eval_range`, whose callers keep the ranges they
+// evaluate at the same time apart (distinct pairs, so distinct states).
+unsafe impl Sync for TouchingPairs<'_> {}
+
+/// Pair blocks ahead whose states are prefetched.
+const PREFETCH_AHEAD: usize = 8;
+
+impl<'a> TouchingPairs<'a> {
+    /// The pairs `pairs[touching[t]]` with states `states[touching[t]]`.
+    ///
+    /// # Safety
+    /// `touching` holds distinct indices (no pair twice).
+    ///
+    /// # Panics
+    /// When an index of `touching` is out of `pairs` or `states`.
+    pub unsafe fn new(
+        step: &'a PairStep,
+        beads: BeadView<'a>,
+        pairs: &'a [(u32, u32)],
+        touching: &'a [u32],
+        states: &'a mut [ContactState],
+    ) -> Self {
+        let n = pairs.len().min(states.len());
+        assert!(touching.iter().all(|&k| (k as usize) < n));
+        Self {
+            step,
+            beads,
+            pairs,
+            touching,
+            states: states.as_mut_ptr(),
+        }
+    }
+
+    /// Number of touching pairs.
+    pub fn len(&self) -> usize {
+        self.touching.len()
+    }
+
+    /// True without touching pairs.
+    pub fn is_empty(&self) -> bool {
+        self.touching.is_empty()
+    }
+
+    /// Evaluates the touching pairs `t0..t0 + out.len()` into `out`, [`LANES`] at a time from
+    /// `t0`, on the SIMD level in use.
+    ///
+    /// # Safety
+    /// Ranges evaluated at the same time (other threads) do not overlap, and no
+    /// [`TouchingPairs::onset_vn`] of the range is read meanwhile.
+    ///
+    /// # Panics
+    /// When the range is past the touching pairs.
+    pub unsafe fn eval_range(&self, t0: usize, out: &mut [PairForce]) {
+        assert!(t0 + out.len() <= self.touching.len());
+        struct Range<'s, 'a, 'o> {
+            pairs: &'s TouchingPairs<'a>,
+            t0: usize,
+            out: &'o mut [PairForce],
+        }
+        impl simd::Kernel4 for Range<'_, '_, '_> {
+            #[inline(always)]
+            fn run<P: Pack4>(self) {
+                self.pairs.eval_range_on::<P>(self.t0, self.out)
+            }
+        }
+        simd::run4(Range {
+            pairs: self,
+            t0,
+            out,
+        })
+    }
+
+    /// The normal approach speed at onset (m/s) of touching pair `t`'s contact.
+    pub fn onset_vn(&self, t: usize) -> f64 {
+        // SAFETY: in bounds (`new`); no evaluation writes the state meanwhile (`eval_range`).
+        unsafe { (*self.states.add(self.touching[t] as usize)).onset_vn }
+    }
+
+    #[inline(always)]
+    fn eval_range_on<P: Pack4>(&self, t0: usize, out: &mut [PairForce]) {
+        let (pairs, touching, states) = (self.pairs, self.touching, self.states);
+        let mut o = [PairForce::default(); LANES];
+        for (b, os) in out.chunks_mut(LANES).enumerate() {
+            let t = t0 + b * LANES;
+            for &k in touching.iter().skip(t + PREFETCH_AHEAD).take(LANES) {
+                prefetch(states.wrapping_add(k as usize));
+            }
+            let m = os.len();
+            let mut ij = [(0u32, 0u32); LANES];
+            for (l, p) in ij.iter_mut().enumerate().take(m) {
+                *p = pairs[touching[t + l] as usize];
+            }
+            // SAFETY: the indices are distinct and in bounds (`new`) and no other thread
+            // evaluates this range (`eval_range`): the references do not alias.
+            let at = |l: usize| unsafe { &mut *states.add(touching[t + l] as usize) };
+            let (c, bv) = (self.step, &self.beads);
+            match m {
+                4 => pair_block_on::<P>(c, bv, &ij, &mut [at(0), at(1), at(2), at(3)], &mut o),
+                3 => pair_block_on::<P>(c, bv, &ij[..3], &mut [at(0), at(1), at(2)], &mut o),
+                2 => pair_block_on::<P>(c, bv, &ij[..2], &mut [at(0), at(1)], &mut o),
+                _ => pair_block_on::<P>(c, bv, &ij[..1], &mut [at(0)], &mut o),
+            }
+            os.copy_from_slice(&o[..m]);
+        }
+    }
+}
+
+/// [`pair_block`] on the pack `P`.
+#[inline(always)]
+fn pair_block_on<P: Pack4>(
     c: &PairStep,
     b: &BeadView<'_>,
     pairs: &[(u32, u32)],
@@ -195,21 +343,21 @@ pub fn pair_block(
         }
         (ri[l], rj[l], mi[l], mj[l]) = (radius[i], radius[j], mass[i], mass[j]);
     }
-    let v3 = |a: &[[f64; LANES]; 3]| V(a.map(F::from));
+    let v3 = load_v4::<P>;
     let (d, v_rel, oi, oj) = (v3(&d), v3(&v_rel), v3(&oi), v3(&oj));
-    let (ri, rj) = (F::from(ri), F::from(rj));
+    let (ri, rj) = (P::new(ri), P::new(rj));
     let rs = ri + rj;
     let r = dot(&d, &d).sqrt();
     let n = over(&d, r);
     let delta = rs - r;
     let (r_eff, m_eff) = match c.uniform {
-        Some((re, me)) => (F::splat(re), F::splat(me)),
+        Some((re, me)) => (P::splat(re), P::splat(me)),
         None => {
-            let (mi, mj) = (F::from(mi), F::from(mj));
+            let (mi, mj) = (P::new(mi), P::new(mj));
             (ri * rj / rs, mi * mj / (mi + mj))
         }
     };
-    let half = F::splat(0.5);
+    let half = P::splat(0.5);
     let lever = half * (rs - r);
     let w_lever = add(&scale(ri - lever, &oi), &scale(rj - lever, &oj));
     let vn = dot(&v_rel, &n);
@@ -231,55 +379,50 @@ pub fn pair_block(
             c[l] = x;
         }
     }
-    let (beta, shear0) = (F::from(beta), v3(&shear0));
+    let (beta, shear0) = (P::new(beta), v3(&shear0));
 
     // `LeanHertz::force`.
     let lean = &c.lean;
     let sqrt_rd = (r_eff * delta).sqrt();
-    let kn = F::splat(lean.k_n) * sqrt_rd;
-    let kt = F::splat(lean.k_t) * sqrt_rd;
-    let sn = F::splat(lean.s_n) * sqrt_rd;
-    let gamma_n = F::splat(lean.c) * beta * (sn * m_eff).sqrt();
-    let gamma_t = gamma_n * F::splat(lean.t_over_n);
+    let kn = P::splat(lean.k_n) * sqrt_rd;
+    let kt = P::splat(lean.k_t) * sqrt_rd;
+    let sn = P::splat(lean.s_n) * sqrt_rd;
+    let gamma_n = P::splat(lean.c) * beta * (sn * m_eff).sqrt();
+    let gamma_t = gamma_n * P::splat(lean.t_over_n);
     let mut fn_mag = kn * delta - gamma_n * vn;
     if lean.limit_force {
-        fn_mag = fn_mag.cmp_lt(F::ZERO).blend(F::ZERO, fn_mag);
+        fn_mag = P::select(fn_mag.lt(P::ZERO), P::ZERO, fn_mag);
     }
     let vt = sub(&v_rel, &scale(vn, &n));
     let vtr = sub(&vt, &cross(&w_lever, &n));
-    let shear = add(&shear0, &times(&vtr, F::splat(c.dt)));
+    let shear = add(&shear0, &times(&vtr, P::splat(c.dt)));
     let shear = sub(&shear, &scale(dot(&shear, &n), &n));
     let ft = scale(neg(kt), &shear);
-    let ft_friction = F::splat(lean.friction) * fn_mag.abs();
+    let ft_friction = P::splat(lean.friction) * fn_mag.abs();
     let shrsq = dot(&shear, &shear);
-    let cut = (kt * kt * shrsq).cmp_gt(ft_friction * ft_friction);
+    let cut = (kt * kt * shrsq).gt(ft_friction * ft_friction);
     let ft_free = sub(&ft, &scale(gamma_t, &vtr));
-    let (ft, shear) = if cut.move_mask() == 0 {
+    let (ft, shear) = if !P::any(cut) {
         (ft_free, shear)
     } else {
-        let no_shear = shrsq.cmp_eq(F::ZERO);
+        let no_shear = shrsq.eq(P::ZERO);
         let ft_cut = times(&ft, ft_friction / (kt * shrsq.sqrt()));
-        let ft_cut = V(std::array::from_fn(|a| {
-            no_shear.blend(F::ZERO, ft_cut.0[a])
-        }));
-        let shear_cut = V(std::array::from_fn(|a| {
-            no_shear.blend(shear.0[a], neg(ft_cut.0[a]) / kt)
-        }));
+        let ft_cut = each3!(a => P::select(no_shear, P::ZERO, ft_cut.0[a]));
+        let shear_cut = each3!(a => P::select(no_shear, shear.0[a], neg(ft_cut.0[a]) / kt));
         (
-            V(std::array::from_fn(|a| {
-                cut.blend(ft_cut.0[a], ft_free.0[a])
-            })),
-            V(std::array::from_fn(|a| {
-                cut.blend(shear_cut.0[a], shear.0[a])
-            })),
+            each3!(a => P::select(cut, ft_cut.0[a], ft_free.0[a])),
+            each3!(a => P::select(cut, shear_cut.0[a], shear.0[a])),
         )
     };
     let force = add(&scale(fn_mag, &n), &ft);
     let n_cross_ft = cross(&n, &ft);
-    let elastic = F::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear);
+    let elastic = P::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear);
 
-    let arr = |x: &V| x.0.map(|c| c.to_array());
-    let (force, n_cross_ft, shear) = (arr(&force), arr(&n_cross_ft), arr(&shear));
+    let (force, n_cross_ft, shear) = (
+        to_arrays4(&force),
+        to_arrays4(&n_cross_ft),
+        to_arrays4(&shear),
+    );
     let (delta, kt, elastic) = (delta.to_array(), kt.to_array(), elastic.to_array());
     for (l, (s, o)) in states
         .iter_mut()

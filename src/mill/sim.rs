@@ -15,12 +15,13 @@
 use super::contact::{ContactState, LeanHertz};
 use super::flat_mesh::FlatMesh;
 use super::lubrication::Lubrication;
-use super::pair_lanes::{pair_block, BeadView, PairForce, PairStep, LANES};
+use super::pair_lanes::{BeadView, PairForce, PairStep, TouchingPairs};
 use super::wet::{onset_beta, WetModel};
 use crate::dem::contact::{HertzMindlin, PairGeometry};
 use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
 use crate::dem::particles::Particles;
+use crate::dem::simd::prefetch;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -579,23 +580,9 @@ impl MillSim {
                 radius,
                 mass,
             };
-            let states = SyncPtr(self.pair_state.as_mut_ptr());
-            // Touching pairs `t0..t0 + m` (m <= LANES) into `out`, four at a time.
-            let eval = |t0: usize, m: usize, out: &mut [PairForce; LANES]| {
-                let mut ij = [(0u32, 0u32); LANES];
-                for (l, p) in ij.iter_mut().enumerate().take(m) {
-                    *p = pairs[touching[t0 + l] as usize];
-                }
-                // SAFETY: `touching` holds distinct pair indices, each visited by one task: the
-                // references (one per pair of the block) do not alias.
-                let at = |l: usize| unsafe { &mut *states.get().add(touching[t0 + l] as usize) };
-                match m {
-                    4 => pair_block(&c, &beads, &ij, &mut [at(0), at(1), at(2), at(3)], out),
-                    3 => pair_block(&c, &beads, &ij[..3], &mut [at(0), at(1), at(2)], out),
-                    2 => pair_block(&c, &beads, &ij[..2], &mut [at(0), at(1)], out),
-                    _ => pair_block(&c, &beads, &ij[..1], &mut [at(0)], out),
-                }
-            };
+            let (pair_state, pair_force) = (&mut self.pair_state, &mut self.pair_force);
+            // SAFETY: `touching` lists each touching pair once.
+            let tp = unsafe { TouchingPairs::new(&c, beads, pairs, touching, pair_state) };
             // The sums in pair order, whichever way the forces were made.
             let energy = &mut self.contact_energy;
             let onsets = &mut self.onsets;
@@ -614,45 +601,31 @@ impl MillSim {
                     let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
                     onsets.push(Onset {
                         kind: ContactKind::Bead,
-                        // SAFETY: no other reference to the state is live here.
-                        vn: unsafe { (*states.get().add(k)).onset_vn },
+                        vn: tp.onset_vn(t),
                         vt,
                         m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
                     });
                 }
             };
-            let ahead = |t0: usize| {
-                for &k in touching.iter().skip(t0 + PREFETCH_AHEAD).take(LANES) {
-                    prefetch(states.get().wrapping_add(k as usize));
-                }
-            };
             if nt >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
-                self.pair_force.resize(nt, PairForce::default());
-                // CHUNK is a multiple of LANES: the blocks are those of one thread.
-                self.pair_force
+                pair_force.resize(nt, PairForce::default());
+                // SAFETY: the chunks are disjoint ranges, and no onset is read meanwhile.
+                pair_force
                     .par_chunks_mut(CHUNK)
                     .enumerate()
-                    .for_each(|(c, outs)| {
-                        let mut o = [PairForce::default(); LANES];
-                        for (b, os) in outs.chunks_mut(LANES).enumerate() {
-                            let t0 = c * CHUNK + b * LANES;
-                            ahead(t0);
-                            eval(t0, os.len(), &mut o);
-                            os.copy_from_slice(&o[..os.len()]);
-                        }
-                    });
-                for (t, o) in self.pair_force.iter().enumerate() {
+                    .for_each(|(c, outs)| unsafe { tp.eval_range(c * CHUNK, outs) });
+                for (t, o) in pair_force.iter().enumerate() {
                     sum(t, o, force, torque);
                 }
             } else {
-                // One thread: each block's forces are summed as soon as they are made (the
-                // same arithmetic in the same order), without the buffer.
-                let mut o = [PairForce::default(); LANES];
-                for t0 in (0..nt).step_by(LANES) {
-                    ahead(t0);
-                    let m = LANES.min(nt - t0);
-                    eval(t0, m, &mut o);
-                    for (l, o) in o[..m].iter().enumerate() {
+                // One thread: each chunk's forces are summed as soon as they are made (the
+                // same arithmetic in the same order), in a buffer of one chunk.
+                pair_force.resize(CHUNK.min(nt), PairForce::default());
+                for t0 in (0..nt).step_by(CHUNK) {
+                    let outs = &mut pair_force[..CHUNK.min(nt - t0)];
+                    // SAFETY: one range at a time, on this thread.
+                    unsafe { tp.eval_range(t0, outs) };
+                    for (l, o) in outs.iter().enumerate() {
                         sum(t0 + l, o, force, torque);
                     }
                 }
@@ -1136,18 +1109,6 @@ const AXIAL_CAP_M: f64 = 0.005;
 /// Items ahead of the current one whose scattered data (contact states, wall lists) the loops
 /// ask the cache for.
 const PREFETCH_AHEAD: usize = 8;
-
-/// Asks the cache for the line at `p` (a hint: no effect on results, never faults).
-#[inline(always)]
-fn prefetch<T>(p: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch reads nothing architecturally and does not fault on any address.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
 
 fn kind_of(k: u8) -> ContactKind {
     match k {

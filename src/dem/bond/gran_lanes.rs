@@ -6,26 +6,24 @@
 //! ([`far_from_breaking`]). The per-bond constants are stored one array per field in blocks of
 //! [`LANES`] bonds ([`GranTable`]), like the history ([`super::HistoryBlock`]).
 //!
-//! The lanes are [`crate::dem::lanes8::F`].
+//! The lanes are a [`Pack8`] of the SIMD level in use ([`crate::dem::simd::level`]).
 
 use super::gran_params::{GranBlock, GranTable, LiggghtsGran};
-use super::{
-    BlockTopology, BondResponse, BreakCriterion, ContactEnergies, HistoryBlock, SphereView, LANES,
-};
+use super::{BlockResponse, BlockTopology, BreakCriterion, HistoryBlock, SphereView, LANES};
 use crate::dem::contact::bonded_lanes::contact_lanes;
 use crate::dem::contact::lane_law::Pair;
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
-use crate::dem::lanes8::{gather_v, load, load_v, select, store_v, to_arrays, Idx, F};
+use crate::dem::simd::{gather_v, load, load_v, select, store_v, to_arrays, Idx, Mask8, Pack8};
 
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude (as
 /// `project_plane_keep_magnitude` of the scalar law).
 #[inline(always)]
-fn project_plane_keep_magnitude(v: &V<F>, n: &V<F>) -> V<F> {
+fn project_plane_keep_magnitude<P: Pack8>(v: &V<P>, n: &V<P>) -> V<P> {
     let old2 = dot(v, v);
     let p = dot(v, n);
     let v = sub(v, &scale(p, n));
     let new2 = dot(&v, &v);
-    let factor = new2.cmp_gt(F::ZERO).blend((old2 / new2).sqrt(), F::ONE);
+    let factor = new2.cmp_gt(P::ZERO).blend((old2 / new2).sqrt(), P::ONE);
     // `v * 1` is `v`: the lanes where the scalar law leaves `v` as it is.
     times(&v, factor)
 }
@@ -56,52 +54,52 @@ const BREAK_MARGIN: f64 = 1e-9;
 /// computed exactly. NaN stresses are never safe.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn far_from_breaking(
+fn far_from_breaking<P: Pack8>(
     law: &LiggghtsGran,
-    axial: F,
-    ft2: F,
-    mn2: F,
-    mt2: F,
-    inv_a: F,
-    lever: F,
-    active: crate::dem::lanes8::M,
+    axial: P,
+    ft2: P,
+    mn2: P,
+    mt2: P,
+    inv_a: P,
+    lever: P,
+    active: P::M,
 ) -> bool {
-    let sigma_room = F::splat(law.sigma_max_pa * (1.0 - BREAK_MARGIN)) - axial;
-    let tau_max = F::splat(law.tau_max_pa * (1.0 - BREAK_MARGIN));
+    let sigma_room = P::splat(law.sigma_max_pa * (1.0 - BREAK_MARGIN)) - axial;
+    let tau_max = P::splat(law.tau_max_pa * (1.0 - BREAK_MARGIN));
     let lever2 = lever * lever;
     let safe_sigma = sigma_room
-        .cmp_gt(F::ZERO)
-        .and((F::splat(4.0) * lever2 * mt2).cmp_lt(sigma_room * sigma_room));
+        .cmp_gt(P::ZERO)
+        .and((P::splat(4.0) * lever2 * mt2).cmp_lt(sigma_room * sigma_room));
     let safe_tau =
-        (F::splat(2.0) * (ft2 * (inv_a * inv_a) + mn2 * lever2)).cmp_lt(tau_max * tau_max);
+        (P::splat(2.0) * (ft2 * (inv_a * inv_a) + mn2 * lever2)).cmp_lt(tau_max * tau_max);
     let need = active.bits();
     safe_sigma.and(safe_tau).bits() & need == need
 }
 
 /// The bond forces of a block in lanes (lanes of broken bonds hold garbage).
-struct BondLanes {
-    force_i: V<F>,
-    torque_i: V<F>,
-    torque_j: V<F>,
+struct BondLanes<P: Pack8> {
+    force_i: V<P>,
+    torque_i: V<P>,
+    torque_j: V<P>,
     sigma: [f64; LANES],
     tau: [f64; LANES],
-    elastic: F,
-    dissipated: F,
+    elastic: P,
+    dissipated: P,
 }
 
 /// The law's operations on a block whose sphere state is in `p` (`r`, `n` computed as the
 /// one-bond law does).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn bond_lanes(
+fn bond_lanes<P: Pack8, const ENERGY: bool>(
     law: &LiggghtsGran,
     c: &GranBlock,
-    p: &Pair<F>,
-    l0: F,
+    p: &Pair<P>,
+    l0: P,
     hist: &mut HistoryBlock,
-    mask: crate::dem::lanes8::M,
+    mask: P::M,
     dt: f64,
-) -> BondLanes {
+) -> BondLanes<P> {
     let Pair {
         r,
         n,
@@ -112,8 +110,9 @@ fn bond_lanes(
         r_j,
         ..
     } = *p;
-    let (kn, kt, ktor, kben) = (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
-    let dt = F::splat(dt);
+    let (kn, kt, ktor, kben): (P, P, P, P) =
+        (load(&c.kn), load(&c.kt), load(&c.ktor), load(&c.kben));
+    let dt = P::splat(dt);
 
     let vn = scale(dot(&v_rel, &n), &n);
     let vt = sub(&v_rel, &vn);
@@ -132,16 +131,16 @@ fn bond_lanes(
     let ft = add(&ft, &times(&scale(neg(kt), &vtr), dt));
     // Twisting moment: onto n, magnitude kept, sign from the projection (`signum`: NaN stays
     // NaN, and a zero projection gives exact zeros).
-    let mn_old = load_v(&hist.mn);
+    let mn_old = load_v::<P>(&hist.mn);
     let mn_mag = dot(&mn_old, &mn_old).sqrt();
     let proj = dot(&mn_old, &n);
-    let signum = proj.cmp_gt(F::ZERO).blend(
-        F::ONE,
-        proj.cmp_lt(F::ZERO)
-            .blend(F::splat(-1.0), F::splat(f64::NAN)),
+    let signum = proj.cmp_gt(P::ZERO).blend(
+        P::ONE,
+        proj.cmp_lt(P::ZERO)
+            .blend(P::splat(-1.0), P::splat(f64::NAN)),
     );
     let mn_proj = scale(mn_mag * signum, &n);
-    let mn_proj = select(proj.cmp_eq(F::ZERO), &V([F::ZERO; 3]), &mn_proj);
+    let mn_proj = select(proj.cmp_eq(P::ZERO), &V([P::ZERO; 3]), &mn_proj);
     let mn = add(&mn_proj, &times(&scale(neg(ktor), &wn), dt));
     let mt = project_plane_keep_magnitude(&load_v(&hist.mt), &n);
     let mt = add(&mt, &times(&scale(neg(kben), &wt), dt));
@@ -161,22 +160,28 @@ fn bond_lanes(
     let cr = cross(&n, &ft);
     let t = V([neg(cr.0[0]), neg(cr.0[1]), neg(cr.0[2])]);
     let m = add(&mn, &mt);
-    let (inv_a, lever) = (load(&c.inv_a), load(&c.lever_over_j));
+    let (inv_a, lever): (P, P) = (load(&c.inv_a), load(&c.lever_over_j));
     let (ft2, mn2, mt2) = (dot(&ft, &ft), dot(&mn, &mn), dot(&mt, &mt));
     let axial = (kn * stretch).abs() * inv_a;
     let (sigma, tau) = if far_from_breaking(law, axial, ft2, mn2, mt2, inv_a, lever, mask) {
         // Not needed: the stresses are read only for a bond that breaks.
         ([f64::NAN; LANES], [f64::NAN; LANES])
     } else {
-        let sigma = axial + F::splat(2.0) * mt2.sqrt() * lever;
+        let sigma = axial + P::splat(2.0) * mt2.sqrt() * lever;
         let tau = ft2.sqrt() * inv_a + mn2.sqrt() * lever;
         (sigma.to_array(), tau.to_array())
     };
-    let elastic = F::splat(0.5) * kn * (stretch * stretch)
-        + ft2 * load(&c.half_inv_kt)
-        + mn2 * load(&c.half_inv_ktor)
-        + mt2 * load(&c.half_inv_kben);
-    let dissipated = neg(dot(&f_d, &v_rel) + dot(&m_d, &w)) * dt;
+    let (elastic, dissipated) = if ENERGY {
+        (
+            P::splat(0.5) * kn * (stretch * stretch)
+                + ft2 * load(&c.half_inv_kt)
+                + mn2 * load(&c.half_inv_ktor)
+                + mt2 * load(&c.half_inv_kben),
+            neg(dot(&f_d, &v_rel) + dot(&m_d, &w)) * dt,
+        )
+    } else {
+        (P::ZERO, P::ZERO)
+    };
     let force_i = add(&f, &f_d);
     let torque_i = add(&add(&scale(r_i, &t), &m), &m_d);
     let torque_j = sub(&sub(&scale(r_j, &t), &m), &m_d);
@@ -192,11 +197,21 @@ fn bond_lanes(
     }
 }
 
+/// The lanes set in `on`, as a mask.
+#[inline(always)]
+fn lanes_of<P: Pack8>(on: &[bool; LANES]) -> P::M {
+    let mut a = [0.0; LANES];
+    for (a, &o) in a.iter_mut().zip(on) {
+        *a = if o { 1.0 } else { 0.0 };
+    }
+    P::new(a).cmp_gt(P::ZERO)
+}
+
 /// [`super::BondLaw::evaluate_block`] of [`LiggghtsGran`]: the bonds, and the contacts of the
 /// block's pairs ([`contact_lanes`]) on the same gathered sphere state.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn evaluate_block(
+pub(super) fn evaluate_block<P: Pack8, const ENERGY: bool>(
     law: &LiggghtsGran,
     table: &GranTable,
     b0: usize,
@@ -204,39 +219,37 @@ pub(super) fn evaluate_block(
     s: &SphereView<'_>,
     hist: &mut HistoryBlock,
     dt: f64,
-    mut sink: impl FnMut(usize, &BondResponse),
+    out: &mut BlockResponse,
 ) {
     let n_bonds = topo.i.len();
     let any_bond = topo.active.iter().any(|&a| a);
     let contact = topo.contact.filter(|c| c.on.iter().any(|&o| o));
     if !any_bond && contact.is_none() {
+        out.present = [false; LANES];
         return;
     }
     let (ia, ib, l0) = lane_ends(&topo);
     let (ia, ib) = (Idx::new(ia, s.pos.len()), Idx::new(ib, s.pos.len()));
-    let lanes_of = |on: &[bool; LANES]| {
-        F::new(std::array::from_fn(|k| if on[k] { 1.0 } else { 0.0 })).cmp_gt(F::ZERO)
-    };
-    let mask = lanes_of(&topo.active);
-    let d = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
+    let mask = lanes_of::<P>(&topo.active);
+    let d: V<P> = sub(&gather_v(s.pos, &ia), &gather_v(s.pos, &ib));
     let r2 = dot(&d, &d);
     let r = r2.sqrt();
     let p = Pair {
         r,
         // One division for the three components, as the scalar law.
-        n: times(&d, F::ONE / r),
+        n: times(&d, P::ONE / r),
         v_rel: sub(&gather_v(s.vel, &ia), &gather_v(s.vel, &ib)),
         omega_i: gather_v(s.omega, &ia),
         omega_j: gather_v(s.omega, &ib),
-        r_i: F::gather(s.radius, &ia),
-        r_j: F::gather(s.radius, &ib),
-        m_i: F::ZERO,
-        m_j: F::ZERO,
+        r_i: P::gather(s.radius, &ia),
+        r_j: P::gather(s.radius, &ib),
+        m_i: P::ZERO,
+        m_j: P::ZERO,
     };
-    let zero = V([F::ZERO; 3]);
+    let zero = V([P::ZERO; 3]);
     let bond = if any_bond {
         let c = &table.blocks[b0 / LANES];
-        bond_lanes(law, c, &p, F::new(l0), hist, mask, dt)
+        bond_lanes::<P, ENERGY>(law, c, &p, P::new(l0), hist, mask, dt)
     } else {
         BondLanes {
             force_i: zero,
@@ -244,8 +257,8 @@ pub(super) fn evaluate_block(
             torque_j: zero,
             sigma: [f64::NAN; LANES],
             tau: [f64::NAN; LANES],
-            elastic: F::ZERO,
-            dissipated: F::ZERO,
+            elastic: P::ZERO,
+            dissipated: P::ZERO,
         }
     };
     // Lanes without an intact bond start from zero, as the one-by-one code.
@@ -254,13 +267,13 @@ pub(super) fn evaluate_block(
     let mut torque_j = select(mask, &bond.torque_j, &zero);
     let mut energies = [[0.0; LANES]; 3];
     if let Some(c) = contact {
-        let on = lanes_of(&c.on);
+        let on = lanes_of::<P>(&c.on);
         let p = Pair {
-            m_i: F::gather(s.mass, &ia),
-            m_j: F::gather(s.mass, &ib),
+            m_i: P::gather(s.mass, &ia),
+            m_j: P::gather(s.mass, &ib),
             ..p
         };
-        let cl = contact_lanes(c.law, c.t_over_n, &p, r2, on, &mut hist.contact, dt);
+        let cl = contact_lanes::<P, ENERGY>(c.law, c.t_over_n, &p, r2, on, &mut hist.contact, dt);
         force_i = select(on, &add(&force_i, &cl.force), &force_i);
         torque_i = select(on, &add(&torque_i, &cl.torque_i), &torque_i);
         torque_j = select(on, &add(&torque_j, &cl.torque_j), &torque_j);
@@ -271,20 +284,15 @@ pub(super) fn evaluate_block(
         ];
     }
     let on = topo.contact.map_or([false; LANES], |c| c.on);
-
-    let (fi, ti, tj) = (
-        to_arrays(&force_i),
-        to_arrays(&torque_i),
-        to_arrays(&torque_j),
-    );
+    out.force_i = to_arrays(&force_i);
+    out.torque_i = to_arrays(&torque_i);
+    out.torque_j = to_arrays(&torque_j);
     let (elastic, dissipated) = (bond.elastic.to_array(), bond.dissipated.to_array());
     let (sigma, tau) = (bond.sigma, bond.tau);
     for k in 0..n_bonds {
-        let bonded = topo.active[k];
-        if !bonded && !on[k] {
-            continue;
-        }
-        let broke = if !bonded {
+        let (bonded, touched) = (topo.active[k], on[k]);
+        out.present[k] = bonded || touched;
+        out.broke[k] = if !bonded {
             None
         } else if sigma[k] > law.sigma_max_pa {
             Some(BreakCriterion::Sigma)
@@ -293,28 +301,15 @@ pub(super) fn evaluate_block(
         } else {
             None
         };
-        let v3 = |a: &[[f64; LANES]; 3]| nalgebra::Vector3::new(a[0][k], a[1][k], a[2][k]);
-        sink(
-            k,
-            &BondResponse {
-                force_i: v3(&fi),
-                torque_i: v3(&ti),
-                torque_j: v3(&tj),
-                broke,
-                sigma: if bonded { sigma[k] } else { f64::NAN },
-                tau: if bonded { tau[k] } else { f64::NAN },
-                elastic_energy: if bonded { elastic[k] } else { 0.0 },
-                dissipated: if bonded { dissipated[k] } else { 0.0 },
-                contact: if on[k] {
-                    ContactEnergies {
-                        elastic: energies[0][k],
-                        dissipated: energies[1][k],
-                        artifact: energies[2][k],
-                    }
-                } else {
-                    ContactEnergies::default()
-                },
-            },
-        );
+        out.sigma[k] = if bonded { sigma[k] } else { f64::NAN };
+        out.tau[k] = if bonded { tau[k] } else { f64::NAN };
+        if ENERGY {
+            out.elastic_energy[k] = if bonded { elastic[k] } else { 0.0 };
+            out.dissipated[k] = if bonded { dissipated[k] } else { 0.0 };
+            let e = |a: &[f64; LANES]| if touched { a[k] } else { 0.0 };
+            out.contact_elastic[k] = e(&energies[0]);
+            out.contact_dissipated[k] = e(&energies[1]);
+            out.contact_artifact[k] = e(&energies[2]);
+        }
     }
 }

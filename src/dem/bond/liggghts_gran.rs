@@ -7,9 +7,10 @@
 
 use super::gran_params::{GranConstants, GranTable, LiggghtsGran};
 use super::{
-    BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BreakCriterion, HistoryBlock,
-    SphereView,
+    BlockResponse, BlockTopology, BondEnds, BondHistory, BondLaw, BondResponse, BreakCriterion,
+    HistoryBlock, SphereView,
 };
+use crate::dem::simd::Pack8;
 use nalgebra::Vector3;
 
 /// Projects `v` onto the plane normal to `n` and rescales it to its old magnitude.
@@ -130,7 +131,7 @@ impl BondLaw for LiggghtsGran {
 
     // The batched kernel: the same numbers as `evaluate_one_by_one`, eight bonds at a time.
     #[inline(always)]
-    fn evaluate_block(
+    fn evaluate_block<P: Pack8, const ENERGY: bool>(
         &self,
         table: &GranTable,
         b0: usize,
@@ -138,9 +139,11 @@ impl BondLaw for LiggghtsGran {
         spheres: &SphereView<'_>,
         hist: &mut HistoryBlock,
         dt: f64,
-        sink: impl FnMut(usize, &BondResponse),
+        out: &mut BlockResponse,
     ) {
-        super::gran_lanes::evaluate_block(self, table, b0, topo, spheres, hist, dt, sink);
+        super::gran_lanes::evaluate_block::<P, ENERGY>(
+            self, table, b0, topo, spheres, hist, dt, out,
+        );
     }
 
     fn stiffness(&self, r_i: f64, r_j: f64, l0: f64) -> (f64, f64) {

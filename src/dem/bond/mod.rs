@@ -11,6 +11,7 @@ pub use parallel_bond::ParallelBond;
 
 use crate::dem::contact::bonded_lanes::ContactBlock;
 use crate::dem::contact::{ContactHistory, HertzMindlin, PairGeometry};
+use crate::dem::simd::{self, Pack8};
 use nalgebra::Vector3;
 
 /// Why a bond broke.
@@ -36,8 +37,8 @@ pub struct BondState {
 }
 
 /// Bonds per block of the history (and of a law's constant table): the lanes of the batched
-/// bond kernels ([`crate::dem::lanes8::F`]).
-pub const LANES: usize = crate::dem::lanes8::WIDTH;
+/// bond kernels ([`crate::dem::simd::Pack8`]).
+pub const LANES: usize = crate::dem::simd::WIDTH;
 
 /// The history of [`LANES`] consecutive bonds, one array per component (`[component][lane]`):
 /// structure of arrays at the width of the batched kernels, so that they load and store whole
@@ -206,6 +207,120 @@ pub struct BondResponse {
     pub contact: ContactEnergies,
 }
 
+/// The responses of one block of [`LANES`] bonds, one array per field (`[component][lane]` for
+/// vectors): what [`BondLaw::evaluate_block`] writes, lane `k` for bond `b0 + k`.
+#[derive(Debug, Clone, Copy)]
+pub struct BlockResponse {
+    /// Lanes with an intact bond or an evaluated contact (the others, and the lanes past the
+    /// block's bonds, hold stale values).
+    pub present: [bool; LANES],
+    /// Force on i (N).
+    pub force_i: [[f64; LANES]; 3],
+    /// Torque on i (N m).
+    pub torque_i: [[f64; LANES]; 3],
+    /// Torque on j (N m).
+    pub torque_j: [[f64; LANES]; 3],
+    /// Break this step, and by which criterion.
+    pub broke: [Option<BreakCriterion>; LANES],
+    /// Normal stress (Pa; NaN without a bond, or where not needed: see [`BondResponse`]).
+    pub sigma: [f64; LANES],
+    /// Shear stress (Pa).
+    pub tau: [f64; LANES],
+    /// Elastic energy of the bond (J). This and the other energies are left as they were by a
+    /// block evaluated without `ENERGY` (see [`BondLaw::evaluate_block`]).
+    pub elastic_energy: [f64; LANES],
+    /// Energy dissipated by the bond's damping in the step (J).
+    pub dissipated: [f64; LANES],
+    /// Elastic energy of the contact (J).
+    pub contact_elastic: [f64; LANES],
+    /// Energy dissipated by the contact in the step (J).
+    pub contact_dissipated: [f64; LANES],
+    /// History artifact of the contact in the step (J).
+    pub contact_artifact: [f64; LANES],
+}
+
+impl Default for BlockResponse {
+    fn default() -> Self {
+        Self {
+            present: [false; LANES],
+            force_i: [[0.0; LANES]; 3],
+            torque_i: [[0.0; LANES]; 3],
+            torque_j: [[0.0; LANES]; 3],
+            broke: [None; LANES],
+            sigma: [f64::NAN; LANES],
+            tau: [f64::NAN; LANES],
+            elastic_energy: [0.0; LANES],
+            dissipated: [0.0; LANES],
+            contact_elastic: [0.0; LANES],
+            contact_dissipated: [0.0; LANES],
+            contact_artifact: [0.0; LANES],
+        }
+    }
+}
+
+/// Component `k` of a `[component][lane]` array as a vector.
+#[inline(always)]
+fn lane_vector(a: &[[f64; LANES]; 3], k: usize) -> Vector3<f64> {
+    Vector3::new(a[0][k], a[1][k], a[2][k])
+}
+
+impl BlockResponse {
+    /// Force on i of lane `k` (N).
+    #[inline(always)]
+    pub fn force_i(&self, k: usize) -> Vector3<f64> {
+        lane_vector(&self.force_i, k)
+    }
+
+    /// Torque on i of lane `k` (N m).
+    #[inline(always)]
+    pub fn torque_i(&self, k: usize) -> Vector3<f64> {
+        lane_vector(&self.torque_i, k)
+    }
+
+    /// Torque on j of lane `k` (N m).
+    #[inline(always)]
+    pub fn torque_j(&self, k: usize) -> Vector3<f64> {
+        lane_vector(&self.torque_j, k)
+    }
+
+    /// Lane `k` as one response, `None` when absent.
+    pub fn get(&self, k: usize) -> Option<BondResponse> {
+        self.present[k].then(|| BondResponse {
+            force_i: self.force_i(k),
+            torque_i: self.torque_i(k),
+            torque_j: self.torque_j(k),
+            broke: self.broke[k],
+            sigma: self.sigma[k],
+            tau: self.tau[k],
+            elastic_energy: self.elastic_energy[k],
+            dissipated: self.dissipated[k],
+            contact: ContactEnergies {
+                elastic: self.contact_elastic[k],
+                dissipated: self.contact_dissipated[k],
+                artifact: self.contact_artifact[k],
+            },
+        })
+    }
+
+    /// Sets lane `k` to `r` (present).
+    pub fn set(&mut self, k: usize, r: &BondResponse) {
+        self.present[k] = true;
+        for c in 0..3 {
+            self.force_i[c][k] = r.force_i[c];
+            self.torque_i[c][k] = r.torque_i[c];
+            self.torque_j[c][k] = r.torque_j[c];
+        }
+        self.broke[k] = r.broke;
+        self.sigma[k] = r.sigma;
+        self.tau[k] = r.tau;
+        self.elastic_energy[k] = r.elastic_energy;
+        self.dissipated[k] = r.dissipated;
+        self.contact_elastic[k] = r.contact.elastic;
+        self.contact_dissipated[k] = r.contact.dissipated;
+        self.contact_artifact[k] = r.contact.artifact;
+    }
+}
+
 /// Energies of one contact in a step (J).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactEnergies {
@@ -301,14 +416,17 @@ pub trait BondLaw: Sync {
 
     /// Evaluates the intact bonds of one history block (bonds `b0..b0 + topo.i.len()`,
     /// `b0 = block * LANES`), and the contacts of its pairs in `topo.contact`, for a step of
-    /// `dt` seconds; updates their histories and hands each lane's response (bond and contact
-    /// together) to `sink(lane, response)` in lane (bond) order, for the lanes with an intact
-    /// bond or an evaluated contact. The default evaluates them one by one
+    /// `dt` seconds; updates their histories and writes each lane's response (bond and contact
+    /// together) into `out` for the lanes `0..topo.i.len()`: present for the lanes with an
+    /// intact bond or an evaluated contact, absent for the others. The default evaluates them one by one
     /// ([`evaluate_one_by_one`]); a law may override it with a batched kernel that gives the same
-    /// numbers and breaks (the stresses of a bond that does not break may be NaN).
+    /// numbers and breaks (the stresses of a bond that does not break may be NaN), on the
+    /// eight-lane pack `P` (see [`crate::dem::simd`]; [`evaluate_block`] picks it). Without
+    /// `ENERGY` the energies of the response (bond and contact) may be left unset; forces,
+    /// torques, histories and breaks are the same either way.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn evaluate_block(
+    fn evaluate_block<P: Pack8, const ENERGY: bool>(
         &self,
         table: &Self::Table,
         b0: usize,
@@ -316,11 +434,11 @@ pub trait BondLaw: Sync {
         spheres: &SphereView<'_>,
         hist: &mut HistoryBlock,
         dt: f64,
-        sink: impl FnMut(usize, &BondResponse),
+        out: &mut BlockResponse,
     ) where
         Self: Sized,
     {
-        evaluate_one_by_one(self, table, b0, topo, spheres, hist, dt, sink);
+        evaluate_one_by_one(self, table, b0, topo, spheres, hist, dt, out);
     }
 
     /// Largest stiffnesses of a bond between spheres of radii r_i, r_j at length l0:
@@ -404,11 +522,12 @@ pub fn evaluate_one_by_one<L: BondLaw>(
     spheres: &SphereView<'_>,
     hist: &mut HistoryBlock,
     dt: f64,
-    mut sink: impl FnMut(usize, &BondResponse),
+    out: &mut BlockResponse,
 ) {
     for k in 0..topo.i.len() {
         let contact = topo.contact.filter(|c| c.on[k]);
         if !topo.active[k] && contact.is_none() {
+            out.present[k] = false;
             continue;
         }
         let (i, j) = (topo.i[k] as usize, topo.j[k] as usize);
@@ -447,8 +566,50 @@ pub fn evaluate_one_by_one<L: BondLaw>(
             res.torque_j += tj;
             res.contact = e;
         }
-        sink(k, &res);
+        out.set(k, &res);
     }
+}
+
+/// [`BondLaw::evaluate_block`] on the eight-lane pack of the SIMD level in use.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_block<L: BondLaw>(
+    law: &L,
+    table: &L::Table,
+    b0: usize,
+    topo: BlockTopology<'_>,
+    spheres: &SphereView<'_>,
+    hist: &mut HistoryBlock,
+    dt: f64,
+    out: &mut BlockResponse,
+) {
+    struct Block<'a, 's, L: BondLaw> {
+        law: &'a L,
+        table: &'a L::Table,
+        b0: usize,
+        topo: BlockTopology<'a>,
+        spheres: &'a SphereView<'s>,
+        hist: &'a mut HistoryBlock,
+        dt: f64,
+        out: &'a mut BlockResponse,
+    }
+    impl<L: BondLaw> simd::Kernel8 for Block<'_, '_, L> {
+        #[inline(always)]
+        fn run<P: Pack8>(self) {
+            let k = self;
+            k.law
+                .evaluate_block::<P, true>(k.table, k.b0, k.topo, k.spheres, k.hist, k.dt, k.out)
+        }
+    }
+    simd::run8(Block {
+        law,
+        table,
+        b0,
+        topo,
+        spheres,
+        hist,
+        dt,
+        out,
+    })
 }
 
 /// The engine's one-pair contact code for spheres `i` and `j`: force on i, torques on i and j

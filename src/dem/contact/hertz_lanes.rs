@@ -1,12 +1,13 @@
 //! Sphere-sphere Hertz-Mindlin contacts four pairs at a time: the engine's one-pair code on
 //! `f64x4` lanes ([`super::lane_law`]), for the touching pairs, so every pair gets the same
-//! numbers to the last bit.
+//! numbers to the last bit. The lanes are a [`Pack4`] of the SIMD level in use
+//! ([`crate::dem::simd::level`]).
 
 use super::lane_law::{hertz_mindlin, Pair};
 use super::{ContactHistory, HertzMindlin};
-use crate::dem::lanes::{dot, times, V};
+use crate::dem::lanes::{dot, times};
+use crate::dem::simd::{self, load_v4, to_arrays4, Pack4};
 use nalgebra::Vector3;
-use wide::{f64x4 as F, CmpEq};
 
 /// Pairs evaluated at once.
 pub const PAIR_LANES: usize = 4;
@@ -87,8 +88,45 @@ pub const PAIR_GROUP: usize = 256;
 /// contribution. The pairs in contact are evaluated [`PAIR_LANES`] at a time. Without
 /// `ENERGY` the energies of the touching pairs (`elastic`, `dissipated`, `artifact`) are not
 /// computed (zero); forces, torques and histories are the same either way.
-#[inline(always)]
 pub fn pair_group<const ENERGY: bool>(
+    contact: &HertzMindlin,
+    t_over_n: f64,
+    s: &PairSpheres<'_>,
+    pairs: &[(u32, u32)],
+    hist: &mut [ContactHistory],
+    dt: f64,
+    out: &mut [PairOut],
+) {
+    struct Group<'a, 's, const ENERGY: bool> {
+        contact: &'a HertzMindlin,
+        t_over_n: f64,
+        s: &'a PairSpheres<'s>,
+        pairs: &'a [(u32, u32)],
+        hist: &'a mut [ContactHistory],
+        dt: f64,
+        out: &'a mut [PairOut],
+    }
+    impl<const ENERGY: bool> simd::Kernel4 for Group<'_, '_, ENERGY> {
+        #[inline(always)]
+        fn run<P: Pack4>(self) {
+            let g = self;
+            pair_group_on::<P, ENERGY>(g.contact, g.t_over_n, g.s, g.pairs, g.hist, g.dt, g.out)
+        }
+    }
+    simd::run4(Group::<ENERGY> {
+        contact,
+        t_over_n,
+        s,
+        pairs,
+        hist,
+        dt,
+        out,
+    })
+}
+
+/// [`pair_group`] on the pack `P`.
+#[inline(always)]
+fn pair_group_on<P: Pack4, const ENERGY: bool>(
     contact: &HertzMindlin,
     t_over_n: f64,
     s: &PairSpheres<'_>,
@@ -113,14 +151,14 @@ pub fn pair_group<const ENERGY: bool>(
         }
     }
     for idx in touching[..count].chunks(PAIR_LANES) {
-        touching_block::<ENERGY>(contact, t_over_n, s, pairs, hist, idx, dt, out);
+        touching_block::<P, ENERGY>(contact, t_over_n, s, pairs, hist, idx, dt, out);
     }
 }
 
 /// Evaluates the pairs `idx` (1 to [`PAIR_LANES`] indices into `pairs`, all in contact).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn touching_block<const ENERGY: bool>(
+fn touching_block<P: Pack4, const ENERGY: bool>(
     contact: &HertzMindlin,
     t_over_n: f64,
     s: &PairSpheres<'_>,
@@ -140,34 +178,38 @@ fn touching_block<const ENERGY: bool>(
         gather(s, pairs[k2], &hist[k2]),
         gather(s, pairs[k3], &hist[k3]),
     ];
-    let lanes = |f: &dyn Fn(&Ends) -> f64| F::new([f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])]);
+    // The lanes as arrays (plain f64 closures); the packs are loaded outside them.
+    let lanes = |f: &dyn Fn(&Ends) -> f64| [f(&e[0]), f(&e[1]), f(&e[2]), f(&e[3])];
     let lanes_v = |f: &dyn Fn(&Ends) -> &[f64; 3]| {
-        V([
-            F::new([f(&e[0])[0], f(&e[1])[0], f(&e[2])[0], f(&e[3])[0]]),
-            F::new([f(&e[0])[1], f(&e[1])[1], f(&e[2])[1], f(&e[3])[1]]),
-            F::new([f(&e[0])[2], f(&e[1])[2], f(&e[2])[2], f(&e[3])[2]]),
-        ])
+        [
+            [f(&e[0])[0], f(&e[1])[0], f(&e[2])[0], f(&e[3])[0]],
+            [f(&e[0])[1], f(&e[1])[1], f(&e[2])[1], f(&e[3])[1]],
+            [f(&e[0])[2], f(&e[1])[2], f(&e[2])[2], f(&e[3])[2]],
+        ]
     };
-    let d = lanes_v(&|e| &e.d);
+    let d = load_v4::<P>(&lanes_v(&|e| &e.d));
     let r = dot(&d, &d).sqrt();
     let p = Pair {
         r,
-        n: times(&d, F::ONE / r),
-        r_i: lanes(&|e| e.ri),
-        r_j: lanes(&|e| e.rj),
-        m_i: lanes(&|e| e.mi),
-        m_j: lanes(&|e| e.mj),
-        v_rel: lanes_v(&|e| &e.v),
-        omega_i: lanes_v(&|e| &e.oi),
-        omega_j: lanes_v(&|e| &e.oj),
+        n: times(&d, P::ONE / r),
+        r_i: P::new(lanes(&|e| e.ri)),
+        r_j: P::new(lanes(&|e| e.rj)),
+        m_i: P::new(lanes(&|e| e.mi)),
+        m_j: P::new(lanes(&|e| e.mj)),
+        v_rel: load_v4(&lanes_v(&|e| &e.v)),
+        omega_i: load_v4(&lanes_v(&|e| &e.oi)),
+        omega_j: load_v4(&lanes_v(&|e| &e.oj)),
     };
     // Every lane holds a pair in contact (the last one repeated past `count`).
-    let all = F::ZERO.cmp_eq(F::ZERO);
-    let (shear0, kt0) = (lanes_v(&|e| &e.shear), lanes(&|e| e.kt));
-    let c = hertz_mindlin::<F, ENERGY>(contact, t_over_n, &p, &shear0, kt0, dt, all);
+    let all = P::ZERO.eq(P::ZERO);
+    let (shear0, kt0) = (load_v4(&lanes_v(&|e| &e.shear)), P::new(lanes(&|e| e.kt)));
+    let c = hertz_mindlin::<P, ENERGY>(contact, t_over_n, &p, &shear0, kt0, dt, all);
 
-    let arr = |x: &V| [x.0[0].to_array(), x.0[1].to_array(), x.0[2].to_array()];
-    let (force, n_cross_ft, shear) = (arr(&c.force), arr(&c.n_cross_ft), arr(&c.shear));
+    let (force, n_cross_ft, shear) = (
+        to_arrays4(&c.force),
+        to_arrays4(&c.n_cross_ft),
+        to_arrays4(&c.shear),
+    );
     let (half_delta, kt) = (c.half_delta.to_array(), c.kt.to_array());
     let (elastic, dissipated, artifact) = (
         c.elastic.to_array(),

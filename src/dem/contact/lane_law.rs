@@ -6,7 +6,7 @@
 //! ([`super::bonded_lanes`]).
 
 use super::HertzMindlin;
-use crate::dem::lanes::{add, cross, dot, neg, scale, select_v, sub, times, LaneMath, V};
+use crate::dem::lanes::{add, cross, dot, each3, neg, scale, select_v, sub, times, LaneMath, V};
 
 /// One pack of sphere pairs as the contact (and the bond kernel) reads them.
 #[derive(Clone, Copy)]
@@ -129,9 +129,7 @@ pub fn hertz_mindlin<L: LaneMath, const ENERGY: bool>(
         let no_shear = shrsq.eq(zero);
         let ft_cut = times(&ft, ft_friction / (kt * shrsq.sqrt()));
         let ft_cut = select_v(no_shear, &V([zero; 3]), &ft_cut);
-        let shear_cut = V(std::array::from_fn(|c| {
-            L::select(no_shear, shear.0[c], neg(ft_cut.0[c]) / kt)
-        }));
+        let shear_cut = each3!(c => L::select(no_shear, shear.0[c], neg(ft_cut.0[c]) / kt));
         let dissipated = if ENERGY {
             let uncut_minus_cut = sub(&shear, &shear_cut);
             let dis_cut = dissipated

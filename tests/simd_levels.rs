@@ -1,0 +1,163 @@
+//! The contact and bond kernels give the same numbers, to the last bit, on every SIMD level the
+//! CPU has (`comminute::dem::simd`: AVX-512, AVX2, the build's baseline): a bonded block whose
+//! bonds break and whose fragments collide (bond, bonded-contact and sphere-pair kernels), and a
+//! wet analytic mill (the mill's pair kernel). Each case runs once per level on this machine;
+//! the levels above what the CPU has are skipped and named.
+
+use comminute::bench::dem::fcc_impact_scene;
+use comminute::dem::simd::{self, Level};
+use comminute::mill::{self, MillOptions, MillScene};
+use nalgebra::Vector3;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// The level is global: the cases of this file take turns.
+static LEVEL_LOCK: Mutex<()> = Mutex::new(());
+
+fn levels() -> Vec<Level> {
+    let best = simd::detected();
+    let all = [Level::Baseline, Level::Avx2, Level::Avx512];
+    for l in all.iter().filter(|&&l| l > best) {
+        eprintln!("level {} skipped: this CPU lacks it", l.name());
+    }
+    all.into_iter().filter(|&l| l <= best).collect()
+}
+
+type Bonded = (Vec<Vector3<f64>>, Vec<(u64, u32, u32)>, [f64; 4]);
+
+/// 500 spheres, 2430 weak bonds (0.1 MPa) hitting a plane at 10 m/s for 800 steps.
+fn breaking_block() -> Bonded {
+    let mut sim = fcc_impact_scene(5);
+    for v in &mut sim.particles.vel {
+        *v = Vector3::new(0.0, 0.0, -10.0);
+    }
+    sim.bond_law.sigma_max_pa = 1e5;
+    sim.bond_law.tau_max_pa = 1e5;
+    sim.run(800);
+    let e = sim.energy;
+    (
+        sim.particles.pos.clone(),
+        sim.breaks.iter().map(|b| (b.step, b.i, b.j)).collect(),
+        [
+            e.contact_dissipated_j,
+            e.bond_dissipated_j,
+            sim.contact_energy,
+            sim.bond_energy,
+        ],
+    )
+}
+
+#[test]
+fn bonded_block_is_bitwise_the_same_on_every_level() {
+    let _g = LEVEL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let runs: Vec<(Level, Bonded)> = levels()
+        .into_iter()
+        .map(|l| (simd::set_level(l), breaking_block()))
+        .collect();
+    simd::set_level(Level::Avx512);
+    let (l0, first) = &runs[0];
+    assert!(first.1.len() > 10, "bonds break: {}", first.1.len());
+    assert!(
+        first.2[0] > 0.0,
+        "sphere contacts dissipate: the pair kernels ran"
+    );
+    for (l, r) in &runs[1..] {
+        assert_eq!(r.1, first.1, "breaks differ: {} vs {}", l.name(), l0.name());
+        assert_eq!(
+            r.0,
+            first.0,
+            "positions differ: {} vs {}",
+            l.name(),
+            l0.name()
+        );
+        assert_eq!(
+            r.2,
+            first.2,
+            "energies differ: {} vs {}",
+            l.name(),
+            l0.name()
+        );
+    }
+}
+
+/// A wet analytic disc mill of 1 mm beads (lubrication and wet restitution on), 1500 steps.
+fn wet_mill() -> (Vec<Vector3<f64>>, f64, usize) {
+    let text = r#"
+gravity_m_s2 = [0.0, 0.0, -200.0]
+[time]
+dt_s = 2e-6
+spinup_s = 6e-4
+measure_s = 6e-4
+[stirrer]
+tip_speed_m_s = 4.0
+[geometry.analytic]
+chamber_diameter_m = 0.02
+chamber_length_m = 0.008
+shaft_diameter_m = 0.005
+disc_diameter_m = 0.014
+disc_thickness_m = 0.002
+disc_z_m = [0.004]
+n_theta = 32
+[beads]
+filling_ratio = 0.6
+diameter_m = 0.001
+density_kg_m3 = 6000.0
+seed = 3
+[material]
+youngs_pa = 1e8
+poisson = 0.3
+restitution = 0.5
+friction = 0.3
+[fluid]
+viscosity_pa_s = 0.01
+density_kg_m3 = 1000.0
+swirl_fraction = 0.5
+"#;
+    let scene = MillScene::from_toml_str(text, Path::new(".")).unwrap();
+    let mut built = mill::build(&scene, &MillOptions::default()).unwrap();
+    built.sim.run_steps(1500);
+    let touching = built.sim.touching_pairs().len();
+    (
+        built.sim.particles.pos.clone(),
+        built.sim.body_torque_z[1],
+        touching,
+    )
+}
+
+#[test]
+fn wet_mill_is_bitwise_the_same_on_every_level() {
+    let _g = LEVEL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let runs: Vec<(Level, _)> = levels()
+        .into_iter()
+        .map(|l| (simd::set_level(l), wet_mill()))
+        .collect();
+    simd::set_level(Level::Avx512);
+    let (l0, first) = &runs[0];
+    assert!(first.2 > 100, "beads touch: {} pairs", first.2);
+    for (l, r) in &runs[1..] {
+        assert_eq!(
+            r.0,
+            first.0,
+            "positions differ: {} vs {}",
+            l.name(),
+            l0.name()
+        );
+        assert_eq!(
+            r.1,
+            first.1,
+            "stirrer torque differs: {} vs {}",
+            l.name(),
+            l0.name()
+        );
+    }
+}
+
+#[test]
+fn the_environment_can_lower_the_level_but_not_raise_it() {
+    assert_eq!(Level::parse("avx2"), Some(Level::Avx2));
+    assert_eq!(Level::parse("sse9"), None);
+    let _g = LEVEL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    assert_eq!(simd::set_level(Level::Baseline), Level::Baseline);
+    assert_eq!(simd::level(), Level::Baseline);
+    assert_eq!(simd::set_level(Level::Avx512), simd::detected());
+}
