@@ -10,8 +10,8 @@
 //! stopped run's unfinished output folder); a resumed run writes those from its restart on.
 
 use super::sim::MillSim;
-use super::stats::LogHist;
-use super::{build, run_built, MillOptions, MillScene, MillSummary, Profile};
+use super::totals::RunTotals;
+use super::{build, run_built, MillOptions, MillScene, MillSummary};
 use crate::error::Result;
 pub use crate::io::checkpoint::CheckpointReport;
 use crate::io::checkpoint::{self as ck, Header, Schedule};
@@ -21,74 +21,31 @@ use std::path::{Path, PathBuf};
 /// Kind of run in the checkpoint header.
 const KIND: &str = "mill";
 
-/// Declares the state of a run twice: borrowed for writing ([`StateRef`]) and owned for reading
-/// ([`State`]), with the same fields in the same order (so the same encoding).
-macro_rules! run_state {
-    ($($f:ident: $t:ty),* $(,)?) => {
-        /// The state of a mill run between two steps, borrowed from the time loop for writing.
-        #[derive(Serialize)]
-        pub(super) struct StateRef<'a> {
-            /// Steps done.
-            pub step: u64,
-            /// Wall-clock seconds of the time loop so far.
-            pub wall_s: f64,
-            /// The simulation.
-            pub sim: &'a MillSim,
-            $(
-                #[doc = concat!("The time loop's `", stringify!($f), "`.")]
-                pub $f: &'a $t,
-            )*
-        }
-
-        /// The state of a mill run read back from a checkpoint.
-        #[derive(Deserialize)]
-        pub(super) struct State {
-            /// Steps done.
-            pub step: u64,
-            /// Wall-clock seconds of the time loop so far.
-            pub wall_s: f64,
-            /// The simulation.
-            pub sim: MillSim,
-            $(
-                #[doc = concat!("The time loop's `", stringify!($f), "`.")]
-                pub $f: $t,
-            )*
-        }
-    };
+/// The state of a mill run between two steps, borrowed from the time loop for writing.
+#[derive(Serialize)]
+pub(super) struct StateRef<'a> {
+    /// Steps done.
+    pub step: u64,
+    /// Wall-clock seconds of the time loop so far.
+    pub wall_s: f64,
+    /// The simulation.
+    pub sim: &'a MillSim,
+    /// The time loop's running totals.
+    pub totals: &'a RunTotals,
 }
 
-run_state!(
-    e_on: Vec<f64>,
-    e_tan: Vec<f64>,
-    e_samp: Vec<f64>,
-    e_wall: [Vec<f64>; 2],
-    h_on: LogHist,
-    h_samp: LogHist,
-    h_tan: LogHist,
-    h_wall: [LogHist; 2],
-    fallback: u64,
-    ended_n: u64,
-    ended_delta: f64,
-    ended_steps: u64,
-    ts: String,
-    acc_tq: f64,
-    acc_tc: f64,
-    acc_n: u64,
-    acc_ke: f64,
-    acc_kr: f64,
-    acc_kn: u64,
-    m_tq: [f64; 2],
-    m_tc: f64,
-    m_n: [u64; 2],
-    m_ke: [f64; 2],
-    m_kr: f64,
-    m_kn: [u64; 2],
-    vmax_seen: f64,
-    prof_r: Profile,
-    prof_z: Profile,
-    prof_samples: usize,
-    snap_id: u32,
-);
+/// The state of a mill run read back from a checkpoint (the fields of [`StateRef`], owned).
+#[derive(Deserialize)]
+pub(super) struct State {
+    /// Steps done.
+    pub step: u64,
+    /// Wall-clock seconds of the time loop so far.
+    pub wall_s: f64,
+    /// The simulation.
+    pub sim: MillSim,
+    /// The time loop's running totals.
+    pub totals: RunTotals,
+}
 
 /// Checkpointing of a mill run.
 #[derive(Debug, Clone)]

@@ -18,6 +18,7 @@ pub mod pair_lanes;
 pub mod scene;
 pub mod sim;
 pub mod stats;
+mod totals;
 pub mod wet;
 
 pub use scene::MillScene;
@@ -36,6 +37,7 @@ use sim::Body;
 use stats::{HertzNormal, LogHist};
 use std::fmt::Write as _;
 use std::path::Path;
+use totals::RunTotals;
 
 type V3 = Vector3<f64>;
 
@@ -573,7 +575,8 @@ fn windows(n_spin: u64, n_meas: u64, l: &scene::LoggingSpec) -> Vec<Window> {
         .collect()
 }
 
-#[derive(Default, serde::Serialize, serde::Deserialize)]
+/// Velocity sums per bin of a radial or axial profile (counts, m/s, m^2/s^2).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct Profile {
     n: Vec<f64>,
     ut: Vec<f64>,
@@ -744,32 +747,12 @@ fn run_built(
         beta: sim.contact.beta,
     };
     let n = sim.len();
-    let mut e_on: Vec<f64> = Vec::new();
-    let mut e_tan: Vec<f64> = Vec::new();
-    let mut e_samp: Vec<f64> = Vec::new();
-    let mut e_wall: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-    let (mut h_on, mut h_samp, mut h_tan) =
-        (LogHist::default(), LogHist::default(), LogHist::default());
-    let mut h_wall = [LogHist::default(), LogHist::default()];
-    let mut fallback = 0u64;
-    let (mut ended_n, mut ended_delta, mut ended_steps) = (0u64, 0.0, 0u64);
-    // Time series and averages.
-    let mut ts = String::from(
-        "step,t_s,ke_trans_j,ke_rot_j,torque_stirrer_nm,torque_chamber_nm,power_w,max_speed_m_s\n",
-    );
-    let (mut acc_tq, mut acc_tc, mut acc_n) = (0.0, 0.0, 0u64);
-    let (mut acc_ke, mut acc_kr, mut acc_kn) = (0.0, 0.0, 0u64);
-    let (mut m_tq, mut m_tc, mut m_n) = ([0.0; 2], 0.0, [0u64; 2]);
-    let (mut m_ke, mut m_kr, mut m_kn) = ([0.0; 2], 0.0, [0u64; 2]);
-    let mut vmax_seen: f64 = 0.0;
     let dr = 0.002;
     let nrb = ((rc / dr).ceil() as usize).max(1);
     let redges: Vec<f64> = (0..=nrb).map(|k| k as f64 * dr).collect();
     let nzb = ((lc / dr).ceil() as usize).max(1);
     let zedges: Vec<f64> = (0..=nzb).map(|k| k as f64 * dr).collect();
-    let (mut prof_r, mut prof_z) = (Profile::new(nrb), Profile::new(nzb));
-    let mut prof_samples = 0usize;
-    let mut snap_id: u32 = 10;
+    let mut tot = RunTotals::new(nrb, nzb);
     let pb = if opts.progress {
         crate::output::Output {
             json: false,
@@ -783,42 +766,13 @@ fn run_built(
     // Resuming: the state and accumulators of the checkpoint, and its step.
     let (mut first, mut wall_before) = (1, 0.0);
     if let Some(st) = ck.as_deref_mut().and_then(checkpoint::Ctl::take_resumed) {
-        let step: u64;
-        checkpoint::State {
+        let checkpoint::State {
             step,
-            wall_s: wall_before,
-            sim,
-            e_on,
-            e_tan,
-            e_samp,
-            e_wall,
-            h_on,
-            h_samp,
-            h_tan,
-            h_wall,
-            fallback,
-            ended_n,
-            ended_delta,
-            ended_steps,
-            ts,
-            acc_tq,
-            acc_tc,
-            acc_n,
-            acc_ke,
-            acc_kr,
-            acc_kn,
-            m_tq,
-            m_tc,
-            m_n,
-            m_ke,
-            m_kr,
-            m_kn,
-            vmax_seen,
-            prof_r,
-            prof_z,
-            prof_samples,
-            snap_id,
+            wall_s,
+            sim: resumed_sim,
+            totals,
         } = *st;
+        (sim, tot, wall_before) = (resumed_sim, totals, wall_s);
         first = step + 1;
         pb.set_position(step);
     }
@@ -833,23 +787,23 @@ fn run_built(
                 match o.kind {
                     ContactKind::Bead => {
                         let et = 0.5 * o.m_eff * o.vt * o.vt;
-                        e_on.push(en);
-                        e_tan.push(et);
-                        h_on.add(en);
-                        h_tan.add(et);
+                        tot.e_on.push(en);
+                        tot.e_tan.push(et);
+                        tot.h_on.add(en);
+                        tot.h_tan.add(et);
                     }
                     k => {
                         let b = if k == ContactKind::Stirrer { 0 } else { 1 };
-                        e_wall[b].push(en);
-                        h_wall[b].add(en);
+                        tot.e_wall[b].push(en);
+                        tot.h_wall[b].add(en);
                     }
                 }
             }
             for e in &sim.ended {
                 if e.kind == ContactKind::Bead {
-                    ended_n += 1;
-                    ended_delta += e.max_delta;
-                    ended_steps += e.steps;
+                    tot.ended_n += 1;
+                    tot.ended_delta += e.max_delta;
+                    tot.ended_steps += e.steps;
                 }
             }
         }
@@ -859,15 +813,15 @@ fn run_built(
                 if (s - w.start) % nc == 0 {
                     let first = s == w.start;
                     if first {
-                        snap_id += 2;
+                        tot.snap_id += 2;
                     } else {
-                        snap_id += 1;
+                        tot.snap_id += 1;
                     }
                     let nt = sim.touching_pairs().len();
                     for t in 0..nt {
                         let k = sim.touching_pairs()[t] as usize;
-                        let prev = sim.swap_last_sample(k, snap_id);
-                        if first || prev == snap_id - 1 {
+                        let prev = sim.swap_last_sample(k, tot.snap_id);
+                        if first || prev == tot.snap_id - 1 {
                             continue;
                         }
                         let (i, j) = sim.neighbors.pairs[k];
@@ -881,39 +835,39 @@ fn run_built(
                         let v = match hz.onset_velocity(dn, vn, dt / 20.0, 1.2 * nc as f64 * dt) {
                             Some(v) => v,
                             None => {
-                                fallback += 1;
+                                tot.fallback += 1;
                                 hz.elastic_estimate(dn, vn)
                             }
                         };
                         let e = 0.5 * hz.m_eff * v * v;
-                        e_samp.push(e);
-                        h_samp.add(e);
+                        tot.e_samp.push(e);
+                        tot.h_samp.add(e);
                     }
                 }
             }
         }
         // Time series.
-        acc_tq += sim.body_torque_z[1];
-        acc_tc += sim.body_torque_z[0];
-        acc_n += 1;
+        tot.acc_tq += sim.body_torque_z[1];
+        tot.acc_tc += sim.body_torque_z[0];
+        tot.acc_n += 1;
         let in_meas = s > n_spin;
         let half = if s > n_spin + n_meas / 2 { 1 } else { 0 };
         if in_meas {
-            m_tq[half] += sim.body_torque_z[1];
-            m_n[half] += 1;
-            m_tc += sim.body_torque_z[0];
+            tot.m_tq[half] += sim.body_torque_z[1];
+            tot.m_n[half] += 1;
+            tot.m_tc += sim.body_torque_z[0];
         }
         if s % 5 == 0 {
             let (kt, kr) = sim.kinetic_energy();
-            acc_ke += kt;
-            acc_kr += kr;
-            acc_kn += 1;
+            tot.acc_ke += kt;
+            tot.acc_kr += kr;
+            tot.acc_kn += 1;
             if in_meas {
-                m_ke[half] += kt;
-                m_kr += kr;
-                m_kn[half] += 1;
+                tot.m_ke[half] += kt;
+                tot.m_kr += kr;
+                tot.m_kn[half] += 1;
             }
-            vmax_seen = vmax_seen.max(sim.max_speed());
+            tot.vmax_seen = tot.vmax_seen.max(sim.max_speed());
             if !(kt.is_finite()) {
                 return Err(Error::Internal(format!(
                     "mill: kinetic energy not finite at step {s}: unstable"
@@ -921,24 +875,29 @@ fn run_built(
             }
         }
         if s % l.timeseries_every_steps as u64 == 0 || s == n_total {
-            let tq = acc_tq / acc_n.max(1) as f64;
-            let tc = acc_tc / acc_n.max(1) as f64;
-            let (ke, kr) = if acc_kn > 0 {
-                (acc_ke / acc_kn as f64, acc_kr / acc_kn as f64)
+            let tq = tot.acc_tq / tot.acc_n.max(1) as f64;
+            let tc = tot.acc_tc / tot.acc_n.max(1) as f64;
+            let (ke, kr) = if tot.acc_kn > 0 {
+                (
+                    tot.acc_ke / tot.acc_kn as f64,
+                    tot.acc_kr / tot.acc_kn as f64,
+                )
             } else {
                 sim.kinetic_energy()
             };
             let _ = writeln!(
-                ts,
+                tot.ts,
                 "{s},{:.7e},{ke:.6e},{kr:.6e},{tq:.6e},{tc:.6e},{:.6e},{:.4e}",
                 s as f64 * dt,
                 -tq * omega,
                 sim.max_speed()
             );
-            (acc_tq, acc_tc, acc_n, acc_ke, acc_kr, acc_kn) = (0.0, 0.0, 0, 0.0, 0.0, 0);
+            (
+                tot.acc_tq, tot.acc_tc, tot.acc_n, tot.acc_ke, tot.acc_kr, tot.acc_kn,
+            ) = (0.0, 0.0, 0, 0.0, 0.0, 0);
         }
         if in_meas && (s - n_spin).is_multiple_of(l.profile_every_steps as u64) {
-            prof_samples += 1;
+            tot.prof_samples += 1;
             let p = &sim.particles;
             for k in 0..n {
                 let x = p.pos[k];
@@ -951,10 +910,10 @@ fn run_built(
                 let ur = (x.x * v.x + x.y * v.y) / r;
                 let (br, bz) = ((r / dr) as usize, (x.z / dr).floor());
                 if br < nrb {
-                    prof_r.add(br, ut, ur, v.z, v.norm_squared());
+                    tot.prof_r.add(br, ut, ur, v.z, v.norm_squared());
                 }
                 if bz >= 0.0 && (bz as usize) < nzb {
-                    prof_z.add(bz as usize, ut, ur, v.z, v.norm_squared());
+                    tot.prof_z.add(bz as usize, ut, ur, v.z, v.norm_squared());
                 }
             }
         }
@@ -975,36 +934,7 @@ fn run_built(
                 step: s,
                 wall_s: wall_before + clock.elapsed().as_secs_f64(),
                 sim: &sim,
-                e_on: &e_on,
-                e_tan: &e_tan,
-                e_samp: &e_samp,
-                e_wall: &e_wall,
-                h_on: &h_on,
-                h_samp: &h_samp,
-                h_tan: &h_tan,
-                h_wall: &h_wall,
-                fallback: &fallback,
-                ended_n: &ended_n,
-                ended_delta: &ended_delta,
-                ended_steps: &ended_steps,
-                ts: &ts,
-                acc_tq: &acc_tq,
-                acc_tc: &acc_tc,
-                acc_n: &acc_n,
-                acc_ke: &acc_ke,
-                acc_kr: &acc_kr,
-                acc_kn: &acc_kn,
-                m_tq: &m_tq,
-                m_tc: &m_tc,
-                m_n: &m_n,
-                m_ke: &m_ke,
-                m_kr: &m_kr,
-                m_kn: &m_kn,
-                vmax_seen: &vmax_seen,
-                prof_r: &prof_r,
-                prof_z: &prof_z,
-                prof_samples: &prof_samples,
-                snap_id: &snap_id,
+                totals: &tot,
             };
             if c.write(&st, n_total, &pb)? {
                 pb.finish_and_clear();
@@ -1019,19 +949,19 @@ fn run_built(
     let rho0 = p.mass[0] / (std::f64::consts::PI / 6.0 * d0 * d0 * d0);
     let vb = std::f64::consts::PI / 6.0 * d0 * d0 * d0;
     let mean2 = |a: [f64; 2], c: [u64; 2]| [a[0] / c[0].max(1) as f64, a[1] / c[1].max(1) as f64];
-    let ke_h = mean2(m_ke, m_kn);
-    let tq_h = mean2(m_tq, m_n);
-    let ke_mean = (m_ke[0] + m_ke[1]) / (m_kn[0] + m_kn[1]).max(1) as f64;
-    let tq_mean = (m_tq[0] + m_tq[1]) / (m_n[0] + m_n[1]).max(1) as f64;
-    let tc_mean = m_tc / (m_n[0] + m_n[1]).max(1) as f64;
-    let cps = e_on.len() as f64 / counting_time;
-    let cps_s = e_samp.len() as f64 / counting_time;
-    let st_on = EnergyStats::of(&mut e_on);
-    let st_samp = EnergyStats::of(&mut e_samp);
-    let st_tan = EnergyStats::of(&mut e_tan);
+    let ke_h = mean2(tot.m_ke, tot.m_kn);
+    let tq_h = mean2(tot.m_tq, tot.m_n);
+    let ke_mean = (tot.m_ke[0] + tot.m_ke[1]) / (tot.m_kn[0] + tot.m_kn[1]).max(1) as f64;
+    let tq_mean = (tot.m_tq[0] + tot.m_tq[1]) / (tot.m_n[0] + tot.m_n[1]).max(1) as f64;
+    let tc_mean = tot.m_tc / (tot.m_n[0] + tot.m_n[1]).max(1) as f64;
+    let cps = tot.e_on.len() as f64 / counting_time;
+    let cps_s = tot.e_samp.len() as f64 / counting_time;
+    let st_on = EnergyStats::of(&mut tot.e_on);
+    let st_samp = EnergyStats::of(&mut tot.e_samp);
+    let st_tan = EnergyStats::of(&mut tot.e_tan);
     let st_w = [
-        EnergyStats::of(&mut e_wall[0]),
-        EnergyStats::of(&mut e_wall[1]),
+        EnergyStats::of(&mut tot.e_wall[0]),
+        EnergyStats::of(&mut tot.e_wall[1]),
     ];
     // Outputs.
     let mut se = String::from("e_lo_j,e_hi_j,count,rate_per_s\n");
@@ -1041,43 +971,43 @@ fn run_built(
     let mut sw = String::from(
         "e_lo_j,e_hi_j,count_stirrer,rate_stirrer_per_s,count_chamber,rate_chamber_per_s\n",
     );
-    let (cdf_on, cdf_s) = (h_on.cdf(), h_samp.cdf());
+    let (cdf_on, cdf_s) = (tot.h_on.cdf(), tot.h_samp.cdf());
     for k in 0..stats::N_BINS {
         let (lo, hi) = (stats::edge(k), stats::edge(k + 1));
-        let c = h_on.counts[k];
+        let c = tot.h_on.counts[k];
         let _ = writeln!(se, "{lo:.4e},{hi:.4e},{c},{:.6e}", c as f64 / counting_time);
         let _ = writeln!(
             sed,
             "{lo:.4e},{hi:.4e},{c},{:.6e},{:.6e},{},{:.6e},{:.6e},{},{:.6e}",
             c as f64 / counting_time,
             cdf_on[k],
-            h_samp.counts[k],
-            h_samp.counts[k] as f64 / counting_time,
+            tot.h_samp.counts[k],
+            tot.h_samp.counts[k] as f64 / counting_time,
             cdf_s[k],
-            h_tan.counts[k],
-            h_tan.counts[k] as f64 / counting_time
+            tot.h_tan.counts[k],
+            tot.h_tan.counts[k] as f64 / counting_time
         );
         let _ = writeln!(
             sw,
             "{lo:.4e},{hi:.4e},{},{:.6e},{},{:.6e}",
-            h_wall[0].counts[k],
-            h_wall[0].counts[k] as f64 / counting_time,
-            h_wall[1].counts[k],
-            h_wall[1].counts[k] as f64 / counting_time
+            tot.h_wall[0].counts[k],
+            tot.h_wall[0].counts[k] as f64 / counting_time,
+            tot.h_wall[1].counts[k],
+            tot.h_wall[1].counts[k] as f64 / counting_time
         );
     }
     dir.write("stress_energy.csv", se.as_bytes())?;
     dir.write("stress_energy_detail.csv", sed.as_bytes())?;
     dir.write("wall_stress_energy.csv", sw.as_bytes())?;
-    dir.write("timeseries.csv", ts.as_bytes())?;
+    dir.write("timeseries.csv", tot.ts.as_bytes())?;
     let pi = std::f64::consts::PI;
     dir.write(
         "radial_profile.csv",
-        prof_r
+        tot.prof_r
             .csv(
                 "r",
                 &redges,
-                prof_samples,
+                tot.prof_samples,
                 |b| pi * (redges[b + 1].powi(2) - redges[b].powi(2)) * lc,
                 vb,
                 tip,
@@ -1086,8 +1016,15 @@ fn run_built(
     )?;
     dir.write(
         "axial_profile.csv",
-        prof_z
-            .csv("z", &zedges, prof_samples, |_| pi * rc * rc * dr, vb, tip)
+        tot.prof_z
+            .csv(
+                "z",
+                &zedges,
+                tot.prof_samples,
+                |_| pi * rc * rc * dr,
+                vb,
+                tip,
+            )
             .as_bytes(),
     )?;
     // Reference comparison.
@@ -1158,8 +1095,8 @@ fn run_built(
             .collect::<Vec<_>>()
     };
     let mut curves = vec![
-        ("comminute, onset every step".to_string(), frac(&h_on)),
-        ("comminute, 5-step sampling".to_string(), frac(&h_samp)),
+        ("comminute, onset every step".to_string(), frac(&tot.h_on)),
+        ("comminute, 5-step sampling".to_string(), frac(&tot.h_samp)),
     ];
     if let Some(c) = ref_curve {
         curves.push(("LIGGGHTS reference".to_string(), c));
@@ -1178,11 +1115,11 @@ fn run_built(
     let mut pc = vec![(
         "comminute".to_string(),
         (0..nrb)
-            .filter(|&b| prof_r.n[b] > 0.0)
+            .filter(|&b| tot.prof_r.n[b] > 0.0)
             .map(|b| {
                 (
                     0.5 * (redges[b] + redges[b + 1]),
-                    prof_r.ut[b] / prof_r.n[b] / tip,
+                    tot.prof_r.ut[b] / tot.prof_r.n[b] / tip,
                 )
             })
             .collect::<Vec<_>>(),
@@ -1208,7 +1145,7 @@ fn run_built(
         stress_frequency_per_m3_s: 2.0 * cps / vfree,
         mean_kinetic_energy_j: ke_mean / n as f64,
         kinetic_energy_halves_j: ke_h,
-        rotational_kinetic_energy_j: m_kr / (m_kn[0] + m_kn[1]).max(1) as f64,
+        rotational_kinetic_energy_j: tot.m_kr / (tot.m_kn[0] + tot.m_kn[1]).max(1) as f64,
         stirrer_torque_nm: tq_mean,
         stirrer_torque_halves_nm: tq_h,
         chamber_torque_nm: tc_mean,
@@ -1233,7 +1170,7 @@ fn run_built(
         counting_time_s: counting_time,
         stress_energy: st_on,
         stress_energy_sampled: st_samp,
-        sampled_fallback_fraction: fallback as f64 / st_samp.count.max(1) as f64,
+        sampled_fallback_fraction: tot.fallback as f64 / st_samp.count.max(1) as f64,
         stress_energy_tangential: st_tan,
         stirrer_stress_energy: st_w[0],
         chamber_stress_energy: st_w[1],
@@ -1241,10 +1178,10 @@ fn run_built(
             st_w[0].count as f64 / counting_time,
             st_w[1].count as f64 / counting_time,
         ],
-        mean_max_overlap_m: ended_delta / ended_n.max(1) as f64,
-        mean_contact_duration_s: ended_steps as f64 * dt / ended_n.max(1) as f64,
+        mean_max_overlap_m: tot.ended_delta / tot.ended_n.max(1) as f64,
+        mean_contact_duration_s: tot.ended_steps as f64 * dt / tot.ended_n.max(1) as f64,
         se_gm_j: d0.powi(3) * rho0 * tip * tip,
-        max_bead_speed_m_s: vmax_seen,
+        max_bead_speed_m_s: tot.vmax_seen,
         dropped_wall_contacts: sim.dropped_wall_contacts,
         wet: sim.wet.is_some(),
         timing_s: sim.timing,
