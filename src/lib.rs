@@ -16,6 +16,7 @@ pub mod io;
 pub mod liggghts;
 pub mod mill;
 pub mod output;
+mod par;
 pub mod pbe;
 pub mod pipeline;
 pub mod plot;

@@ -36,6 +36,7 @@ use super::collision::{Real, Trt, TrtLanes, MAGIC_LAMBDA};
 use super::geometry::Dims;
 use super::lattice::{C, OPP, Q};
 use crate::error::{Error, Result};
+use crate::par::SyncPtr;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -258,20 +259,6 @@ pub struct RunResult {
     /// that the periodic-image correction (`super::images`) sums over. Not serialised.
     #[serde(skip)]
     pub wall_forces: Vec<([f64; 3], [f64; 3])>,
-}
-
-#[derive(Clone, Copy)]
-struct SyncPtr<T>(*mut T);
-// SAFETY: the AA pattern writes every location from exactly one cell per step (module docs), so
-// sharing the base pointer between the z-plane tasks creates no data race.
-unsafe impl<T> Send for SyncPtr<T> {}
-unsafe impl<T> Sync for SyncPtr<T> {}
-
-impl<T> SyncPtr<T> {
-    #[inline(always)]
-    fn get(&self) -> *mut T {
-        self.0
-    }
 }
 
 /// A D3Q19 lattice with its populations, flags and collision operator.
@@ -870,6 +857,8 @@ impl<T: Storage> Lattice<T> {
     fn sweep<const L: usize>(&mut self, odd: bool, measure: bool, record: bool) {
         let sweep = Sweep::<T, L> {
             d: self.dims,
+            // Shared by the z-plane tasks: the AA pattern writes every location from exactly one
+            // cell per step (module docs), so their writes are disjoint.
             // SAFETY: `base + Q * stride <= f.len()` by construction in `new`.
             ptr: SyncPtr(unsafe { self.f.as_mut_ptr().add(self.base) }),
             n: self.stride,

@@ -22,6 +22,7 @@ use crate::dem::mesh_grid::{MeshContact, MeshGrid};
 use crate::dem::neighbor::NeighborList;
 use crate::dem::particles::Particles;
 use crate::dem::simd::prefetch;
+use crate::par::SyncPtr;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -1115,18 +1116,6 @@ fn kind_of(k: u8) -> ContactKind {
         0 => ContactKind::Bead,
         1 => ContactKind::Stirrer,
         _ => ContactKind::Chamber,
-    }
-}
-
-/// A raw pointer that may cross threads: used where each task writes a distinct index.
-#[derive(Clone, Copy)]
-struct SyncPtr<T>(*mut T);
-// SAFETY: only used to write disjoint elements from different tasks (see the call sites).
-unsafe impl<T> Send for SyncPtr<T> {}
-unsafe impl<T> Sync for SyncPtr<T> {}
-impl<T> SyncPtr<T> {
-    fn get(&self) -> *mut T {
-        self.0
     }
 }
 

@@ -2,6 +2,8 @@
 //! wet restitution that sets each contact's damping at its onset.
 
 use super::lubrication::Lubrication;
+use crate::capture::restitution::{bead_stokes, wet_restitution};
+use crate::dem::contact::beta_of_restitution;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -49,18 +51,8 @@ impl WetModel {
     /// diameter `d` hitting at normal speed `v`.
     #[inline]
     pub fn stokes(&self, rho_b: f64, d: f64, v: f64) -> f64 {
-        (rho_b + 0.5 * self.density_kg_m3) * v * d / (9.0 * self.viscosity_pa_s)
+        bead_stokes(rho_b, self.density_kg_m3, v, d, self.viscosity_pa_s)
     }
-}
-
-/// `beta_e` of a restitution coefficient (LIGGGHTS `ln e / sqrt(ln^2 e + pi^2)`).
-#[inline]
-pub fn beta_of(e: f64) -> f64 {
-    if e >= 1.0 {
-        return 0.0;
-    }
-    let le = e.max(1e-12).ln();
-    le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
 }
 
 /// The restitution's `beta` for a new contact with normal approach speed `vn` (m/s) of a bead
@@ -80,7 +72,9 @@ pub(crate) fn onset_beta(
             if st <= 0.0 {
                 return -1.0;
             }
-            beta_of(e_dry * (-35.0 / st).exp())
+            // The capture stage's law without its cut-off below the critical Stokes number:
+            // the mill's contacts keep their (small) rebound there.
+            beta_of_restitution(wet_restitution(e_dry, st, 0.0))
         }
         _ => dry_beta,
     }

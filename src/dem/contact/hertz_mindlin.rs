@@ -88,21 +88,26 @@ pub struct ContactForce {
     pub history_artifact: f64,
 }
 
+/// `beta_e = ln e / sqrt(ln^2 e + pi^2)` of a restitution coefficient `e` (LIGGGHTS; 0 for
+/// `e >= 1`, and `e` below 1e-12 taken as 1e-12).
+#[inline]
+pub fn beta_of_restitution(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    let le = e.max(1e-12).ln();
+    le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
+}
+
 impl HertzMindlin {
     /// Like materials: Young's modulus (Pa), Poisson ratio, restitution, friction.
     pub fn new(youngs_pa: f64, poisson: f64, restitution: f64, friction: f64) -> Self {
         let y_eff = youngs_pa / (2.0 * (1.0 - poisson * poisson));
         let g_eff = youngs_pa / (4.0 * (2.0 - poisson) * (1.0 + poisson));
-        let le = restitution.ln();
-        let beta = if restitution >= 1.0 {
-            0.0
-        } else {
-            le / (le * le + std::f64::consts::PI.powi(2)).sqrt()
-        };
         Self {
             y_eff,
             g_eff,
-            beta,
+            beta: beta_of_restitution(restitution),
             friction,
             limit_force: false,
         }

@@ -5,4 +5,4 @@ pub mod hertz_lanes;
 pub mod hertz_mindlin;
 pub mod lane_law;
 
-pub use hertz_mindlin::{ContactHistory, HertzMindlin, PairGeometry};
+pub use hertz_mindlin::{beta_of_restitution, ContactHistory, HertzMindlin, PairGeometry};
