@@ -1,0 +1,74 @@
+//! What the expression evaluator reads of the script's state: variables, thermo keywords,
+//! per-atom values and group functions.
+
+use super::*;
+
+impl Env for Interp<'_> {
+    fn variable(&self, name: &str) -> Option<String> {
+        self.vars.get(name).cloned()
+    }
+
+    fn keyword(&self, name: &str) -> Option<f64> {
+        let dt = self.dt.unwrap_or(0.0);
+        match name {
+            "step" => Some(self.lig_step as f64),
+            "dt" => Some(dt),
+            "time" => Some(self.lig_step as f64 * dt),
+            "atoms" => Some(self.particles().len() as f64),
+            "ke" => Some(self.particles().kinetic_energy()),
+            _ => None,
+        }
+    }
+
+    fn atom_value(&self, name: &str, id: usize) -> Option<f64> {
+        let p = self.particles();
+        let i = id.checked_sub(1).filter(|&i| i < p.len())?;
+        Some(match name {
+            "x" => p.pos[i].x,
+            "y" => p.pos[i].y,
+            "z" => p.pos[i].z,
+            "vx" => p.vel[i].x,
+            "vy" => p.vel[i].y,
+            "vz" => p.vel[i].z,
+            "mass" => p.mass[i],
+            "radius" => p.radius[i],
+            _ => return None,
+        })
+    }
+
+    fn group_function(&self, name: &str, args: &[String]) -> Option<f64> {
+        let m = self.members(args.first()?).ok()?;
+        let p = self.particles();
+        match (name, args.len()) {
+            ("count", 1) => Some(m.len() as f64),
+            ("mass", 1) => Some(m.iter().map(|&i| p.mass[i]).sum()),
+            ("bound", 2) => {
+                let (a, max) = match args[1].as_str() {
+                    "xmin" => (0, false),
+                    "xmax" => (0, true),
+                    "ymin" => (1, false),
+                    "ymax" => (1, true),
+                    "zmin" => (2, false),
+                    "zmax" => (2, true),
+                    _ => return None,
+                };
+                let it = m.iter().map(|&i| p.pos[i][a]);
+                Some(if max {
+                    it.fold(f64::NEG_INFINITY, f64::max)
+                } else {
+                    it.fold(f64::INFINITY, f64::min)
+                })
+            }
+            _ => None,
+        }
+    }
+
+    fn ramp_fraction(&self) -> f64 {
+        if self.run_end > self.run_begin {
+            (self.lig_step as f64 - self.run_begin as f64)
+                / (self.run_end as f64 - self.run_begin as f64)
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,268 @@
+//! Runs: the engine built from the script's state, `run N`, the checks between steps and the
+//! samples of the time series.
+
+use super::*;
+
+impl Interp<'_> {
+    pub(super) fn build(&mut self) -> Result<()> {
+        if self.sim.is_some() {
+            return Ok(());
+        }
+        let dt = self.dt.ok_or_else(|| self.err("run before 'timestep'"))?;
+        if !self.pair_style {
+            return Err(self.err("run before 'pair_style gran model hertz tangential history'"));
+        }
+        if self.nve.is_none() {
+            return Err(self.err("run without 'fix ID all nve/sphere': nothing would move"));
+        }
+        if self.pending.is_empty() {
+            return Err(self.err("run without atoms"));
+        }
+        let need = |v: Option<f64>, what: &str| {
+            v.ok_or_else(|| self.err(format!("run before 'fix ... property/global {what}'")))
+        };
+        let (e, nu) = (
+            need(self.youngs, "youngsModulus")?,
+            need(self.poisson, "poissonsRatio")?,
+        );
+        let (er, mu) = (
+            need(self.restitution, "coefficientRestitution")?,
+            need(self.friction, "coefficientFriction")?,
+        );
+        let contact = HertzMindlin::new(e, nu, er, mu);
+        let law = self.bond_law.unwrap_or(LiggghtsGran {
+            ro: 1.0,
+            ri: 0.0,
+            youngs_pa: 0.0,
+            shear_pa: 0.0,
+            beta: 0.0,
+            sigma_max_pa: f64::INFINITY,
+            tau_max_pa: f64::INFINITY,
+        });
+        let particles = std::mem::take(&mut self.pending);
+        if let Some((i, j, _)) = crate::io::particles_csv::find_overlap(
+            &particles.pos,
+            &particles.radius,
+            COINCIDENT_FRACTION,
+        ) {
+            return Err(self.err(format!(
+                "atoms {} and {} coincide (centres {:e} m apart): their contact has no direction",
+                i + 1,
+                j + 1,
+                (particles.pos[j] - particles.pos[i]).norm()
+            )));
+        }
+        let mut sim = Simulation::new(particles, law, contact, (e, nu), dt);
+        sim.neighbors.skin = self.skin.unwrap_or(0.0);
+        sim.disable_bonded_contact = self.disable_normal_contact;
+        // A script's outputs (forces, breaks, fragments, kinetic energy) do not need the energy
+        // budget, which then costs nothing.
+        sim.track_energy = false;
+        sim.walls = std::mem::take(&mut self.pending_walls);
+        self.sim = Some(sim);
+        Ok(())
+    }
+
+    pub(super) fn run(&mut self, n: u64) -> Result<()> {
+        self.build()?;
+        let steps = match self.opts.max_steps {
+            Some(m) => n.min(m.saturating_sub(self.lig_step)),
+            None => n,
+        };
+        let atoms = self.particles().len();
+        crate::cost::check(
+            &crate::cost::Estimate::dem(
+                format!("run {n}: {steps} steps of {atoms} atoms"),
+                steps as f64 * atoms as f64,
+                0.0,
+            ),
+            &format!("{}: line {}: run {n}", self.file.display(), self.line),
+            self.opts.yes,
+            crate::output::Output {
+                json: false,
+                quiet: true,
+                yes: self.opts.yes,
+            },
+        )?;
+        let mut left = n;
+        self.run_begin = self.lig_step;
+        self.run_end = self.lig_step + n;
+        if n > 0 && self.bond_create.as_ref().is_some_and(|b| !b.done) {
+            self.create_bonds()?;
+            // The creation step: nothing moves (checked at rest).
+            self.lig_step += 1;
+            left -= 1;
+        } else if n > 0 {
+            self.create_bonds()?;
+        }
+        if let Err(e) = self.sim.as_ref().expect("built").check_time_step() {
+            return Err(self.err(format!("timestep: {e}")));
+        }
+        self.run_steps(left)
+    }
+
+    /// The time loop of a `run`: `left` steps (fewer if `--max-steps` cuts the script).
+    pub(super) fn run_steps(&mut self, left: u64) -> Result<()> {
+        self.progress.inc_length(left);
+        let dynamic_force = self
+            .addforce
+            .iter()
+            .any(|(_, _, e)| e.iter().any(|s| s.parse::<f64>().is_err()));
+        let clock = std::time::Instant::now();
+        let mut since_tick = 0u64;
+        for _ in 0..left {
+            if self.opts.max_steps.is_some_and(|m| self.lig_step >= m) {
+                // Cut here: a checkpoint (when asked for) continues the script from this step.
+                if self.ckpt.as_ref().is_some_and(|c| c.writes()) {
+                    self.write_checkpoint(clock.elapsed().as_secs_f64())?;
+                }
+                self.stopped = true;
+                break;
+            }
+            if dynamic_force {
+                // Evaluated at the step about to be made, as fix addforce's post_force does.
+                self.lig_step += 1;
+                let r = self.apply_addforce();
+                self.lig_step -= 1;
+                r?;
+            }
+            self.sim.as_mut().expect("built").step();
+            self.lig_step += 1;
+            if self.lig_step.is_multiple_of(self.opts.sample_every) {
+                self.sample();
+            }
+            since_tick += 1;
+            if since_tick == 1000 {
+                self.check_finite()?;
+                self.progress.inc(since_tick);
+                since_tick = 0;
+                if self.ckpt.as_ref().is_some_and(|c| c.due()) {
+                    self.write_checkpoint(clock.elapsed().as_secs_f64())?;
+                }
+            }
+        }
+        self.progress.inc(since_tick);
+        self.stepping_seconds += clock.elapsed().as_secs_f64();
+        self.check_finite()?;
+        self.check_box();
+        Ok(())
+    }
+
+    /// Ends the run with an error naming the step, the atom and the quantity when a position,
+    /// velocity or force stopped being finite.
+    pub(super) fn check_finite(&self) -> Result<()> {
+        let Some(sim) = &self.sim else { return Ok(()) };
+        match sim.particles.first_non_finite() {
+            Some((i, what)) => Err(self.err(format!(
+                "by step {}: the {what} of atom {} is not finite; the run is unstable (time step, \
+                 overlapping or coincident atoms?)",
+                self.lig_step,
+                i + 1
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    pub(super) fn check_box(&mut self) {
+        let (Some((lo, hi)), Some(sim)) = (self.box_lohi, &self.sim) else {
+            return;
+        };
+        let p = &sim.particles;
+        let near = (0..p.len()).find(|&i| {
+            (0..3).any(|a| {
+                p.pos[i][a] - lo[a] < 0.75 * p.radius[i] || hi[a] - p.pos[i][a] < 0.75 * p.radius[i]
+            })
+        });
+        if let Some(i) = near {
+            let tag = format!("atom {} came within 0.75 R of a box face", i + 1);
+            if !self.warnings.iter().any(|w| w.starts_with(&tag)) {
+                self.warnings.push(format!(
+                    "{tag} by step {}: LIGGGHTS would drop its bonds (or lose it); comminute does not",
+                    self.lig_step
+                ));
+            }
+        }
+    }
+
+    pub(super) fn sample(&mut self) {
+        let Some(sim) = &self.sim else { return };
+        let mut values = Vec::new();
+        let mut seen: Vec<&str> = Vec::new();
+        for (k, m) in self.wall_meta.iter().enumerate() {
+            let name = m.mesh.as_deref().unwrap_or(&m.fix);
+            if seen.contains(&name) {
+                continue;
+            }
+            seen.push(name);
+            let same = |j: usize| {
+                self.wall_meta[j]
+                    .mesh
+                    .as_deref()
+                    .unwrap_or(&self.wall_meta[j].fix)
+                    == name
+            };
+            let f: V3 = (0..sim.walls.len())
+                .filter(|&j| same(j))
+                .map(|j| sim.walls[j].force)
+                .sum();
+            for (a, c) in ["x", "y", "z"].iter().enumerate() {
+                values.push((format!("{name}_f{c}_n"), f[a]));
+            }
+            let d = sim.walls[k].displacement;
+            if sim.walls[k].velocity.norm_squared() > 0.0 || d.norm_squared() > 0.0 {
+                for (a, c) in ["x", "y", "z"].iter().enumerate() {
+                    values.push((format!("{name}_d{c}_m"), d[a]));
+                }
+            }
+        }
+        values.push(("kinetic_j".to_string(), sim.particles.kinetic_energy()));
+        for (id, members, _) in &self.motion_fixes {
+            let f: V3 = members.iter().map(|&i| sim.recorded_force[i]).sum();
+            for (a, c) in ["x", "y", "z"].iter().enumerate() {
+                values.push((format!("{id}_f{c}_n"), f[a]));
+            }
+        }
+        // Loaded groups: the applied force and where the group's centroid is.
+        for (id, members, _) in &self.addforce {
+            if members.is_empty() {
+                continue;
+            }
+            let f: V3 = members
+                .iter()
+                .map(|&i| sim.particles.external_force[i])
+                .sum();
+            let x: V3 =
+                members.iter().map(|&i| sim.particles.pos[i]).sum::<V3>() / members.len() as f64;
+            for (a, c) in ["x", "y", "z"].iter().enumerate() {
+                values.push((format!("{id}_f{c}_n"), f[a]));
+            }
+            for (a, c) in ["x", "y", "z"].iter().enumerate() {
+                values.push((format!("{id}_{c}_m"), x[a]));
+            }
+        }
+        self.samples.push(Sample {
+            step: self.lig_step,
+            time_s: self.lig_step as f64 * sim.dt,
+            broken: sim.breaks.len(),
+            values,
+        });
+    }
+}
+
+/// The commands of this family, by name: `None` for a command it does not have.
+pub(super) fn command(it: &mut Interp<'_>, cmd: &str, w: &[String]) -> Option<Result<()>> {
+    let run: fn(&mut Interp<'_>, &[String]) -> Result<()> = match cmd {
+        "run" => cmd_run,
+        _ => return None,
+    };
+    Some(run(it, w))
+}
+
+/// `run`.
+fn cmd_run(it: &mut Interp<'_>, w: &[String]) -> Result<()> {
+    let n = it.int(it.arg(w, 1, "number of steps")?)?;
+    if w.len() > 2 {
+        return Err(it.err("only 'run N' without options is supported"));
+    }
+    it.run(n)
+}
