@@ -737,3 +737,85 @@ fn adding_a_study_extends_the_sweep() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("another config"));
 }
+
+/// A compression study for the extension test: 4-primary aggregates closed at 1 m/s.
+const COMPRESSION: &str = r#"
+[compression]
+strength_pa = [1e7]
+df = [2.2]
+n_primaries = [4]
+closure_speed_m_s = [1.0]
+strain = [0.2, 0.5, 0.8]
+realisations = 2
+viscosity_pa_s = 1e-3
+dt_fraction = 0.5
+"#;
+
+/// Nodes added to the compression axes (before and after the old ones) and a study added in
+/// front of it in the case numbering (capture) run only the new cases: the finished compression
+/// cases take their new numbers, and the directory equals the sweep built in one go.
+#[test]
+fn adding_compression_nodes_runs_only_the_new_cases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cut = CONFIG.find("[fracture]").unwrap();
+    let head = &CONFIG[..cut];
+    let capture = &CONFIG[CONFIG.find("[capture]").unwrap()..];
+    let old = tmp.path().join("old.toml");
+    std::fs::write(&old, format!("{head}{COMPRESSION}")).unwrap();
+    let extended = COMPRESSION
+        .replace("strength_pa = [1e7]", "strength_pa = [5e6, 1e7]")
+        .replace("n_primaries = [4]", "n_primaries = [2, 4]")
+        .replace(
+            "closure_speed_m_s = [1.0]",
+            "closure_speed_m_s = [0.5, 1.0, 2.0]",
+        );
+    let new = tmp.path().join("new.toml");
+    std::fs::write(&new, format!("{head}{capture}{extended}")).unwrap();
+    let ext = tmp.path().join("extended");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(&old),
+        "--out",
+        s(&ext),
+        "--quiet",
+    ]));
+    let o = comminute(&[
+        "tables",
+        "build",
+        s(&new),
+        "--out",
+        s(&ext),
+        "--quiet",
+        "--json",
+    ]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 2 capture cases + 2 x 1 x 2 x 3 x 2 = 24 compression cases, 2 of them done before.
+    assert_eq!(j["cases_total"].as_u64(), Some(26));
+    assert_eq!(j["cases_already_done"].as_u64(), Some(2));
+    assert_eq!(j["cases_run"].as_u64(), Some(24));
+    let once = tmp.path().join("once");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(&new),
+        "--out",
+        s(&once),
+        "--quiet",
+    ]));
+    assert_same(&ext, &once);
+    // A removed node is another sweep.
+    let fewer = tmp.path().join("fewer.toml");
+    std::fs::write(
+        &fewer,
+        format!(
+            "{head}{capture}{}",
+            extended.replace("[0.5, 1.0, 2.0]", "[0.5, 2.0]")
+        ),
+    )
+    .unwrap();
+    let o = comminute(&["tables", "build", s(&fewer), "--out", s(&ext), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another config"));
+}

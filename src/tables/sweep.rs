@@ -99,7 +99,9 @@ fn open_dir(dir: &Path, inputs: &[&Path], res: &Resolved, total: usize) -> Resul
             )));
         }
         if have != want {
-            // An extended sweep: the directory now belongs to the new config.
+            // An extended sweep: the finished compression cases take their numbers in the new
+            // sweep, then the directory belongs to the new config.
+            renumber_compression(dir, res)?;
             write_sweep_file(&path, &want)?;
         }
     } else {
@@ -114,9 +116,12 @@ fn write_sweep_file(path: &Path, s: &SweepFile) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-/// True when `res` only adds studies to the sweep in `have` (every study of the old config
-/// unchanged, the new ones absent there) and the old cases are the first cases of the new
-/// sweep, with the same indices: the finished cases stay valid and only the added ones run.
+/// True when `res` only adds to the sweep in `have`: studies absent there, or nodes on the
+/// compression study's bond strength, Df, N and closure speed axes (every old node kept, the
+/// study otherwise unchanged), with every other study unchanged. The old non-compression cases
+/// are then the first cases of the new sweep with the same numbers, and every old compression
+/// case is a case of the new sweep ([`renumber_compression`] gives it its new number): the
+/// finished cases stay valid and only the added ones run.
 fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
     let Ok(old) = Resolved::parse(&have.config, "sweep.json") else {
         return Ok(false);
@@ -134,11 +139,125 @@ fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
     if old.config.compression.is_none() {
         trimmed.compression = None;
     }
+    let mut compression_nodes_added = false;
+    if let (Some(o), Some(n), Some(oa), Some(na)) = (
+        &old.config.compression,
+        &trimmed.compression,
+        &old.compression,
+        &res.compression,
+    ) {
+        let rest_same = super::config::CompressionSweep {
+            strength_pa: o.strength_pa.clone(),
+            df: o.df.clone(),
+            n_primaries: o.n_primaries.clone(),
+            closure_speed_m_s: o.closure_speed_m_s.clone(),
+            ..n.clone()
+        } == *o;
+        let superset = (0..4).all(|k| oa[k].iter().all(|v| na[k].contains(v)));
+        if o != n && rest_same && superset {
+            trimmed.compression = Some(o.clone());
+            compression_nodes_added = true;
+        }
+    }
     if trimmed != old.config {
         return Ok(false);
     }
     let (before, after) = (enumerate(&old), enumerate(res));
-    Ok(before.len() == have.cases_total && after.starts_with(&before))
+    if before.len() != have.cases_total {
+        return Ok(false);
+    }
+    if compression_nodes_added || old.compression.is_some() {
+        let first = |v: &[CaseSpec]| {
+            v.iter()
+                .take_while(|c| !matches!(c, CaseSpec::Compression { .. }))
+                .count()
+        };
+        Ok(after.starts_with(&before[..first(&before)]))
+    } else {
+        Ok(after.starts_with(&before))
+    }
+}
+
+/// Index of `v` on `axis` (the node within 1e-12 relative of it), if any.
+fn node_of(axis: &[f64], v: f64) -> Option<usize> {
+    axis.iter()
+        .position(|&a| (a - v).abs() <= 1e-12 * a.abs().max(v.abs()))
+}
+
+/// Gives every finished compression case in `dir` the number of its node (bond strength, Df,
+/// N, closure speed, realisation, read from its record) in the sweep `res`: after nodes were
+/// added to the compression axes or a study before it, the cases keep their records and only
+/// their numbers change. A case whose node is not in `res` is an error. Idempotent, so a rename
+/// interrupted half-way completes when the build is started again; returns the cases moved.
+fn renumber_compression(dir: &Path, res: &Resolved) -> Result<usize> {
+    let Some(ax) = &res.compression else {
+        return Ok(0);
+    };
+    let cases = enumerate(res);
+    let cases_dir = dir.join("cases");
+    let entries = std::fs::read_dir(&cases_dir).map_err(|e| Error::io(&cases_dir, e))?;
+    let mut moves = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(&cases_dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(num) = name.strip_suffix("_compression.json") else {
+            continue;
+        };
+        let Ok(k) = num.parse::<usize>() else {
+            continue;
+        };
+        let p = entry.path();
+        let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
+        let rec: CaseRecord = serde_json::from_str(&text)
+            .map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+        let CaseRecord::Compression(r) = rec else {
+            return Err(Error::input(format!(
+                "{}: not a compression record",
+                p.display()
+            )));
+        };
+        let node = (
+            node_of(&ax[0], r.strength_pa),
+            node_of(&ax[1], r.df),
+            node_of(&ax[2], r.n_primaries),
+            node_of(&ax[3], r.closure_speed_m_s),
+        );
+        let target = cases.iter().position(|c| {
+            matches!(c, CaseSpec::Compression { strength, df, n, speed, realisation }
+                if (Some(*strength), Some(*df), Some(*n), Some(*speed))
+                    == node && *realisation == r.realisation)
+        });
+        let Some(t) = target else {
+            return Err(Error::input(format!(
+                "{}: its node (bond strength {} Pa, Df {}, N {}, closure speed {} m/s, \
+                 realisation {}) is not in the sweep",
+                p.display(),
+                r.strength_pa,
+                r.df,
+                r.n_primaries,
+                r.closure_speed_m_s,
+                r.realisation
+            )));
+        };
+        if t != k {
+            moves.push((k, t));
+        }
+    }
+    // The new numbers are never below the old ones: from the highest down, no target is taken.
+    moves.sort_unstable_by_key(|m| std::cmp::Reverse(m.0));
+    for &(k, t) in &moves {
+        let from = case_path(dir, k, &cases[t]);
+        let to = case_path(dir, t, &cases[t]);
+        if to.exists() {
+            return Err(Error::input(format!(
+                "{}: taken while renumbering {} to it",
+                to.display(),
+                from.display()
+            )));
+        }
+        std::fs::rename(&from, &to).map_err(|e| Error::io(&from, e))?;
+    }
+    Ok(moves.len())
 }
 
 fn read_sweep_file(dir: &Path) -> Result<SweepFile> {
