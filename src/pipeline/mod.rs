@@ -15,6 +15,7 @@
 pub mod cache;
 pub mod mill_stage;
 pub mod report;
+pub mod scaled_mill;
 pub mod scene;
 pub mod stages;
 pub mod wiring;

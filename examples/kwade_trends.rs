@@ -1,0 +1,388 @@
+//! Kwade's classic trends from the whole chain: x50 at fixed specific energies against bead size
+//! (the stress-energy optimum, where one exists) and against tip speed, each case a full
+//! `comminute run` of the default scene on a scaled mill (`comminute::pipeline::scaled_mill`:
+//! every length in proportion to the bead diameter, about 1 500 beads in each mill), plus the
+//! check that scaling the chamber does not move the result (one bead size in the similar mill
+//! and in one twice as large, with eight times the beads).
+//!
+//! ```sh
+//! cargo run --release --example kwade_trends -- [--out out/kwade_trends] [--energy-kj-kg 3000]
+//!     [--beads-mm 0.2,0.3,...] [--studies bead,tip,scale] [--tables DIR --tables-config FILE]
+//! ```
+//!
+//! Writes `kwade_trends.csv` (one row per case: mill, stress energies, power, product mass,
+//! share of the rate from outside the tables, x50 at each specific energy),
+//! `x50_vs_bead_diameter.svg`, `x50_vs_energy_tip_speed.svg` and `kwade_trends.json`, and prints
+//! the tables. The bead sizes span the capture table (beads 0.2-3.2 mm; a bead against a wall
+//! is looked up as a pair of beads twice its diameter, up to the table's 6.4 mm).
+
+use comminute::pipeline::scaled_mill::{run_case, StudyCase, StudyResult, TablesOverride};
+use comminute::pipeline::{self};
+use comminute::plot::{line_plot_svg, Curve, PlotSpec, Scale};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+fn main() {
+    if let Err(e) = real_main() {
+        eprintln!("error: {e}");
+        std::process::exit(i32::from(e.exit_code()));
+    }
+}
+
+/// Specific energies (kJ/kg) at which x50 is read.
+const ENERGIES_KJ_KG: [f64; 6] = [100.0, 300.0, 1000.0, 3000.0, 10000.0, 30000.0];
+
+fn real_main() -> comminute::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let out_root = PathBuf::from(arg("--out").unwrap_or_else(|| "out/kwade_trends".into()));
+    let e_star: f64 = arg("--energy-kj-kg")
+        .map(|s| {
+            s.parse()
+                .map_err(|_| comminute::Error::input(format!("--energy-kj-kg {s}")))
+        })
+        .transpose()?
+        .unwrap_or(3000.0);
+    let base_dir = pipeline::scene::default_scene_dir();
+    let mill_path = base_dir.join("default_mill.toml");
+    let mill_text =
+        std::fs::read_to_string(&mill_path).map_err(|e| comminute::Error::io(&mill_path, e))?;
+    let mut energies = ENERGIES_KJ_KG.to_vec();
+    if !energies.contains(&e_star) {
+        energies.push(e_star);
+        energies.sort_by(f64::total_cmp);
+    }
+    let list = |name: &str, default: &[f64]| -> comminute::Result<Vec<f64>> {
+        match arg(name) {
+            None => Ok(default.to_vec()),
+            Some(s) => s
+                .split(',')
+                .map(|x| {
+                    x.trim()
+                        .parse()
+                        .map_err(|_| comminute::Error::input(format!("{name} {s}")))
+                })
+                .collect(),
+        }
+    };
+    let beads_mm = list("--beads-mm", &[0.2, 0.3, 0.4, 0.6, 0.8, 1.2, 1.6, 2.4, 3.2])?;
+    let studies = arg("--studies").unwrap_or_else(|| "bead,tip,scale".into());
+    let tables = match (arg("--tables"), arg("--tables-config")) {
+        (Some(t), Some(c)) => Some(TablesOverride {
+            tables: t.into(),
+            tables_config: c.into(),
+        }),
+        (None, None) => None,
+        _ => {
+            return Err(comminute::Error::input(
+                "--tables and --tables-config go together",
+            ))
+        }
+    };
+    let mut cases: Vec<(&str, StudyCase)> = beads_mm
+        .iter()
+        .filter(|_| studies.contains("bead"))
+        .map(|&d| {
+            (
+                "bead size",
+                StudyCase {
+                    bead_diameter_m: d * 1e-3,
+                    tip_speed_m_s: 6.0,
+                    chamber_scale: 1.0,
+                    seed: 1,
+                },
+            )
+        })
+        .collect();
+    for v in [4.0, 6.0, 8.0] {
+        if !studies.contains("tip") {
+            break;
+        }
+        cases.push((
+            "tip speed",
+            StudyCase {
+                bead_diameter_m: 3e-3,
+                tip_speed_m_s: v,
+                chamber_scale: 1.0,
+                seed: 1,
+            },
+        ));
+    }
+    if studies.contains("scale") {
+        cases.push((
+            "chamber scale",
+            StudyCase {
+                bead_diameter_m: 0.8e-3,
+                tip_speed_m_s: 6.0,
+                chamber_scale: 2.0,
+                seed: 1,
+            },
+        ));
+    }
+    let mut results: Vec<(&str, StudyResult)> = Vec::new();
+    for (study, c) in &cases {
+        let label = format!(
+            "d{:.2}mm_v{}_s{}_seed{}",
+            c.bead_diameter_m * 1e3,
+            c.tip_speed_m_s,
+            c.chamber_scale,
+            c.seed
+        );
+        let dir = out_root.join(&label);
+        eprintln!("== {study}: {label}");
+        let r = run_case(
+            pipeline::scene::DEFAULT_SCENE_TOML,
+            &mill_text,
+            &base_dir,
+            c,
+            121,
+            &energies,
+            &dir,
+            tables.as_ref(),
+        )?;
+        results.push((study, r));
+    }
+    // The CSV: one row per case.
+    let mut csv = String::from(
+        "study,bead_diameter_m,tip_speed_m_s,chamber_scale_1,seed,chamber_diameter_m,n_beads_1,\
+         power_w,product_mass_kg,specific_power_w_kg,se_median_j,se_p10_j,se_p90_j,\
+         contacts_per_bead_per_s,wall_contacts_per_bead_contact_1,rate_share_outside_tables_1,\
+         energy_limited_share_of_rate_1,p_b_rate_weighted_1,x50_start_um",
+    );
+    for e in &energies {
+        let _ = write!(csv, ",x50_um_at_{e}_kj_kg");
+    }
+    csv.push('\n');
+    for (study, r) in &results {
+        let _ = write!(
+            csv,
+            "{study},{:e},{},{},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+            r.bead_diameter_m,
+            r.tip_speed_m_s,
+            r.chamber_scale,
+            r.seed,
+            r.chamber_diameter_m,
+            r.n_beads,
+            r.power_w,
+            r.product_mass_kg,
+            r.power_w / r.product_mass_kg,
+            r.se_median_j,
+            r.se_p10_j,
+            r.se_p90_j,
+            r.contacts_per_bead_per_s,
+            r.wall_contacts_per_bead_contact,
+            r.rate_share_outside_tables,
+            r.energy_limited_share_of_rate,
+            r.p_b_rate_weighted,
+            r.x50_start_um
+        );
+        for (_, x) in &r.x50_at_energy_um {
+            let _ = write!(csv, ",{x}");
+        }
+        csv.push('\n');
+    }
+    std::fs::create_dir_all(&out_root).map_err(|e| comminute::Error::io(&out_root, e))?;
+    comminute::io::write_atomic(&out_root.join("kwade_trends.csv"), csv.as_bytes())?;
+
+    // Tables on stderr.
+    let at = |r: &StudyResult, e: f64| {
+        r.x50_at_energy_um
+            .iter()
+            .find(|p| p.0 == e)
+            .map(|p| p.1)
+            .unwrap_or(f64::NAN)
+    };
+    eprintln!(
+        "\n{:>14} {:>6} {:>6} {:>7} {:>9} {:>10} {:>10} {:>9} {:>8}  x50 um at E_m kJ/kg {:?}",
+        "study",
+        "d mm",
+        "v m/s",
+        "scale",
+        "beads",
+        "SE50 J",
+        "P/m W/kg",
+        "wall/bb",
+        "outside",
+        energies
+    );
+    for (study, r) in &results {
+        let xs: Vec<String> = energies
+            .iter()
+            .map(|&e| format!("{:.4}", at(r, e)))
+            .collect();
+        eprintln!(
+            "{study:>14} {:>6.2} {:>6.1} {:>7.1} {:>9.0} {:>10.3e} {:>10.3e} {:>9.3} {:>7.2}% {:>6.3} \
+             {:>7.3}%  {}",
+            r.bead_diameter_m * 1e3,
+            r.tip_speed_m_s,
+            r.chamber_scale,
+            r.n_beads,
+            r.se_median_j,
+            r.power_w / r.product_mass_kg,
+            r.wall_contacts_per_bead_contact,
+            100.0 * r.rate_share_outside_tables,
+            r.p_b_rate_weighted,
+            100.0 * r.energy_limited_share_of_rate,
+            xs.join(" ")
+        );
+    }
+
+    // Bead size at fixed energies.
+    let sizes: Vec<&StudyResult> = results
+        .iter()
+        .filter(|(s, _)| *s == "bead size")
+        .map(|(_, r)| r)
+        .collect();
+    let curves: Vec<Curve> = energies
+        .iter()
+        .map(|&e| {
+            (
+                format!("E_m = {e} kJ/kg"),
+                sizes
+                    .iter()
+                    .map(|r| (r.bead_diameter_m * 1e3, at(r, e)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let svg = line_plot_svg(
+        &PlotSpec {
+            title: "x50 at fixed specific energy against bead size (tip speed 6 m/s)",
+            x_label: "bead diameter (mm)",
+            y_label: "x50 (um)",
+            x_scale: Scale::Log,
+            y_scale: Scale::Linear,
+        },
+        &curves,
+    )?;
+    comminute::io::write_atomic(&out_root.join("x50_vs_bead_diameter.svg"), svg.as_bytes())?;
+    let x_star: Vec<(f64, f64)> = sizes
+        .iter()
+        .map(|r| (r.bead_diameter_m, at(r, e_star)))
+        .collect();
+    let imin = x_star
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.1.is_finite())
+        .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+        .map(|(i, _)| i);
+    let interior = imin.is_some_and(|i| i > 0 && i + 1 < x_star.len());
+    eprintln!(
+        "\nbead size at E_m = {e_star} kJ/kg: smallest x50 {:.4} um at d = {:.2} mm ({})",
+        imin.map(|i| x_star[i].1).unwrap_or(f64::NAN),
+        imin.map(|i| x_star[i].0 * 1e3).unwrap_or(f64::NAN),
+        if interior {
+            "an interior minimum"
+        } else {
+            "at an end of the range: no interior minimum"
+        }
+    );
+
+    // Tip speeds at fixed energy.
+    let tips: Vec<&StudyResult> = results
+        .iter()
+        .filter(|(s, _)| *s == "tip speed")
+        .map(|(_, r)| r)
+        .collect();
+    let reductions: Vec<(f64, f64)> = tips
+        .iter()
+        .map(|r| (r.tip_speed_m_s, r.x50_start_um - at(r, e_star)))
+        .collect();
+    let mean = reductions.iter().map(|p| p.1).sum::<f64>() / reductions.len() as f64;
+    let spread = reductions
+        .iter()
+        .map(|p| (p.1 / mean - 1.0).abs())
+        .fold(0.0, f64::max);
+    for (v, dx) in &reductions {
+        eprintln!("tip speed {v} m/s: x50 reduction at E_m = {e_star} kJ/kg {dx:.4} um");
+    }
+    eprintln!(
+        "largest deviation of a tip speed's reduction from their mean: {:.1} %",
+        100.0 * spread
+    );
+    let svg = line_plot_svg(
+        &PlotSpec {
+            title: "x50 against specific energy, 3 mm beads, tip speeds 4, 6, 8 m/s",
+            x_label: "specific energy E_m (kJ/kg)",
+            y_label: "x50 (um)",
+            x_scale: Scale::Log,
+            y_scale: Scale::Linear,
+        },
+        &tips
+            .iter()
+            .map(|r| (format!("{} m/s", r.tip_speed_m_s), r.curve.clone()))
+            .collect::<Vec<Curve>>(),
+    )?;
+    comminute::io::write_atomic(
+        &out_root.join("x50_vs_energy_tip_speed.svg"),
+        svg.as_bytes(),
+    )?;
+
+    // The chamber scale: the same beads in the similar mill and in one twice as large.
+    let scaled = results
+        .iter()
+        .find(|(s, _)| *s == "chamber scale")
+        .map(|(_, r)| r);
+    let similar = sizes
+        .iter()
+        .find(|r| scaled.is_some_and(|s| s.bead_diameter_m == r.bead_diameter_m));
+    let mut scale_doc = serde_json::Value::Null;
+    if let (Some(a), Some(b)) = (similar, scaled) {
+        let rel = |x: f64, y: f64| y / x - 1.0;
+        eprintln!(
+            "\nchamber scale x2 ({} -> {} beads of {} mm): SE median {:+.1} %, SE p90 {:+.1} %, \
+             contacts per bead {:+.1} %, wall contacts per bead contact {:+.1} %, specific \
+             power {:+.1} %, x50 at E_m = {e_star} kJ/kg {:.4} -> {:.4} um",
+            a.n_beads,
+            b.n_beads,
+            a.bead_diameter_m * 1e3,
+            100.0 * rel(a.se_median_j, b.se_median_j),
+            100.0 * rel(a.se_p90_j, b.se_p90_j),
+            100.0 * rel(a.contacts_per_bead_per_s, b.contacts_per_bead_per_s),
+            100.0
+                * rel(
+                    a.wall_contacts_per_bead_contact,
+                    b.wall_contacts_per_bead_contact
+                ),
+            100.0 * rel(a.power_w / a.product_mass_kg, b.power_w / b.product_mass_kg),
+            at(a, e_star),
+            at(b, e_star),
+        );
+        scale_doc = serde_json::json!({
+            "bead_diameter_m": a.bead_diameter_m,
+            "n_beads": [a.n_beads, b.n_beads],
+            "se_median_j": [a.se_median_j, b.se_median_j],
+            "se_p90_j": [a.se_p90_j, b.se_p90_j],
+            "contacts_per_bead_per_s": [a.contacts_per_bead_per_s, b.contacts_per_bead_per_s],
+            "wall_contacts_per_bead_contact":
+                [a.wall_contacts_per_bead_contact, b.wall_contacts_per_bead_contact],
+            "specific_power_w_kg": [a.power_w / a.product_mass_kg, b.power_w / b.product_mass_kg],
+            "x50_um_at_energy": [at(a, e_star), at(b, e_star)],
+        });
+    }
+    let doc = serde_json::json!({
+        "energy_kj_kg": e_star,
+        "bead_size": {
+            "x50_um_at_energy": x_star.iter().map(|p| serde_json::json!({
+                "bead_diameter_m": p.0, "x50_um": p.1 })).collect::<Vec<_>>(),
+            "interior_minimum": interior,
+        },
+        "tip_speed": {
+            "x50_reduction_um": reductions.iter().map(|p| serde_json::json!({
+                "tip_speed_m_s": p.0, "x50_reduction_um": p.1 })).collect::<Vec<_>>(),
+            "largest_relative_deviation_from_mean": spread,
+        },
+        "chamber_scale": scale_doc,
+        "cases": results.iter().map(|(s, r)| serde_json::json!({ "study": s, "result": r }))
+            .collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    comminute::io::write_atomic(&out_root.join("kwade_trends.json"), text.as_bytes())?;
+    println!("{text}");
+    Ok(())
+}
