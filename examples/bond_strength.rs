@@ -93,6 +93,9 @@ fn real_main() -> comminute::Result<()> {
             section.insert("scene".into(), toml::Value::Table(mill));
             run.insert("mill".into(), toml::Value::Table(section));
             set(&mut run, &["material", "bond_strength_pa"], sigma.into());
+            // The study reports each case's share of the rate from outside the tables (20 MPa
+            // is above the 5 % at which a scene without it stops).
+            set(&mut run, &["material", "outside_tables"], "clamp".into());
             set(
                 &mut run,
                 &["grinding", "output_times_s"],

@@ -3,8 +3,9 @@
 //!
 //! A mill of beads of diameter `d` is the default mill (beads `d0`) with every length multiplied
 //! by `g = (d/d0) s` (`s` an extra chamber scale, 1 for the geometrically similar mill with the
-//! same number of beads; `s = 2` has 8 times the beads): chamber, shaft, disc, disc positions and
-//! the neighbour skin. The filling ratio, porosity, bead density, moduli, fluid and tip speed
+//! same number of beads; `s = 2` has 8 times the beads), or by `g = s` for a fixed chamber (one
+//! mill for every bead size, `(d0/d)^3 s^3` times the beads): chamber, shaft, disc, disc
+//! positions and the neighbour skin. The filling ratio, porosity, bead density, moduli, fluid and tip speed
 //! stay. The time step follows the Hertz contact time at the collision velocity
 //! (`t_c ~ d v^-1/5` at a fixed modulus and density): `dt = dt0 (d/d0) (v0/v)^(1/5)`; spin-up and
 //! measuring time keep the number of stirrer turns (`t = t0 g v0/v`), so every mill makes the
@@ -26,8 +27,11 @@ pub struct StudyCase {
     pub bead_diameter_m: f64,
     /// Stirrer tip speed (m/s).
     pub tip_speed_m_s: f64,
-    /// Extra linear scale of the chamber over the geometrically similar one (1).
+    /// Extra linear scale of the chamber over the geometrically similar one (1), or, with
+    /// `fixed_chamber`, over the default chamber whatever the bead size.
     pub chamber_scale: f64,
+    /// The chamber does not follow the bead size (`g = s`): one mill, different beads.
+    pub fixed_chamber: bool,
     /// Bead-bed seed.
     pub seed: i64,
 }
@@ -41,6 +45,8 @@ pub struct StudyResult {
     pub tip_speed_m_s: f64,
     /// Extra chamber scale (1).
     pub chamber_scale: f64,
+    /// Whether the chamber was fixed.
+    pub fixed_chamber: bool,
     /// Bead-bed seed.
     pub seed: i64,
     /// Chamber diameter (m).
@@ -113,7 +119,7 @@ pub fn scaled_mill(base: &toml::Table, case: &StudyCase) -> Result<toml::Table> 
             "scaled mill: bead diameter {d} m, tip speed {v} m/s, scale {s}: need positive numbers"
         )));
     }
-    let g = d / d0 * s;
+    let g = if case.fixed_chamber { s } else { d / d0 * s };
     let mut m = base.clone();
     for key in [
         "chamber_diameter_m",
@@ -354,18 +360,14 @@ fn collect(
         .as_array()
         .map(|a| a.iter().filter_map(|v| v.as_f64()).sum())
         .unwrap_or(f64::NAN);
-    let chamber_d = case.bead_diameter_m
-        * case.chamber_scale
-        * get_f64(
-            &parse(mill_toml, "mill scene")?,
-            &["geometry", "analytic", "chamber_diameter_m"],
-        )?
-        / get_f64(&parse(mill_toml, "mill scene")?, &["beads", "diameter_m"])?;
+    let scaled = scaled_mill(&parse(mill_toml, "mill scene")?, case)?;
+    let chamber_d = get_f64(&scaled, &["geometry", "analytic", "chamber_diameter_m"])?;
     let (energy_limited, p_b) = term_means(&out_dir.join("stages/rates/terms.csv"))?;
     Ok(StudyResult {
         bead_diameter_m: case.bead_diameter_m,
         tip_speed_m_s: case.tip_speed_m_s,
         chamber_scale: case.chamber_scale,
+        fixed_chamber: case.fixed_chamber,
         seed: case.seed,
         chamber_diameter_m: chamber_d,
         n_beads,
@@ -430,6 +432,7 @@ seed = 1
             bead_diameter_m: 0.3e-3,
             tip_speed_m_s: 8.0,
             chamber_scale: 2.0,
+            fixed_chamber: false,
             seed: 7,
         };
         let m = scaled_mill(&base, &case).unwrap();
@@ -465,6 +468,18 @@ seed = 1
         assert!(rel(turns(&m), turns(&base)) < 1e-14);
         assert_eq!(num(&m, &["beads", "diameter_m"]), 0.3e-3);
         assert_eq!(m["beads"]["seed"].as_integer(), Some(7));
+        // A fixed chamber: the lengths follow the chamber scale alone.
+        let f = scaled_mill(
+            &base,
+            &StudyCase {
+                fixed_chamber: true,
+                ..case
+            },
+        )
+        .unwrap();
+        let p = ["geometry", "analytic", "chamber_diameter_m"];
+        assert!(rel(num(&f, &p), 0.05 * 2.0) < 1e-14);
+        assert!(rel(num(&f, &["time", "dt_s"]), num(&m, &["time", "dt_s"])) < 1e-14);
         assert!(scaled_mill(
             &base,
             &StudyCase {
