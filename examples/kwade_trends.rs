@@ -12,7 +12,8 @@
 //!
 //! ```sh
 //! cargo run --release --example kwade_trends -- [--out out/kwade_trends] [--energy-kj-kg 3000]
-//!     [--beads-mm 0.2,0.3,...] [--fixed-beads-mm 0.5,0.7,...] [--studies bead,tip,scale]
+//!     [--beads-mm 0.2,0.3,...] [--fixed-beads-mm 0.5,0.7,...] (an empty list: none)
+//!     [--studies bead,tip,scale]
 //!     [--tables DIR --tables-config FILE]
 //! ```
 //!
@@ -76,6 +77,7 @@ fn real_main() -> comminute::Result<()> {
     let list = |name: &str, default: &[f64]| -> comminute::Result<Vec<f64>> {
         match arg(name) {
             None => Ok(default.to_vec()),
+            Some(s) if s.trim().is_empty() => Ok(Vec::new()),
             Some(s) => s
                 .split(',')
                 .map(|x| {
