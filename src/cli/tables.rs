@@ -19,8 +19,9 @@ pub struct TablesArgs {
 /// The `tables` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum TablesCommand {
-    /// Run the sweep of a TOML config (fracture, drag, capture cases) into DIR; resumes a
-    /// sweep that was interrupted; writes the tables once every case is done.
+    /// Run the sweep of a TOML config (fracture, drag, capture, compression cases) into DIR;
+    /// resumes a sweep that was interrupted, extends a finished one whose config adds studies or
+    /// compression nodes (only the new cases run); writes the tables once every case is done.
     Build {
         /// The sweep config (TOML), e.g. data/tables/default.toml.
         config: PathBuf,
