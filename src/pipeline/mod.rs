@@ -17,6 +17,7 @@ pub mod columns;
 pub mod context;
 pub mod mill_stage;
 pub mod report;
+pub mod scaled_mill;
 pub mod scene;
 pub mod stages;
 pub mod wiring;
