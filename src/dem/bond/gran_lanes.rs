@@ -9,7 +9,7 @@
 //! The lanes are a [`Pack8`] of the SIMD level in use ([`crate::dem::simd::level`]).
 
 use super::gran_params::{GranBlock, GranTable, LiggghtsGran};
-use super::{BlockResponse, BlockTopology, BreakCriterion, HistoryBlock, SphereView, LANES};
+use super::{BlockResponse, BlockTopology, HistoryBlock, SphereView, LANES};
 use crate::dem::contact::bonded_lanes::contact_lanes;
 use crate::dem::contact::lane_law::Pair;
 use crate::dem::lanes::{add, cross, dot, neg, scale, sub, times, V};
@@ -221,11 +221,10 @@ pub(super) fn evaluate_block<P: Pack8, const ENERGY: bool>(
     dt: f64,
     out: &mut BlockResponse,
 ) {
-    let n_bonds = topo.i.len();
     let any_bond = topo.active.iter().any(|&a| a);
     let contact = topo.contact.filter(|c| c.on.iter().any(|&o| o));
     if !any_bond && contact.is_none() {
-        out.present = [false; LANES];
+        out.present = 0;
         return;
     }
     let (ia, ib, l0) = lane_ends(&topo);
@@ -266,8 +265,10 @@ pub(super) fn evaluate_block<P: Pack8, const ENERGY: bool>(
     let mut torque_i = select(mask, &bond.torque_i, &zero);
     let mut torque_j = select(mask, &bond.torque_j, &zero);
     let mut energies = [[0.0; LANES]; 3];
+    let mut on_bits = 0u8;
     if let Some(c) = contact {
         let on = lanes_of::<P>(&c.on);
+        on_bits = on.bits();
         let p = Pair {
             m_i: P::gather(s.mass, &ia),
             m_j: P::gather(s.mass, &ib),
@@ -283,33 +284,27 @@ pub(super) fn evaluate_block<P: Pack8, const ENERGY: bool>(
             cl.artifact.to_array(),
         ];
     }
-    let on = topo.contact.map_or([false; LANES], |c| c.on);
     out.force_i = to_arrays(&force_i);
     out.torque_i = to_arrays(&torque_i);
     out.torque_j = to_arrays(&torque_j);
-    let (elastic, dissipated) = (bond.elastic.to_array(), bond.dissipated.to_array());
-    let (sigma, tau) = (bond.sigma, bond.tau);
-    for k in 0..n_bonds {
-        let (bonded, touched) = (topo.active[k], on[k]);
-        out.present[k] = bonded || touched;
-        out.broke[k] = if !bonded {
-            None
-        } else if sigma[k] > law.sigma_max_pa {
-            Some(BreakCriterion::Sigma)
-        } else if tau[k] > law.tau_max_pa {
-            Some(BreakCriterion::Tau)
-        } else {
-            None
-        };
-        out.sigma[k] = if bonded { sigma[k] } else { f64::NAN };
-        out.tau[k] = if bonded { tau[k] } else { f64::NAN };
-        if ENERGY {
-            out.elastic_energy[k] = if bonded { elastic[k] } else { 0.0 };
-            out.dissipated[k] = if bonded { dissipated[k] } else { 0.0 };
-            let e = |a: &[f64; LANES]| if touched { a[k] } else { 0.0 };
-            out.contact_elastic[k] = e(&energies[0]);
-            out.contact_dissipated[k] = e(&energies[1]);
-            out.contact_artifact[k] = e(&energies[2]);
-        }
+    // Lane masks as bits: the block's lanes past its bonds are neither active nor on.
+    let bonded = mask.bits();
+    out.present = bonded | on_bits;
+    out.bonded = bonded;
+    let (sigma, tau) = (P::new(bond.sigma), P::new(bond.tau));
+    // NaN stresses (skipped, see `far_from_breaking`) compare false: no break, as the scalar law.
+    let broke_sigma = sigma.cmp_gt(P::splat(law.sigma_max_pa)).bits() & bonded;
+    out.broke_sigma = broke_sigma;
+    out.broke_tau = tau.cmp_gt(P::splat(law.tau_max_pa)).bits() & bonded & !broke_sigma;
+    (out.sigma, out.tau) = (bond.sigma, bond.tau);
+    if ENERGY {
+        out.elastic_energy = mask.blend(bond.elastic, P::ZERO).to_array();
+        out.dissipated = mask.blend(bond.dissipated, P::ZERO).to_array();
+        // Zero outside the evaluated contacts already (`contact_lanes`).
+        [
+            out.contact_elastic,
+            out.contact_dissipated,
+            out.contact_artifact,
+        ] = energies;
     }
 }

@@ -211,23 +211,28 @@ pub struct BondResponse {
 /// vectors): what [`BondLaw::evaluate_block`] writes, lane `k` for bond `b0 + k`.
 #[derive(Debug, Clone, Copy)]
 pub struct BlockResponse {
-    /// Lanes with an intact bond or an evaluated contact (the others, and the lanes past the
-    /// block's bonds, hold stale values).
-    pub present: [bool; LANES],
+    /// Bit k: lane k has an intact bond or an evaluated contact (the other lanes, and those
+    /// past the block's bonds, hold stale values).
+    pub present: u8,
+    /// Bit k: lane k has an intact bond (its stresses and bond energies mean something).
+    pub bonded: u8,
+    /// Bit k: lane k's bond broke on its normal stress ([`BreakCriterion::Sigma`]).
+    pub broke_sigma: u8,
+    /// Bit k: lane k's bond broke on its shear stress only ([`BreakCriterion::Tau`]).
+    pub broke_tau: u8,
     /// Force on i (N).
     pub force_i: [[f64; LANES]; 3],
     /// Torque on i (N m).
     pub torque_i: [[f64; LANES]; 3],
     /// Torque on j (N m).
     pub torque_j: [[f64; LANES]; 3],
-    /// Break this step, and by which criterion.
-    pub broke: [Option<BreakCriterion>; LANES],
-    /// Normal stress (Pa; NaN without a bond, or where not needed: see [`BondResponse`]).
+    /// Normal stress (Pa; NaN where not needed, see [`BondResponse`]; stale without a bond).
     pub sigma: [f64; LANES],
     /// Shear stress (Pa).
     pub tau: [f64; LANES],
-    /// Elastic energy of the bond (J). This and the other energies are left as they were by a
-    /// block evaluated without `ENERGY` (see [`BondLaw::evaluate_block`]).
+    /// Elastic energy of the bond (J; zero without a bond). This and the other energies are
+    /// zero where the lane has no bond (contact), and left as they were by a block evaluated
+    /// without `ENERGY` (see [`BondLaw::evaluate_block`]).
     pub elastic_energy: [f64; LANES],
     /// Energy dissipated by the bond's damping in the step (J).
     pub dissipated: [f64; LANES],
@@ -242,11 +247,13 @@ pub struct BlockResponse {
 impl Default for BlockResponse {
     fn default() -> Self {
         Self {
-            present: [false; LANES],
+            present: 0,
+            bonded: 0,
+            broke_sigma: 0,
+            broke_tau: 0,
             force_i: [[0.0; LANES]; 3],
             torque_i: [[0.0; LANES]; 3],
             torque_j: [[0.0; LANES]; 3],
-            broke: [None; LANES],
             sigma: [f64::NAN; LANES],
             tau: [f64::NAN; LANES],
             elastic_energy: [0.0; LANES],
@@ -283,17 +290,37 @@ impl BlockResponse {
         lane_vector(&self.torque_j, k)
     }
 
-    /// Lane `k` as one response, `None` when absent.
+    /// Whether lane `k` holds a response.
+    #[inline(always)]
+    pub fn is_present(&self, k: usize) -> bool {
+        self.present >> k & 1 == 1
+    }
+
+    /// The break of lane `k` this step, by which criterion.
+    #[inline(always)]
+    pub fn broke(&self, k: usize) -> Option<BreakCriterion> {
+        if self.broke_sigma >> k & 1 == 1 {
+            Some(BreakCriterion::Sigma)
+        } else if self.broke_tau >> k & 1 == 1 {
+            Some(BreakCriterion::Tau)
+        } else {
+            None
+        }
+    }
+
+    /// Lane `k` as one response, `None` when absent (stresses NaN and bond energies zero
+    /// without a bond).
     pub fn get(&self, k: usize) -> Option<BondResponse> {
-        self.present[k].then(|| BondResponse {
+        let bonded = self.bonded >> k & 1 == 1;
+        self.is_present(k).then(|| BondResponse {
             force_i: self.force_i(k),
             torque_i: self.torque_i(k),
             torque_j: self.torque_j(k),
-            broke: self.broke[k],
-            sigma: self.sigma[k],
-            tau: self.tau[k],
-            elastic_energy: self.elastic_energy[k],
-            dissipated: self.dissipated[k],
+            broke: self.broke(k),
+            sigma: if bonded { self.sigma[k] } else { f64::NAN },
+            tau: if bonded { self.tau[k] } else { f64::NAN },
+            elastic_energy: if bonded { self.elastic_energy[k] } else { 0.0 },
+            dissipated: if bonded { self.dissipated[k] } else { 0.0 },
             contact: ContactEnergies {
                 elastic: self.contact_elastic[k],
                 dissipated: self.contact_dissipated[k],
@@ -302,15 +329,23 @@ impl BlockResponse {
         })
     }
 
-    /// Sets lane `k` to `r` (present).
-    pub fn set(&mut self, k: usize, r: &BondResponse) {
-        self.present[k] = true;
+    /// Sets lane `k` to `r` (present; `bonded` when the lane has an intact bond).
+    pub fn set(&mut self, k: usize, r: &BondResponse, bonded: bool) {
+        let bit = 1u8 << k;
+        self.present |= bit;
+        self.bonded = (self.bonded & !bit) | if bonded { bit } else { 0 };
+        let (s, t) = match r.broke {
+            Some(BreakCriterion::Sigma) => (bit, 0),
+            Some(BreakCriterion::Tau) => (0, bit),
+            None => (0, 0),
+        };
+        self.broke_sigma = (self.broke_sigma & !bit) | s;
+        self.broke_tau = (self.broke_tau & !bit) | t;
         for c in 0..3 {
             self.force_i[c][k] = r.force_i[c];
             self.torque_i[c][k] = r.torque_i[c];
             self.torque_j[c][k] = r.torque_j[c];
         }
-        self.broke[k] = r.broke;
         self.sigma[k] = r.sigma;
         self.tau[k] = r.tau;
         self.elastic_energy[k] = r.elastic_energy;
@@ -524,10 +559,10 @@ pub fn evaluate_one_by_one<L: BondLaw>(
     dt: f64,
     out: &mut BlockResponse,
 ) {
+    out.present = 0;
     for k in 0..topo.i.len() {
         let contact = topo.contact.filter(|c| c.on[k]);
         if !topo.active[k] && contact.is_none() {
-            out.present[k] = false;
             continue;
         }
         let (i, j) = (topo.i[k] as usize, topo.j[k] as usize);
@@ -566,7 +601,7 @@ pub fn evaluate_one_by_one<L: BondLaw>(
             res.torque_j += tj;
             res.contact = e;
         }
-        out.set(k, &res);
+        out.set(k, &res, topo.active[k]);
     }
 }
 

@@ -126,8 +126,8 @@ impl<B: BondLaw, const E: bool> simd::Kernel8 for BondChunk<'_, '_, B, E> {
             );
             for (k, o) in outs.iter_mut().enumerate() {
                 *o = out.get(k);
-                *self.broke |= out.present[k] && out.broke[k].is_some();
             }
+            *self.broke |= out.broke_sigma | out.broke_tau != 0;
         }
     }
 }
@@ -241,10 +241,11 @@ impl<B: BondLaw> Simulation<B> {
                 dt,
                 &mut out,
             );
-            for k in 0..b1 - b0 {
-                if !out.present[k] {
-                    continue;
-                }
+            // The present lanes in lane (bond) order.
+            let mut lanes = out.present;
+            while lanes != 0 {
+                let k = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
                 let b = b0 + k;
                 let (i, j) = (bi[b] as usize, bj[b] as usize);
                 if ENERGY {
@@ -258,7 +259,7 @@ impl<B: BondLaw> Simulation<B> {
                 force[j] -= f;
                 torque[i] += out.torque_i(k);
                 torque[j] += out.torque_j(k);
-                if let Some(criterion) = out.broke[k] {
+                if let Some(criterion) = out.broke(k) {
                     intact[b] = false;
                     if ENERGY {
                         energy.released_by_breakage_j += out.elastic_energy[k];
