@@ -16,7 +16,7 @@ mod bond_phase;
 mod pair_phase;
 use super::wall::Wall;
 use crate::error::{Error, Result};
-use bond_phase::Incidence;
+use bond_phase::{BondForces, Incidence};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::collections::{HashMap, HashSet};
@@ -142,9 +142,13 @@ pub struct Simulation<B: BondLaw> {
     /// Per-pair results of the force phase, summed afterwards in pair order.
     #[serde(skip)]
     pair_out: Vec<PairOut>,
-    /// Per-bond results of the parallel force phase, summed afterwards in bond order.
+    /// Per-bond forces of the parallel force phase, gathered afterwards per sphere.
     #[serde(skip)]
-    bond_out: Vec<Option<BondResponse>>,
+    bond_out: Vec<BondForces>,
+    /// Per-bond responses of the parallel force phase for the energy budget (every bond, when
+    /// it is kept) and the breaks (the bonds that broke), read afterwards in bond order.
+    #[serde(skip)]
+    bond_extra: Vec<Option<BondResponse>>,
     /// Pairs acting on each sphere, for the parallel pair phase.
     #[serde(skip)]
     pair_incidence: Incidence,
@@ -234,6 +238,7 @@ impl<B: BondLaw> Simulation<B> {
             pair_history: Vec::new(),
             pair_out: Vec::new(),
             bond_out: Vec::new(),
+            bond_extra: Vec::new(),
             pair_incidence: Incidence::default(),
             bond_incidence: Incidence::default(),
             chunk_broke: Vec::new(),

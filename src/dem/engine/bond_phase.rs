@@ -100,8 +100,25 @@ pub(super) struct BondChunk<'a, 's, B: BondLaw, const E: bool> {
     nb: usize,
     dt: f64,
     hists: &'a mut [HistoryBlock],
-    outs: &'a mut [Option<BondResponse>],
+    outs: &'a mut [BondForces],
+    extra: &'a mut [Option<BondResponse>],
     broke: &'a mut bool,
+}
+
+/// What the parallel bond phase keeps of a bond for the per-sphere gather (one record, so the
+/// gather reads one place per bond).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct BondForces {
+    /// Force on i (N).
+    force_i: Vector3<f64>,
+    /// Torque on i (N m).
+    torque_i: Vector3<f64>,
+    /// Torque on j (N m).
+    torque_j: Vector3<f64>,
+    /// The bond (or its pair's contact) acted this step.
+    present: bool,
+    /// It broke this step (its response is in `bond_extra`).
+    broke: bool,
 }
 
 impl<B: BondLaw, const E: bool> simd::Kernel8 for BondChunk<'_, '_, B, E> {
@@ -113,7 +130,9 @@ impl<B: BondLaw, const E: bool> simd::Kernel8 for BondChunk<'_, '_, B, E> {
         for (m, hist) in self.hists.iter_mut().enumerate() {
             let b0 = self.b_first + m * LANES;
             let b1 = (b0 + LANES).min(self.nb);
-            let outs = &mut self.outs[m * LANES..m * LANES + (b1 - b0)];
+            let lanes = m * LANES..m * LANES + (b1 - b0);
+            let outs = &mut self.outs[lanes.clone()];
+            let extra = &mut self.extra[lanes];
             let topo = block_topology(bi, bj, l0, intact, contact, t_over_n, contact_on, b0, b1);
             self.law.evaluate_block::<P, E>(
                 self.constants,
@@ -124,10 +143,21 @@ impl<B: BondLaw, const E: bool> simd::Kernel8 for BondChunk<'_, '_, B, E> {
                 self.dt,
                 &mut out,
             );
-            for (k, o) in outs.iter_mut().enumerate() {
-                *o = out.get(k);
+            let broke = out.broke_sigma | out.broke_tau;
+            for (k, (o, x)) in outs.iter_mut().zip(extra.iter_mut()).enumerate() {
+                let broke_k = broke >> k & 1 == 1;
+                *o = BondForces {
+                    force_i: out.force_i(k),
+                    torque_i: out.torque_i(k),
+                    torque_j: out.torque_j(k),
+                    present: out.is_present(k),
+                    broke: broke_k,
+                };
+                if E || broke_k {
+                    *x = out.get(k);
+                }
             }
-            *self.broke |= out.broke_sigma | out.broke_tau != 0;
+            *self.broke |= broke != 0;
         }
     }
 }
@@ -293,7 +323,8 @@ impl<B: BondLaw> Simulation<B> {
             self.bond_incidence
                 .build(n, bi.iter().copied().zip(bj.iter().copied()));
         }
-        self.bond_out.resize(nb, None);
+        self.bond_out.resize(nb, BondForces::default());
+        self.bond_extra.resize(nb, None);
         self.chunk_broke.clear();
         self.chunk_broke.resize(nb.div_ceil(CHUNK), false);
         {
@@ -326,9 +357,10 @@ impl<B: BondLaw> Simulation<B> {
             history
                 .par_chunks_mut(CHUNK / LANES)
                 .zip(self.bond_out.par_chunks_mut(CHUNK))
+                .zip(self.bond_extra.par_chunks_mut(CHUNK))
                 .zip(self.chunk_broke.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, ((hists, outs), broke))| {
+                .for_each(|(c, (((hists, outs), extra), broke))| {
                     macro_rules! chunk {
                         ($e:literal) => {
                             simd::run8(BondChunk::<B, $e> {
@@ -342,6 +374,7 @@ impl<B: BondLaw> Simulation<B> {
                                 dt,
                                 hists,
                                 outs,
+                                extra,
                                 broke,
                             })
                         };
@@ -363,9 +396,10 @@ impl<B: BondLaw> Simulation<B> {
                 .for_each(|(c, (fs, ts))| {
                     for (m, (f, t)) in fs.iter_mut().zip(ts).enumerate() {
                         for &e in inc.of(c * CHUNK + m) {
-                            let Some(res) = &outs[(e >> 1) as usize] else {
+                            let res = &outs[(e >> 1) as usize];
+                            if !res.present {
                                 continue;
-                            };
+                            }
                             if e & 1 == 0 {
                                 *f += res.force_i;
                                 *t += res.torque_i;
@@ -379,7 +413,7 @@ impl<B: BondLaw> Simulation<B> {
         }
         if energy {
             for b in 0..nb {
-                let Some(res) = self.bond_out[b] else {
+                let Some(res) = self.bond_extra[b].filter(|_| self.bond_out[b].present) else {
                     continue;
                 };
                 self.energy.bond_dissipated_j += res.dissipated;
@@ -396,7 +430,10 @@ impl<B: BondLaw> Simulation<B> {
                 continue;
             }
             for b in c * CHUNK..((c + 1) * CHUNK).min(nb) {
-                if let Some(res) = self.bond_out[b] {
+                if !self.bond_out[b].broke {
+                    continue;
+                }
+                if let Some(res) = self.bond_extra[b] {
                     if let Some(criterion) = res.broke {
                         self.record_break(b, &res, criterion);
                     }
