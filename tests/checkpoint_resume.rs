@@ -3,6 +3,8 @@
 //! the wall-clock ones exactly); bad checkpoints (truncated, of another script or scene, of
 //! another kind of run, missing) are refused with exit status 2 naming the file.
 
+mod common;
+
 use comminute::mill::checkpoint::{run_checkpointed, MillCheckpoint};
 use comminute::mill::{MillOptions, MillScene};
 use serde_json::Value;
@@ -161,7 +163,7 @@ fn bad_checkpoints_exit_2_naming_the_file() {
     // A mill checkpoint given to a script run.
     let mill_out = tmp.path().join("mill");
     let scene = tmp.path().join("mill.toml");
-    std::fs::write(&scene, small_mill()).unwrap();
+    std::fs::write(&scene, common::small_mill()).unwrap();
     let (code, err) = comminute(&[
         "mill",
         scene.to_str().unwrap(),
@@ -194,7 +196,7 @@ fn bad_checkpoints_exit_2_naming_the_file() {
     let (code, err) = mill_args(&["--tip-speed", "5"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("another input"), "{err}");
-    std::fs::write(&scene, small_mill() + "\n# edited\n").unwrap();
+    std::fs::write(&scene, common::small_mill() + "\n# edited\n").unwrap();
     let (code, err) = mill_args(&[]);
     assert_eq!(code, 2, "{err}");
     assert!(
@@ -204,45 +206,13 @@ fn bad_checkpoints_exit_2_naming_the_file() {
     assert!(!mill_out.join("summary.json").exists());
 }
 
-/// A small analytic mill (about 1700 beads of 1 mm on a disc turning at 4 m/s, 2500 steps).
-fn small_mill() -> String {
-    r#"
-gravity_m_s2 = [0.0, 0.0, -200.0]
-[time]
-dt_s = 2e-6
-spinup_s = 2.5e-3
-measure_s = 2.5e-3
-[stirrer]
-tip_speed_m_s = 4.0
-[geometry.analytic]
-chamber_diameter_m = 0.02
-chamber_length_m = 0.008
-shaft_diameter_m = 0.005
-disc_diameter_m = 0.014
-disc_thickness_m = 0.002
-disc_z_m = [0.004]
-n_theta = 32
-[beads]
-filling_ratio = 0.6
-diameter_m = 0.001
-density_kg_m3 = 6000.0
-seed = 3
-[material]
-youngs_pa = 1e8
-poisson = 0.3
-restitution = 0.5
-friction = 0.3
-"#
-    .to_string()
-}
-
 /// The small mill straight, against the same stopped at step 1700 (in the measurement, after
 /// checkpoints every 200 steps on the way), the simulation dropped, and resumed from the
 /// checkpoint file: every output file byte for byte, the summary's numbers exactly (but the
 /// wall-clock ones), and the checkpoint gone after the finish.
 #[test]
 fn mill_stopped_and_resumed_is_bitwise_the_straight_run() {
-    let text = small_mill();
+    let text = common::small_mill();
     let scene = MillScene::from_toml_str(&text, Path::new(".")).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("straight"), tmp.path().join("resumed"));

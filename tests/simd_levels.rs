@@ -4,6 +4,8 @@
 //! wet analytic mill (the mill's pair kernel). Each case runs once per level on this machine;
 //! the levels above what the CPU has are skipped and named.
 
+mod common;
+
 use comminute::bench::dem::fcc_impact_scene;
 use comminute::dem::simd::{self, Level};
 use comminute::mill::{self, MillOptions, MillScene};
@@ -82,38 +84,10 @@ fn bonded_block_is_bitwise_the_same_on_every_level() {
 
 /// A wet analytic disc mill of 1 mm beads (lubrication and wet restitution on), 1500 steps.
 fn wet_mill() -> (Vec<Vector3<f64>>, f64, usize) {
-    let text = r#"
-gravity_m_s2 = [0.0, 0.0, -200.0]
-[time]
-dt_s = 2e-6
-spinup_s = 6e-4
-measure_s = 6e-4
-[stirrer]
-tip_speed_m_s = 4.0
-[geometry.analytic]
-chamber_diameter_m = 0.02
-chamber_length_m = 0.008
-shaft_diameter_m = 0.005
-disc_diameter_m = 0.014
-disc_thickness_m = 0.002
-disc_z_m = [0.004]
-n_theta = 32
-[beads]
-filling_ratio = 0.6
-diameter_m = 0.001
-density_kg_m3 = 6000.0
-seed = 3
-[material]
-youngs_pa = 1e8
-poisson = 0.3
-restitution = 0.5
-friction = 0.3
-[fluid]
-viscosity_pa_s = 0.01
-density_kg_m3 = 1000.0
-swirl_fraction = 0.5
-"#;
-    let scene = MillScene::from_toml_str(text, Path::new(".")).unwrap();
+    // The mill of `tests/checkpoint_resume.rs`, wet.
+    let text = common::small_mill()
+        + "[fluid]\nviscosity_pa_s = 0.01\ndensity_kg_m3 = 1000.0\nswirl_fraction = 0.5\n";
+    let scene = MillScene::from_toml_str(&text, Path::new(".")).unwrap();
     let mut built = mill::build(&scene, &MillOptions::default()).unwrap();
     built.sim.run_steps(1500);
     let touching = built.sim.touching_pairs().len();
