@@ -96,7 +96,7 @@ pub enum TableError {
         found: String,
     },
     /// A query lies outside an axis and the policy is [`OutOfRange::Error`].
-    #[error("{table}: {axis} = {value} lies outside the table's range [{lo}, {hi}]")]
+    #[error("{table}: {axis} = {value:.4e} lies outside the table's range [{lo:.4e}, {hi:.4e}]")]
     OutOfRange {
         /// The table.
         table: String,

@@ -72,12 +72,7 @@ pub enum Command {
 /// Runs the CLI and maps errors to exit codes (2 for bad input, 1 for internal errors).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    let out = Output {
-        json: cli.json,
-        quiet: cli.quiet,
-        yes: cli.yes,
-    };
-    match run(cli, out) {
+    match run_parsed(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
@@ -86,25 +81,58 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli, out: Output) -> crate::Result<()> {
-    if let Some(t) = cli.threads {
-        if t == 0 {
-            return Err(crate::Error::input("--threads 0: need at least one thread"));
+/// Runs one command given as its words (`["run", "--out", "out/run"]`, without the program
+/// name) in this process, as the `comminute` binary would: the embedding entry point of the
+/// Python package. `--help` and `--version` print and return `Ok`; a word clap refuses is an
+/// [`crate::Error::Input`] carrying clap's message.
+pub fn run_words<I, T>(words: I) -> crate::Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let argv = std::iter::once(std::ffi::OsString::from("comminute"))
+        .chain(words.into_iter().map(Into::into));
+    match Cli::try_parse_from(argv) {
+        Ok(cli) => run_parsed(cli),
+        Err(e) if !e.use_stderr() => {
+            print!("{e}");
+            Ok(())
         }
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let max = (8 * cores).max(64);
-        if t > max {
-            return Err(crate::Error::input(format!(
-                "--threads {t}: at most {max} (8 per core of the {cores} here, or 64); \
-                 results do not depend on the thread count"
-            )));
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-            .map_err(|e| crate::Error::Internal(format!("thread pool: {e}")))?;
+        Err(e) => Err(crate::Error::input(e.render().to_string().trim_end())),
     }
-    match cli.command {
+}
+
+fn run_parsed(cli: Cli) -> crate::Result<()> {
+    let out = Output {
+        json: cli.json,
+        quiet: cli.quiet,
+        yes: cli.yes,
+    };
+    let Some(t) = cli.threads else {
+        return dispatch(cli.command, out);
+    };
+    if t == 0 {
+        return Err(crate::Error::input("--threads 0: need at least one thread"));
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = (8 * cores).max(64);
+    if t > max {
+        return Err(crate::Error::input(format!(
+            "--threads {t}: at most {max} (8 per core of the {cores} here, or 64); \
+             results do not depend on the thread count"
+        )));
+    }
+    // A pool of this command's own (not the global one), so that one process can run several
+    // commands with different thread counts.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        .build()
+        .map_err(|e| crate::Error::Internal(format!("thread pool: {e}")))?;
+    pool.install(|| dispatch(cli.command, out))
+}
+
+fn dispatch(command: Command, out: Output) -> crate::Result<()> {
+    match command {
         Command::Aggregate(args) => aggregate::run(args, out),
         Command::Fracture(args) => fracture::run(*args, out),
         Command::Liggghts(args) => liggghts::run(args, out),

@@ -209,6 +209,9 @@ pub struct MillSummary {
     pub se_gm_j: f64,
     /// Largest bead speed seen (m/s).
     pub max_bead_speed_m_s: f64,
+    /// Bead snapshots averaged in `radial_profile.csv` and `axial_profile.csv` (their
+    /// `u_theta` is positive in the stirrer's direction).
+    pub profile_snapshots: usize,
     /// Wall contacts ignored (more than the slots per bead; should be 0).
     pub dropped_wall_contacts: u64,
     /// Wet operation on.
@@ -716,8 +719,8 @@ impl Profile {
         tip: f64,
     ) -> String {
         let mut s = format!(
-            "# averaged over {samples} bead snapshots in the measurement; u_theta > 0 = stirrer direction\n\
-             {name}_lo_m,{name}_hi_m,mean_beads_in_bin,solid_fraction,u_theta_mean_m_s,u_theta_over_vtip,u_theta_rms_fluct_m_s,u_r_mean,u_z_mean,v2_mean\n"
+            "{name}_lo_m,{name}_hi_m,mean_beads_in_bin,solid_fraction,u_theta_mean_m_s,\
+             u_theta_over_vtip,u_theta_rms_fluct_m_s,u_r_mean_m_s,u_z_mean_m_s,v2_mean_m2_s2\n"
         );
         for b in 0..self.n.len() {
             let n = self.n[b];
@@ -1286,6 +1289,7 @@ fn run_built(
     let summary = MillSummary {
         collisions_per_s: cps,
         collisions_per_s_sampled: cps_s,
+        profile_snapshots: tot.prof_samples,
         stress_frequency_per_bead_per_s: 2.0 * cps / n as f64,
         stress_frequency_per_m3_s: 2.0 * cps / vfree,
         mean_kinetic_energy_j: ke_mean / n as f64,

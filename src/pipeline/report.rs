@@ -81,7 +81,6 @@ pub const PUBLISHED: &[&str] = &[
     "x50.csv",
     "psd.csv",
     "rates.csv",
-    "stage_times.csv",
     "stress_energy.csv",
 ];
 
@@ -142,6 +141,17 @@ pub fn report(ctx: &Ctx, up: Upstream, earlier: &[StageLine]) -> Result<StageOut
             crate::io::write_atomic(&dst, &bytes)?;
         }
     }
+    // The run's own stage times (the report stage's copy, cached with it, is the run that
+    // computed it).
+    let mut st = String::from("stage,seconds_this_run,computed_seconds,cached_in_this_run\n");
+    for s in earlier.iter().chain([&StageLine::from(&outcome)]) {
+        let _ = writeln!(
+            st,
+            "{},{},{},{}",
+            s.name, s.seconds, s.computed_seconds, s.cached
+        );
+    }
+    crate::io::write_atomic(&ctx.out_dir.join("stage_times.csv"), st.as_bytes())?;
     Ok(outcome)
 }
 
@@ -396,7 +406,7 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
     } else if up.mill.is_some() {
         warnings.push("no stirrer power or product mass: x50 vs specific energy not drawn".into());
     }
-    // Stage times: the stages before the report, as this run saw them.
+    // Stage times: the stages before the report, as the run that computes it saw them.
     let mut st = String::from("stage,computed_seconds,cached_in_this_run\n");
     for s in earlier {
         let _ = writeln!(st, "{},{},{}", s.name, s.computed_seconds, s.cached);
