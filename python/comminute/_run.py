@@ -141,8 +141,8 @@ class MillResult(_Outputs):
 
     @property
     def vtk(self) -> Optional[Path]:
-        """The ParaView time index ``beads.pvd`` when snapshots were asked for, else None."""
-        p = self.out / "vtk" / "beads.pvd"
+        """The ParaView time index ``vtk/mill.pvd`` when frames were asked for, else None."""
+        p = self.out / "vtk" / "mill.pvd"
         return p if p.is_file() else None
 
 
@@ -201,7 +201,7 @@ def mill(
     quiet: bool = True,
 ) -> MillResult:
     """The macro DEM of a mill scene (a ``comminute mill`` TOML file) into ``out``; with
-    ``vtk_every`` it also writes ParaView snapshots (``out/vtk/beads.pvd``)."""
+    ``vtk_every`` it also writes ParaView frames (``out/vtk/mill.pvd``)."""
     o = _out_dir(out, "mill")
     words = ["mill", str(scene), "--out", str(o)]
     if tip_speed_m_s is not None:

@@ -35,7 +35,12 @@ pub struct Onset {
     pub vt: f64,
     /// Effective mass (kg).
     pub m_eff: f64,
+    /// The beads' slots (the second is [`NO_BEAD`] for a wall contact).
+    pub beads: [u32; 2],
 }
+
+/// The second bead of a wall contact's [`Onset::beads`].
+pub const NO_BEAD: u32 = u32::MAX;
 
 /// A contact that ended this step.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]

@@ -217,6 +217,7 @@ impl PairContacts {
                         vn: tp.onset_vn(t),
                         vt,
                         m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                        beads: [i as u32, j as u32],
                     });
                 }
             }

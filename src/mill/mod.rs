@@ -7,7 +7,7 @@
 //! `e_lo_j,e_hi_j,count,rate_per_s`), `stress_energy_detail.csv` (also the 5-step sampling
 //! emulation and the tangential part), `wall_stress_energy.csv`, `summary.json`,
 //! `timeseries.csv`, `radial_profile.csv`, `axial_profile.csv`, `stress_energy.svg`,
-//! `velocity_profile.svg` and VTK snapshots on request.
+//! `velocity_profile.svg` and, on request, ParaView frames in `vtk/` ([`vtk_frames`]).
 
 pub mod checkpoint;
 pub mod geometry;
@@ -16,6 +16,7 @@ pub mod scene;
 pub mod sim;
 pub mod stats;
 mod totals;
+pub mod vtk_frames;
 pub use crate::dem::wet;
 
 pub use scene::MillScene;
@@ -842,6 +843,7 @@ fn run_built(
     let counting_steps: u64 = wins.iter().map(|w| w.len).sum();
     let counting_time = counting_steps as f64 * dt;
     let vtk_every = opts.vtk_every_steps.unwrap_or(l.vtk_every_steps) as u64;
+    let mut frames = vtk_frames::VtkFrames::new(vtk_every, sim.len());
     // Reconstruction model of the sampling emulation (bead-bead, like beads: the first bead's).
     let (r0, m0) = (sim.particles.radius[0], sim.particles.mass[0]);
     let hz = HertzNormal {
@@ -883,8 +885,9 @@ fn run_built(
     let clock = std::time::Instant::now();
     for s in first..=n_total {
         let win = wins.iter().find(|w| s > w.start && s <= w.start + w.len);
-        sim.log_contacts = win.is_some();
+        sim.log_contacts = win.is_some() || frames.enabled();
         sim.step();
+        frames.record_onsets(&sim);
         if let Some(_w) = win {
             for o in &sim.log.onsets {
                 let en = 0.5 * o.m_eff * o.vn * o.vn;
@@ -1029,15 +1032,7 @@ fn run_built(
                 }
             }
         }
-        if vtk_every > 0 && s % vtk_every == 0 {
-            let text = crate::io::vtk::spheres_vtk(
-                &format!("mill step {s}"),
-                &sim.particles.pos,
-                &sim.particles.radius,
-                &[],
-            );
-            dir.write(&format!("beads_{s:08}.vtk"), text.as_bytes())?;
-        }
+        frames.write_if_due(&sim, s, dir)?;
         if s % 200 == 0 {
             pb.set_position(s);
         }
@@ -1112,6 +1107,7 @@ fn run_built(
     dir.write("stress_energy_detail.csv", sed.as_bytes())?;
     dir.write("wall_stress_energy.csv", sw.as_bytes())?;
     dir.write("timeseries.csv", tot.ts.as_bytes())?;
+    frames.write_index(dir, dt)?;
     let pi = std::f64::consts::PI;
     dir.write(
         "radial_profile.csv",

@@ -13,7 +13,7 @@ mod phase;
 pub use flat::FlatMesh;
 
 use super::contact::ContactState;
-use super::contact_log::{ContactKind, ContactLog, Ended, Onset};
+use super::contact_log::{ContactKind, ContactLog, Ended, Onset, NO_BEAD};
 use super::mesh_grid::MeshGrid;
 use nalgebra::Vector3;
 
@@ -189,9 +189,10 @@ struct WallSums<'a> {
 }
 
 impl WallSums<'_> {
-    /// Adds one bead's wall output (`busy` as [`WallMeta::busy`]; `mass_kg` its mass).
+    /// Adds the wall output of the bead in slot `bead` (`busy` as [`WallMeta::busy`];
+    /// `mass_kg` its mass).
     #[inline]
-    fn add(&mut self, busy: u8, o: &BeadWallOut, mass_kg: f64) {
+    fn add(&mut self, bead: usize, busy: u8, o: &BeadWallOut, mass_kg: f64) {
         self.visits += (busy > 0) as u64;
         if busy < 2 {
             return;
@@ -206,6 +207,7 @@ impl WallSums<'_> {
                     vn,
                     vt,
                     m_eff: mass_kg,
+                    beads: [bead as u32, NO_BEAD],
                 });
             }
             for &(kind, md, st, vn) in &o.ended[..o.n_ended as usize] {

@@ -265,7 +265,7 @@ impl MeshWalls {
                         }
                     });
                 for (k, &mk) in mass.iter().enumerate() {
-                    acc.add(self.meta[k].busy, &self.out[k], mk);
+                    acc.add(k, self.meta[k].busy, &self.out[k], mk);
                 }
             } else {
                 // One thread: each bead's output is summed as soon as it is made (the same
@@ -283,7 +283,7 @@ impl MeshWalls {
                     }
                     let m = &mut self.meta[k];
                     per_bead(k, &mut self.states[k], &mut o, m, &mut self.lists[k]);
-                    acc.add(m.busy, &o, mk);
+                    acc.add(k, m.busy, &o, mk);
                 }
             }
             self.torque_z = acc.torque_z;
