@@ -40,6 +40,7 @@ fn runs_orientations_and_writes_records() {
         "5e-3",
         "--velocity",
         "1",
+        "--vtk",
         "--json",
         "--quiet",
         "--out",
@@ -48,6 +49,27 @@ fn runs_orientations_and_writes_records() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["runs"].as_array().unwrap().len(), 2);
+    // The ParaView end state labels every primary with its fragment, heaviest first: the
+    // label counts are the fragment sizes of run_KKKK_fragments.csv (equal primaries, so the
+    // mass order is the size order).
+    for k in 0..2 {
+        let vtp = std::fs::read(out.join(format!("run_{k:04}_end.vtp"))).unwrap();
+        let labels = comminute::io::vtp::read_array(&vtp, "fragment").unwrap();
+        assert_eq!(labels.len(), 40);
+        let mut counts = vec![0usize; labels.iter().fold(0.0f64, |a, &b| a.max(b)) as usize + 1];
+        labels.iter().for_each(|&f| counts[f as usize] += 1);
+        let csv = std::fs::read_to_string(out.join(format!("run_{k:04}_fragments.csv"))).unwrap();
+        let sizes: Vec<usize> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(counts, sizes, "run {k}");
+        assert_eq!(
+            comminute::io::vtp::read_array(&vtp, "radius_m").unwrap(),
+            vec![5e-4; 40]
+        );
+    }
     assert_eq!(j["primaries"], 40);
     // Every run's energy budget closes (1 %, the tolerance for a damped impact).
     assert!(j["max_energy_residual"].as_f64().unwrap() < 0.01);

@@ -135,6 +135,10 @@ pub struct FractureArgs {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write each run's end state for ParaView, `run_KKKK_end.vtp`: the primaries with
+    /// their fragment (0 = heaviest), radius and velocity.
+    #[arg(long)]
+    pub vtk: bool,
 }
 
 fn positive(name: &str, v: f64) -> Result<()> {
@@ -401,6 +405,30 @@ pub(crate) fn orientation(seed: u64, k: usize) -> UnitQuaternion<f64> {
     crate::fracture::random_rotation(&mut rng)
 }
 
+/// The ParaView file of a run's end state (primaries coloured by fragment).
+fn end_state_vtp(e: &crate::fracture::EndState) -> Vec<u8> {
+    use crate::io::vtp::{polydata, Array, Cells, Values};
+    polydata(
+        &e.pos_m,
+        Cells::Vertices,
+        &[
+            Array {
+                name: "fragment",
+                values: Values::Label(&e.fragment),
+            },
+            Array {
+                name: "radius_m",
+                values: Values::Scalar(&e.radius_m),
+            },
+            Array {
+                name: "velocity_m_s",
+                values: Values::Vector(&e.vel_m_s),
+            },
+        ],
+        &[],
+    )
+}
+
 /// Runs `comminute fracture`.
 pub fn run(a: FractureArgs, out: Output) -> Result<()> {
     let t0 = std::time::Instant::now();
@@ -464,6 +492,12 @@ pub fn run(a: FractureArgs, out: Output) -> Result<()> {
             let _ = writeln!(fr, "{f},{n},{m:e}");
         }
         dir.write(&format!("run_{k:04}_fragments.csv"), fr.as_bytes())?;
+        if a.vtk {
+            dir.write(
+                &format!("run_{k:04}_end.vtp"),
+                &end_state_vtp(&run.end_state),
+            )?;
+        }
     }
     dir.write("runs.csv", table.as_bytes())?;
     let curves: Vec<crate::plot::Curve> = runs

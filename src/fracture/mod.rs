@@ -151,6 +151,23 @@ pub struct FractureRun {
     /// Time series.
     #[serde(skip)]
     pub series: Vec<Sample>,
+    /// The primaries at the end of the run.
+    #[serde(skip)]
+    pub end_state: EndState,
+}
+
+/// The primaries at the end of a run, in the aggregate's order, for the ParaView frame.
+#[derive(Debug, Clone, Default)]
+pub struct EndState {
+    /// Centres (m), in the frame of the stressing (the run's orientation applied).
+    pub pos_m: Vec<Vector3<f64>>,
+    /// Velocities (m/s).
+    pub vel_m_s: Vec<Vector3<f64>>,
+    /// Radii (m).
+    pub radius_m: Vec<f64>,
+    /// The fragment of each primary, ranked by mass: 0 is the heaviest (the order of
+    /// [`FractureRun::fragment_masses_kg`]).
+    pub fragment: Vec<i64>,
 }
 
 /// A uniformly random rotation (Shoemake 1992): the orientation of a stressing run.
@@ -548,12 +565,25 @@ fn finish<B: BondLaw>(
 ) -> FractureRun {
     let n = sim.particles.len();
     let (sizes, roots) = fragments(n, &sim.bonds);
-    let mut mass_of_root = std::collections::HashMap::new();
+    let mut mass_of_root = std::collections::BTreeMap::new();
     for (k, &root) in roots.iter().enumerate() {
         *mass_of_root.entry(root).or_insert(0.0) += sim.particles.mass[k];
     }
-    let mut masses: Vec<f64> = mass_of_root.into_values().collect();
-    masses.sort_by(|a, b| b.total_cmp(a));
+    // Heaviest first; equal masses by root, so the ranking is deterministic.
+    let mut ranked: Vec<(usize, f64)> = mass_of_root.into_iter().collect();
+    ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let rank: std::collections::HashMap<usize, i64> = ranked
+        .iter()
+        .enumerate()
+        .map(|(i, &(root, _))| (root, i as i64))
+        .collect();
+    let masses: Vec<f64> = ranked.iter().map(|&(_, m)| m).collect();
+    let end_state = EndState {
+        pos_m: sim.particles.pos.clone(),
+        vel_m_s: sim.particles.vel.clone(),
+        radius_m: sim.particles.radius.clone(),
+        fragment: roots.iter().map(|r| rank[r]).collect(),
+    };
     let total: f64 = sim.particles.mass.iter().sum();
     let largest = masses.first().copied().unwrap_or(0.0) / total;
     FractureRun {
@@ -581,6 +611,7 @@ fn finish<B: BondLaw>(
         steps: sim.step,
         particle_steps_per_s: (n as u64 * sim.step) as f64 / wall_s.max(1e-12),
         series,
+        end_state,
     }
 }
 
