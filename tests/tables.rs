@@ -238,14 +238,19 @@ fn resumed_and_sharded_sweeps_equal_the_single_run() {
     assert_same(&single, &merged);
 
     // show: a summary with the fits and the plots.
-    let o = comminute(&["tables", "show", s(&single), "--json"]);
+    let before = snapshot(&single);
+    let plots = tmp.path().join("plots");
+    let o = comminute(&["tables", "show", s(&single), "--out", s(&plots), "--json"]);
     ok(&o);
+    // The table directory is only read (snapshot leaves plots out, so they are checked apart).
+    assert_eq!(snapshot(&single), before);
+    assert!(!single.join("pb_vs_se.svg").exists());
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["fracture"].as_array().unwrap().len(), 2);
     assert_eq!(j["drag"].as_array().unwrap().len(), 4);
     assert_eq!(j["capture"][0], 2);
     for p in ["pb_vs_se.svg", "rh_rg_vs_df.svg", "ps_vs_stokes.svg"] {
-        let svg = std::fs::read_to_string(single.join(p)).unwrap();
+        let svg = std::fs::read_to_string(plots.join(p)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("<text"), "{p}");
     }
     // Drag: compact aggregates have the larger Rh/Rg (a solid sphere: sqrt(5/3) = 1.29 with the

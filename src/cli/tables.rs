@@ -45,10 +45,14 @@ pub enum TablesCommand {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Print a summary of the tables in DIR and write plots there.
+    /// Print a summary of the tables in DIR (only read); with --out, write its plots there.
     Show {
-        /// A table directory.
+        /// A table directory (only read).
         dir: PathBuf,
+        /// Folder for the plots (`pb_vs_se.svg`, `rh_rg_vs_df.svg`, `ps_vs_stokes.svg`);
+        /// without it, only the summary is printed.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -73,8 +77,8 @@ pub fn run(a: TablesArgs, out: Output) -> Result<()> {
             let rep = tables::merge(&dirs, &dir, tables::git_revision())?;
             report(&rep, &dir, out)
         }
-        TablesCommand::Show { dir } => {
-            let s = tables::show::show(&dir)?;
+        TablesCommand::Show { dir, out: plots } => {
+            let s = tables::show::show(&dir, plots.as_deref())?;
             let mut text = String::new();
             if !s.fracture.is_empty() {
                 let _ = writeln!(

@@ -66,8 +66,9 @@ pub struct ShowSummary {
     pub plots: Vec<String>,
 }
 
-/// Reads the tables in `dir` (each checked for its axes and units) and writes plots there.
-pub fn show(dir: &Path) -> Result<ShowSummary> {
+/// Reads the tables in `dir` (each checked for its axes and units); with `plots`, writes the
+/// plots into that folder (created; the table directory itself is never written).
+pub fn show(dir: &Path, plots: Option<&Path>) -> Result<ShowSummary> {
     let mut s = ShowSummary::default();
     let exists = |name: &str| dir.join(format!("{name}.json")).exists();
     let any = ["fracture", "drag", "capture"].iter().any(|n| exists(n));
@@ -76,6 +77,9 @@ pub fn show(dir: &Path) -> Result<ShowSummary> {
             "{}: no table here (fracture.json, drag.json or capture.json)",
             dir.display()
         )));
+    }
+    if let Some(p) = plots {
+        std::fs::create_dir_all(p).map_err(|e| crate::Error::io(p, e))?;
     }
     if exists("fracture") {
         let fp = FractureProbability::read(dir)?;
@@ -157,9 +161,11 @@ pub fn show(dir: &Path) -> Result<ShowSummary> {
             x_scale: Scale::Log,
             y_scale: Scale::Linear,
         };
-        let svg = crate::plot::lines_and_points_svg(&spec, &curves, &points)?;
-        write_atomic(&dir.join("pb_vs_se.svg"), svg.as_bytes())?;
-        s.plots.push("pb_vs_se.svg".into());
+        if let Some(p) = plots {
+            let svg = crate::plot::lines_and_points_svg(&spec, &curves, &points)?;
+            write_atomic(&p.join("pb_vs_se.svg"), svg.as_bytes())?;
+            s.plots.push("pb_vs_se.svg".into());
+        }
     }
     if exists("drag") {
         let dc = DragCorrection::read(dir)?;
@@ -189,11 +195,11 @@ pub fn show(dir: &Path) -> Result<ShowSummary> {
             x_scale: Scale::Linear,
             y_scale: Scale::Linear,
         };
-        write_atomic(
-            &dir.join("rh_rg_vs_df.svg"),
-            line_plot_svg(&spec, &curves)?.as_bytes(),
-        )?;
-        s.plots.push("rh_rg_vs_df.svg".into());
+        if let Some(p) = plots {
+            let svg = line_plot_svg(&spec, &curves)?;
+            write_atomic(&p.join("rh_rg_vs_df.svg"), svg.as_bytes())?;
+            s.plots.push("rh_rg_vs_df.svg".into());
+        }
     }
     if exists("capture") {
         let cp = CaptureProbability::read(dir)?;
@@ -216,9 +222,11 @@ pub fn show(dir: &Path) -> Result<ShowSummary> {
             x_scale: Scale::Log,
             y_scale: Scale::Linear,
         };
-        let svg = crate::plot::lines_and_points_svg(&spec, &[], &[("P_S".into(), pts)])?;
-        write_atomic(&dir.join("ps_vs_stokes.svg"), svg.as_bytes())?;
-        s.plots.push("ps_vs_stokes.svg".into());
+        if let Some(p) = plots {
+            let svg = crate::plot::lines_and_points_svg(&spec, &[], &[("P_S".into(), pts)])?;
+            write_atomic(&p.join("ps_vs_stokes.svg"), svg.as_bytes())?;
+            s.plots.push("ps_vs_stokes.svg".into());
+        }
     }
     Ok(s)
 }
