@@ -1,0 +1,81 @@
+//! Every shell example of README.md runs as written: each `comminute ...` line is run with the
+//! built binary in an empty folder whose `data` points at the repository's, and must succeed.
+//! The few other lines are named here with where they run; a new kind of line fails this test
+//! until it is. The README's Python example runs in python/tests/test_readme.py.
+
+use std::path::Path;
+use std::process::Command;
+
+/// README lines that are not `comminute` commands, and what runs them.
+const RUN_ELSEWHERE: &[(&str, &str)] = &[
+    (
+        "scripts/quickstart.sh",
+        "the fresh-clone check; its run is `comminute run`, as below",
+    ),
+    ("pip install .", "scripts/test-python.sh, in CI"),
+    ("cargo test --release --workspace", "CI (.ci/run)"),
+    ("scripts/test-python.sh", "CI (.ci/run)"),
+];
+
+fn shell_lines(readme: &str) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut inside = false;
+    for l in readme.lines() {
+        if l.starts_with("```") {
+            inside = !inside && l.trim() == "```sh";
+            continue;
+        }
+        if inside && !l.trim().is_empty() {
+            lines.push(l.trim().to_string());
+        }
+    }
+    lines
+}
+
+#[test]
+fn every_readme_shell_example_runs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let lines = shell_lines(&readme);
+    assert!(lines.len() >= 10, "README shell examples not found");
+    let work = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink(root.join("data"), work.path().join("data")).unwrap();
+    let mut ran = 0;
+    for line in &lines {
+        if let Some(&(_, where_)) = RUN_ELSEWHERE.iter().find(|(l, _)| l == line) {
+            eprintln!("elsewhere ({where_}): {line}");
+            continue;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(
+            words[0], "comminute",
+            "README line neither a comminute command nor listed in RUN_ELSEWHERE: {line}"
+        );
+        let t = std::time::Instant::now();
+        let out = Command::new(env!("CARGO_BIN_EXE_comminute"))
+            .args(&words[1..])
+            .arg("--quiet")
+            .current_dir(work.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "README example failed: {line}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if let Some(k) = words.iter().position(|w| *w == "--out") {
+            let dir = work.path().join(words[k + 1]);
+            assert!(dir.exists(), "{line}: no {}", dir.display());
+        }
+        eprintln!("{:.1} s: {line}", t.elapsed().as_secs_f64());
+        ran += 1;
+    }
+    assert!(ran >= 9, "only {ran} examples ran");
+    // What the examples promise: ParaView frames from the mill and the fracture runs.
+    assert!(work.path().join("out/mill/vtk/mill.pvd").is_file());
+    assert!(work.path().join("out/fracture/run_0000_end.vtp").is_file());
+    assert!(work
+        .path()
+        .join("out/tables_small_plots/pb_vs_se.svg")
+        .is_file());
+}
