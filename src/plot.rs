@@ -2,8 +2,11 @@
 //! font library is needed).
 
 use crate::error::{Error, Result};
+use plotters::coord::combinators::BindKeyPoints;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
+use plotters::style::Palette as _;
 
 /// One curve: its legend label and `(x, y)` points.
 pub type Curve = (String, Vec<(f64, f64)>);
@@ -54,6 +57,57 @@ fn range(vals: impl Iterator<Item = f64>, scale: Scale) -> (f64, f64) {
     }
 }
 
+/// Colours of the curves: distinct hues, or one sequential map for an ordered family (times).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Palette {
+    /// Distinct hues (Palette99).
+    Categorical,
+    /// Viridis from dark to light in curve order, for curves ordered by a quantity (time).
+    Sequential,
+}
+
+fn colour(palette: Palette, k: usize, n: usize) -> RGBAColor {
+    match palette {
+        Palette::Categorical => Palette99::pick(k).to_rgba(),
+        Palette::Sequential => {
+            // Viridis at 0 ... 0.9 (the last tenth is too light on white).
+            let t = if n > 1 {
+                0.9 * k as f64 / (n - 1) as f64
+            } else {
+                0.0
+            };
+            let c = ViridisRGB.get_color_normalized(t as f32, 0.0, 1.0);
+            c.to_rgba()
+        }
+    }
+}
+
+/// Tick positions of a log axis over `[lo, hi]` that spans less than a decade and a half, where
+/// the axis's own decade ticks would leave it bare: 3 to 8 round values inside the range.
+fn short_log_ticks(lo: f64, hi: f64) -> Option<Vec<f64>> {
+    if !(lo > 0.0 && hi > lo) || hi / lo >= 30.0 {
+        return None;
+    }
+    let span = hi - lo;
+    let mut step = 10f64.powf((span / 5.0).log10().floor());
+    for m in [1.0, 2.0, 5.0, 10.0] {
+        if span / (m * step) <= 8.0 {
+            step *= m;
+            break;
+        }
+    }
+    let ticks: Vec<f64> = ((lo / step).ceil() as i64..=(hi / step).floor() as i64)
+        .map(|i| i as f64 * step)
+        .filter(|&v| v > 0.0)
+        .collect();
+    (ticks.len() >= 2).then_some(ticks)
+}
+
+/// Width of the plot (px) and of the legend column to its right.
+const PLOT_W: u32 = 760;
+const LEGEND_W: u32 = 220;
+const HEIGHT: u32 = 500;
+
 /// Renders the curves to an SVG document.
 pub fn line_plot_svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String> {
     lines_and_points_svg(spec, curves, &[])
@@ -62,6 +116,19 @@ pub fn line_plot_svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String> {
 /// Renders `curves` as lines and `points` as circles (the same colour for the same index, e.g.
 /// a fitted curve and the samples it was fitted to) to an SVG document.
 pub fn lines_and_points_svg(spec: &PlotSpec, curves: &[Curve], points: &[Curve]) -> Result<String> {
+    plot_svg(spec, curves, points, Palette::Categorical)
+}
+
+/// Renders `curves` (lines) and `points` (circles) with `palette`. A line is broken where a
+/// point cannot be drawn (not finite, or not positive on a log axis), so an empty histogram bin
+/// on a log axis leaves a gap rather than a line across it. The legend sits in a column to the
+/// right of the data, never over it.
+pub fn plot_svg(
+    spec: &PlotSpec,
+    curves: &[Curve],
+    points: &[Curve],
+    palette: Palette,
+) -> Result<String> {
     let keep = |&(x, y): &(f64, f64)| {
         x.is_finite()
             && y.is_finite()
@@ -82,18 +149,27 @@ pub fn lines_and_points_svg(spec: &PlotSpec, curves: &[Curve], points: &[Curve])
             .flat_map(|c| c.1.iter().filter(|p| keep(p)).map(|p| p.1)),
         spec.y_scale,
     );
+    let labels: Vec<&str> = curves
+        .iter()
+        .map(|c| c.0.as_str())
+        .filter(|l| !l.is_empty())
+        .collect();
+    let legend_w = if labels.is_empty() { 0 } else { LEGEND_W };
+    let n = curves.len().max(points.len());
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
+        let root =
+            SVGBackend::with_string(&mut svg, (PLOT_W + legend_w, HEIGHT)).into_drawing_area();
         let err = |e: &dyn std::fmt::Display| Error::Internal(format!("plot: {e}"));
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut builder = ChartBuilder::on(&root);
+        let (area, legend) = root.split_horizontally(PLOT_W);
+        let mut builder = ChartBuilder::on(&area);
         builder
             .caption(spec.title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70);
-        // The four scale combinations have different coordinate types in plotters.
+        // The scale combinations have different coordinate types in plotters.
         macro_rules! draw {
             ($x:expr, $y:expr) => {{
                 let mut chart = builder.build_cartesian_2d($x, $y).map_err(|e| err(&e))?;
@@ -105,19 +181,19 @@ pub fn lines_and_points_svg(spec: &PlotSpec, curves: &[Curve], points: &[Curve])
                     .y_label_formatter(&tick_label)
                     .draw()
                     .map_err(|e| err(&e))?;
-                for (k, (label, points)) in curves.iter().enumerate() {
-                    let color = Palette99::pick(k).to_rgba();
-                    chart
-                        .draw_series(LineSeries::new(
-                            points.iter().copied().filter(keep),
-                            color.stroke_width(2),
-                        ))
-                        .map_err(|e| err(&e))?
-                        .label(label.clone())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                for (k, (_, pts)) in curves.iter().enumerate() {
+                    let color = colour(palette, k, n);
+                    for run in pts.split(|p| !keep(p)).filter(|r| !r.is_empty()) {
+                        chart
+                            .draw_series(LineSeries::new(
+                                run.iter().copied(),
+                                color.stroke_width(2),
+                            ))
+                            .map_err(|e| err(&e))?;
+                    }
                 }
                 for (k, (_, pts)) in points.iter().enumerate() {
-                    let color = Palette99::pick(k).to_rgba();
+                    let color = colour(palette, k, n);
                     chart
                         .draw_series(
                             pts.iter()
@@ -127,24 +203,70 @@ pub fn lines_and_points_svg(spec: &PlotSpec, curves: &[Curve], points: &[Curve])
                         )
                         .map_err(|e| err(&e))?;
                 }
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(&e))?;
             }};
         }
         let lin = |r: (f64, f64)| -> RangedCoordf64 { (r.0..r.1).into() };
+        let (xt, yt) = (short_log_ticks(xr.0, xr.1), short_log_ticks(yr.0, yr.1));
         match (spec.x_scale, spec.y_scale) {
             (Scale::Linear, Scale::Linear) => draw!(lin(xr), lin(yr)),
-            (Scale::Log, Scale::Linear) => draw!((xr.0..xr.1).log_scale(), lin(yr)),
-            (Scale::Linear, Scale::Log) => draw!(lin(xr), (yr.0..yr.1).log_scale()),
-            (Scale::Log, Scale::Log) => draw!((xr.0..xr.1).log_scale(), (yr.0..yr.1).log_scale()),
+            (Scale::Log, Scale::Linear) => match xt {
+                Some(t) => draw!((xr.0..xr.1).log_scale().with_key_points(t), lin(yr)),
+                None => draw!((xr.0..xr.1).log_scale(), lin(yr)),
+            },
+            (Scale::Linear, Scale::Log) => match yt {
+                Some(t) => draw!(lin(xr), (yr.0..yr.1).log_scale().with_key_points(t)),
+                None => draw!(lin(xr), (yr.0..yr.1).log_scale()),
+            },
+            (Scale::Log, Scale::Log) => match (xt, yt) {
+                (Some(a), Some(b)) => draw!(
+                    (xr.0..xr.1).log_scale().with_key_points(a),
+                    (yr.0..yr.1).log_scale().with_key_points(b)
+                ),
+                (Some(a), None) => draw!(
+                    (xr.0..xr.1).log_scale().with_key_points(a),
+                    (yr.0..yr.1).log_scale()
+                ),
+                (None, Some(b)) => draw!(
+                    (xr.0..xr.1).log_scale(),
+                    (yr.0..yr.1).log_scale().with_key_points(b)
+                ),
+                (None, None) => draw!((xr.0..xr.1).log_scale(), (yr.0..yr.1).log_scale()),
+            },
+        }
+        for (k, (label, _)) in curves.iter().enumerate() {
+            if label.is_empty() {
+                continue;
+            }
+            let y = 50 + 22 * k as i32;
+            let color = colour(palette, k, n);
+            legend
+                .draw(&PathElement::new(
+                    vec![(8, y), (32, y)],
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?;
+            legend
+                .draw(&Text::new(
+                    label.clone(),
+                    (40, y - 7),
+                    ("sans-serif", 13).into_font(),
+                ))
+                .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
+}
+
+/// A histogram as a step curve: `(lo, hi, value)` per bin becomes the bin's two edges at its
+/// value; a bin whose value is not drawable (zero on a log axis) leaves a gap.
+pub fn step_curve(bins: impl IntoIterator<Item = (f64, f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (lo, hi, v) in bins {
+        out.push((lo, v));
+        out.push((hi, v));
+    }
+    out
 }
 
 /// A tick label without float noise: up to four significant digits, in exponent form outside
@@ -156,8 +278,13 @@ pub fn tick_label(v: &f64) -> String {
     }
     let a = v.abs();
     if (1e-3..1e4).contains(&a) {
-        let s = format!("{v:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &s
+        };
         return s.to_string();
     }
     let s = format!("{v:.3e}");
@@ -182,6 +309,13 @@ mod tests {
         assert_eq!(tick_label(&1000.0), "1000");
         assert_eq!(tick_label(&0.0), "0");
         assert_eq!(tick_label(&-3.0e5), "-3e5");
+        // Four significant digits, not four decimals.
+        assert_eq!(tick_label(&1882.2472), "1882");
+        assert_eq!(tick_label(&9.43921), "9.439");
+        assert_eq!(tick_label(&0.0979036), "0.0979");
+        assert_eq!(tick_label(&2.00383), "2.004");
+        assert_eq!(tick_label(&3600.0), "3600");
+        assert_eq!(tick_label(&1.23456e-7), "1.235e-7");
     }
 
     #[test]

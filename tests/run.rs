@@ -565,3 +565,96 @@ fn tip_speed_change_with_tables_reruns_mill_rates_pbe_not_tables() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Numbers in `text` with more than four significant digits (a float printed raw).
+fn long_numbers(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for tok in text.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-')) {
+        let mantissa = tok.split('e').next().unwrap_or("");
+        let digits: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
+        let significant = digits.trim_start_matches('0');
+        let significant = if mantissa.contains('.') {
+            significant
+        } else {
+            significant.trim_end_matches('0')
+        };
+        if significant.len() > 4 && tok.parse::<f64>().is_ok() {
+            out.push(tok.to_string());
+        }
+    }
+    out
+}
+
+/// What is wrong with one plot's SVG: an axis without numeric tick labels, or a legend entry
+/// printing more than four significant digits.
+fn plot_faults(id: &str, svg: &str) -> Vec<String> {
+    let mut x_ticks = 0;
+    let mut y_ticks = 0;
+    let mut faults = Vec::new();
+    let mut rest = svg;
+    while let Some(a) = rest.find("<text") {
+        let tag_end = a + rest[a..].find('>').unwrap();
+        let close = tag_end + rest[tag_end..].find("</text>").unwrap();
+        let (attrs, body) = (&rest[a..tag_end], rest[tag_end + 1..close].trim());
+        let numeric = body.parse::<f64>().is_ok();
+        if attrs.contains("text-anchor=\"end\"") && numeric {
+            y_ticks += 1;
+        } else if attrs.contains("text-anchor=\"middle\"") && numeric {
+            x_ticks += 1;
+        } else if attrs.contains("text-anchor=\"start\"") {
+            for n in long_numbers(body) {
+                faults.push(format!("{id}: legend '{body}' prints {n}"));
+            }
+        }
+        rest = &rest[close..];
+    }
+    if x_ticks < 2 {
+        faults.push(format!("{id}: {x_ticks} x tick labels"));
+    }
+    if y_ticks < 2 {
+        faults.push(format!("{id}: {y_ticks} y tick labels"));
+    }
+    faults
+}
+
+#[test]
+fn report_plots_have_ticks_on_every_axis_and_short_legends() {
+    // The checks catch what they look for: a bare axis, a raw float in a legend.
+    let bad = "<svg><text text-anchor=\"middle\">1</text><text text-anchor=\"middle\">2</text>\
+               <text text-anchor=\"start\">size = 0.0000007999999999999998</text></svg>";
+    let f = plot_faults("bad", bad);
+    assert!(f.iter().any(|m| m.contains("0 y tick labels")), "{f:?}");
+    assert!(f.iter().any(|m| m.contains("prints")), "{f:?}");
+    assert!(long_numbers("t = 3600 s, 1.886 um, 1e-13 J, N = 256").is_empty());
+    // The default scene's report: every plot (mill, tables, rates, stressing, PSD, x50).
+    let dir = scratch("ticks");
+    let out = dir.join("out");
+    let v = json(&comminute(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    let html = std::fs::read_to_string(v["report"].as_str().unwrap()).unwrap();
+    let mut faults = Vec::new();
+    let mut plots = 0;
+    for part in html.split("<figure class=\"plot\" id=\"").skip(1) {
+        let id = &part[..part.find('"').unwrap()];
+        let svg = &part[..part.find("</figure>").unwrap()];
+        faults.extend(plot_faults(id, svg));
+        plots += 1;
+    }
+    assert!(plots >= 10, "{plots} plots");
+    assert!(faults.is_empty(), "{faults:#?}");
+    // The summary an engineer reads comes first, before the warnings and the plots.
+    let (summary, plots_at) = (html.find("<h2>Summary</h2>"), html.find("<h2>Plots</h2>"));
+    assert!(summary.is_some() && summary < html.find("<h2>Warnings</h2>") && summary < plots_at);
+    for row in [
+        "stirrer power (W)",
+        "specific energy at the end (kJ/kg)",
+        "x50 (um)",
+    ] {
+        assert!(html.contains(row), "summary lacks {row}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,7 +12,9 @@ use super::columns::{col, read_columns};
 use super::context::Ctx;
 use super::stages::{self, PsdRecord};
 use crate::error::{Error, Result};
-use crate::plot::{line_plot_svg, Curve, PlotSpec, Scale};
+use crate::plot::{
+    line_plot_svg, plot_svg, step_curve, tick_label, Curve, Palette, PlotSpec, Scale,
+};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::fs;
@@ -109,6 +111,15 @@ fn figure(id: &str, caption: &str, spec: &PlotSpec, curves: &[Curve]) -> Result<
     })
 }
 
+/// A figure of curves ordered in time (one sequential colour map, dark to light).
+fn time_figure(id: &str, caption: &str, spec: &PlotSpec, curves: &[Curve]) -> Result<Figure> {
+    Ok(Figure {
+        id: id.to_string(),
+        caption: caption.to_string(),
+        svg: plot_svg(spec, curves, &[], Palette::Sequential)?,
+    })
+}
+
 /// Runs the report stage and publishes its files in the run directory.
 pub fn report(ctx: &Ctx, up: Upstream, earlier: &[StageLine]) -> Result<StageOutcome> {
     let scene = ctx.scene;
@@ -175,9 +186,9 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
             col(&h, &c, "rate_per_s", &se)?,
         );
         let total: f64 = rate.iter().sum();
-        let density: Vec<(f64, f64)> = (0..lo.len())
-            .map(|i| ((lo[i] * hi[i]).sqrt(), rate[i] / (hi[i] / lo[i]).ln()))
-            .collect();
+        // A step per bin; an empty bin leaves a gap on the log axis.
+        let density =
+            step_curve((0..lo.len()).map(|i| (lo[i], hi[i], rate[i] / (hi[i] / lo[i]).ln())));
         let mut acc = 0.0;
         let cumulative: Vec<(f64, f64)> = (0..lo.len())
             .map(|i| {
@@ -188,7 +199,8 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         figures.push(figure(
             "se",
             "Stress energy distribution of the bead-bead contacts (onset normal energy 1/2 m_eff \
-             v_n^2, log bins): collision frequency per ln SE.",
+             v_n^2, log bins, drawn as steps; a gap is an empty bin): collision frequency per ln \
+             SE.",
             &PlotSpec {
                 title: "Stress energy distribution",
                 x_label: "stress energy SE (J)",
@@ -266,11 +278,11 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
             b.push((d[i], cq3[i]));
             i += 1;
         }
-        q3_curves.push((format!("t = {t0} s"), a));
-        cq3_curves.push((format!("t = {t0} s"), b));
+        q3_curves.push((format!("t = {} s", tick_label(&t0)), a));
+        cq3_curves.push((format!("t = {} s", tick_label(&t0)), b));
     }
     fs::copy(&pp, work.join("psd.csv")).map_err(|e| Error::io(&pp, e))?;
-    figures.push(figure(
+    figures.push(time_figure(
         "q3",
         "Mass density q3 per ln d of the product at the output times.",
         &PlotSpec {
@@ -282,7 +294,7 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         },
         &q3_curves,
     )?);
-    figures.push(figure(
+    figures.push(time_figure(
         "Q3",
         "Cumulative mass distribution Q3 of the product at the output times.",
         &PlotSpec {
@@ -446,6 +458,10 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         &mill_summary,
         product_mass_kg,
         &tables_html,
+        records
+            .iter()
+            .map(|r| r.rate_share_outside_tables)
+            .fold(0.0, f64::max),
     );
     fs::write(work.join("report.html"), html).map_err(|e| Error::io(work, e))
 }
@@ -598,6 +614,70 @@ fn tables_section(dir: &Path) -> Result<String> {
     Ok(h)
 }
 
+/// A number in at most four significant digits (the plots' tick formatter).
+fn num(v: f64) -> String {
+    tick_label(&v)
+}
+
+/// The figures an engineer reads first: power, specific energy, stress frequency and energy,
+/// x50 at the start and the end, and how much of the rate came from outside the tables.
+fn summary_table(
+    mill: &serde_json::Value,
+    product_mass_kg: Option<f64>,
+    x50: &[X50Line],
+    share_outside: f64,
+) -> String {
+    let mut rows: Vec<(&str, String)> = Vec::new();
+    let f = |ptr: &str| mill.pointer(ptr).and_then(|v| v.as_f64());
+    if let Some(p) = f("/power_w") {
+        rows.push(("stirrer power (W)", num(p.abs())));
+    }
+    if let Some(m) = product_mass_kg {
+        rows.push(("product solids in the mill (kg)", num(m)));
+    }
+    if let Some(e) = x50.last().and_then(|r| r.specific_energy_kj_kg) {
+        rows.push(("specific energy at the end (kJ/kg)", num(e)));
+    }
+    if let Some(v) = f("/stress_frequency_per_bead_per_s") {
+        rows.push(("stress frequency (per bead and second)", num(v)));
+    }
+    if let Some(v) = f("/stress_frequency_per_m3_s") {
+        rows.push(("stress frequency (per m^3 and second)", num(v)));
+    }
+    if let Some(v) = f("/stress_energy/mean_j") {
+        rows.push(("mean bead-bead stress energy (J)", num(v)));
+    }
+    if let Some(v) = f("/stress_energy/median_j") {
+        rows.push(("median bead-bead stress energy (J)", num(v)));
+    }
+    if let (Some(a), Some(b)) = (x50.first(), x50.last()) {
+        rows.push((
+            "x50 (um)",
+            format!(
+                "{} at t = 0 -> {} at t = {} s",
+                num(a.x50_um),
+                num(b.x50_um),
+                num(b.t_s)
+            ),
+        ));
+    }
+    rows.push((
+        "breakage rate from outside the tables (%)",
+        num(100.0 * share_outside),
+    ));
+    let mut h = String::from("<h2>Summary</h2>\n<table class=\"summary\">\n");
+    for (k, v) in rows {
+        let _ = writeln!(
+            h,
+            "<tr><td style=\"text-align:left\">{}</td><td>{}</td></tr>",
+            esc(k),
+            esc(&v)
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
 #[allow(clippy::too_many_arguments)]
 fn html(
     scene: &super::scene::Scene,
@@ -608,6 +688,7 @@ fn html(
     mill: &serde_json::Value,
     product_mass_kg: Option<f64>,
     tables_html: &str,
+    share_outside: f64,
 ) -> String {
     let title = scene
         .file
@@ -632,6 +713,7 @@ fn html(
          report; each is cached by a hash of its inputs.</p>",
         esc(&scene.origin)
     );
+    h.push_str(&summary_table(mill, product_mass_kg, x50, share_outside));
     h.push_str("<h2>Warnings</h2>\n");
     if warnings.is_empty() {
         h.push_str("<p>None.</p>\n");
@@ -642,51 +724,17 @@ fn html(
         }
         h.push_str("</ul>\n");
     }
-    h.push_str("<h2>Run times per stage</h2>\n<table><tr><th>stage</th><th>computed in (s)</th><th>reused from cache in this run</th></tr>\n");
-    for s in stages {
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
-            esc(&s.name),
-            s.computed_seconds,
-            if s.cached { "yes" } else { "no" }
-        );
-    }
-    h.push_str("</table>\n");
-    if !mill.is_null() {
-        h.push_str("<h2>Mill</h2>\n<table>\n");
-        if let Some(obj) = mill.as_object() {
-            for (k, v) in obj {
-                if v.is_number() || v.is_string() || v.is_boolean() {
-                    let _ = writeln!(
-                        h,
-                        "<tr><td style=\"text-align:left\">{}</td><td>{}</td></tr>",
-                        esc(k),
-                        esc(&v.to_string())
-                    );
-                }
-            }
-        }
-        if let Some(m) = product_mass_kg {
-            let _ = writeln!(
-                h,
-                "<tr><td style=\"text-align:left\">product_mass_kg (solids in the mill)</td><td>{m:.4e}</td></tr>"
-            );
-        }
-        h.push_str("</table>\n");
-    }
-    h.push_str(tables_html);
     h.push_str("<h2>Product size over time</h2>\n<p>Specific energy E<sub>m</sub> = P t / m<sub>P</sub>: stirrer power times grinding time over the mass of product solids in the mill.</p>\n<table><tr><th>t (s)</th><th>x10 (um)</th><th>x50 (um)</th><th>x90 (um)</th><th>E<sub>m</sub> (kJ/kg)</th></tr>\n");
     for r in x50 {
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td></tr>",
-            r.t_s,
-            r.x10_um,
-            r.x50_um,
-            r.x90_um,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            num(r.t_s),
+            num(r.x10_um),
+            num(r.x50_um),
+            num(r.x90_um),
             r.specific_energy_kj_kg
-                .map(|e| format!("{e:.4e}"))
+                .map(num)
                 .unwrap_or_else(|| "-".into())
         );
     }
@@ -700,6 +748,38 @@ fn html(
             esc(&f.caption)
         );
     }
+    if let Some(obj) = mill.as_object() {
+        h.push_str("<h2>Mill: every figure of its summary</h2>\n<table>\n");
+        for (k, v) in obj {
+            let shown = match v {
+                serde_json::Value::Number(n) => n.as_f64().map(num),
+                serde_json::Value::String(t) => Some(t.clone()),
+                serde_json::Value::Bool(b) => Some(b.to_string()),
+                _ => None,
+            };
+            if let Some(v) = shown {
+                let _ = writeln!(
+                    h,
+                    "<tr><td style=\"text-align:left\">{}</td><td>{}</td></tr>",
+                    esc(k),
+                    esc(&v)
+                );
+            }
+        }
+        h.push_str("</table>\n");
+    }
+    h.push_str(tables_html);
+    h.push_str("<h2>Run times per stage</h2>\n<table><tr><th>stage</th><th>computed in (s)</th><th>reused from cache in this run</th></tr>\n");
+    for s in stages {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&s.name),
+            num(s.computed_seconds),
+            if s.cached { "yes" } else { "no" }
+        );
+    }
+    h.push_str("</table>\n");
     let _ = writeln!(
         h,
         "<h2>Scene</h2>\n<pre>{}</pre>\n<p>Data: <code>x50.csv</code>, <code>psd.csv</code>, \

@@ -459,7 +459,7 @@ fn slices(
         .iter()
         .enumerate()
         .filter(|(d, _)| *d != xa && *d != ca)
-        .map(|(d, a)| format!("{} = {} {}", a.name, a.points[idx[d]], a.unit))
+        .map(|(d, a)| axis_value(a, a.points[idx[d]]))
         .collect();
     let n = shape[ca];
     let picks: Vec<usize> = if n <= 5 {
@@ -478,10 +478,57 @@ fn slices(
                     (t.meta.axes[xa].points[i], t.get(c, &idx))
                 })
                 .collect();
-            (format!("{} = {}", axis.name, axis.points[j]), pts)
+            (axis_value(axis, axis.points[j]), pts)
         })
         .collect();
     Ok((curves, held.join(", ")))
+}
+
+/// The fitted `P_B(SE)` of the fracture table at up to five fractal dimensions (the other axes
+/// at their middle node), each drawn from its fitted curve at 120 energies over the axis.
+fn fitted_fracture_curves(f: &reduced_models::FractureProbability) -> Result<(Vec<Curve>, String)> {
+    let t = &f.table;
+    let axes = &t.meta.axes;
+    let mid = |d: usize| axes[d].points[axes[d].points.len() / 2];
+    let (bond, n) = (mid(0), mid(2));
+    let se = &axes[3].points;
+    let (lo, hi) = (se[0], se[se.len() - 1]);
+    let dfs = &axes[1].points;
+    let picks: Vec<f64> = if dfs.len() <= 5 {
+        dfs.clone()
+    } else {
+        (0..5).map(|k| dfs[k * (dfs.len() - 1) / 4]).collect()
+    };
+    let mut curves = Vec::new();
+    for df in picks {
+        let pts = (0..120)
+            .map(|i| {
+                let e = lo * (hi / lo).powf(i as f64 / 119.0);
+                f.p_b(e, n, df, bond, reduced_models::OutOfRange::Clamp)
+                    .map(|p| (e, p))
+                    .map_err(|e| Error::input(e.to_string()))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        curves.push((axis_value(&axes[1], df), pts));
+    }
+    Ok((
+        curves,
+        format!(
+            "{}, {}",
+            axis_value(&axes[0], bond),
+            axis_value(&axes[2], n)
+        ),
+    ))
+}
+
+/// `name = value unit` with the value in at most four significant digits (no unit for a
+/// dimensionless axis).
+fn axis_value(a: &reduced_models::Axis, v: f64) -> String {
+    let v = crate::plot::tick_label(&v);
+    match a.unit.as_str() {
+        "1" | "" => format!("{} = {v}", a.name),
+        u => format!("{} = {v} {u}", a.name),
+    }
 }
 
 /// Plots of the tables used (fracture, fragments, capture, and drag when present).
@@ -496,7 +543,7 @@ pub fn table_plots(tables_dir: &Path) -> Result<Vec<TablePlot>> {
         y_scale: Scale::Linear,
     };
     let f = reduced_models::FractureProbability::read(tables_dir).map_err(e)?;
-    let (curves, held) = slices(&f.table, "p_b", "stress_energy", "df")?;
+    let (curves, held) = fitted_fracture_curves(&f)?;
     out.push((
         "table-fracture".into(),
         format!("Fracture table: fitted P_B against stress energy ({held})."),
@@ -534,7 +581,11 @@ pub fn table_plots(tables_dir: &Path) -> Result<Vec<TablePlot>> {
         let (curves, held) = slices(&d.table, "rh_over_rg", "df", "n_primaries")?;
         out.push((
             "table-drag".into(),
-            format!("Drag table: Rh/Rg against Df ({held})."),
+            if held.is_empty() {
+                "Drag table: Rh/Rg against Df.".to_string()
+            } else {
+                format!("Drag table: Rh/Rg against Df ({held}).")
+            },
             spec(
                 "Drag correction",
                 "fractal dimension Df",
