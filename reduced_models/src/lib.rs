@@ -25,7 +25,7 @@ pub use functions::{
     StressEnergyDistribution,
 };
 pub use interp::OutOfRange;
-pub use table::{Column, Expect, FitRecord, Provenance, Table, TableMeta};
+pub use table::{csv_header, Column, Expect, FitRecord, Provenance, Table, TableMeta};
 
 use serde::{Deserialize, Serialize};
 

@@ -322,15 +322,21 @@ impl Table {
         &self.values[c]
     }
 
-    /// The CSV text: header of axis then column names, one row per node.
+    /// The CSV text: header of axis then column names, each with its unit (`velocity_m_s`,
+    /// `work_j`; a dimensionless one bare, see [`csv_header`]), one row per node.
     pub fn to_csv(&self) -> String {
         let mut s = String::new();
-        let names: Vec<&str> = self
+        let names: Vec<String> = self
             .meta
             .axes
             .iter()
-            .map(|a| a.name.as_str())
-            .chain(self.meta.columns.iter().map(|c| c.name.as_str()))
+            .map(|a| csv_header(&a.name, &a.unit))
+            .chain(
+                self.meta
+                    .columns
+                    .iter()
+                    .map(|c| csv_header(&c.name, &c.unit)),
+            )
             .collect();
         s.push_str(&names.join(","));
         s.push('\n');
@@ -432,17 +438,24 @@ impl Table {
     pub fn read_csv(meta: TableMeta, csv_path: &Path) -> Result<Self, TableError> {
         let cfile = csv_path.display().to_string();
         let (mut rdr, header) = open_csv(csv_path)?;
-        let find = |name: &str| header.iter().position(|h| h == name);
+        // The header names a quantity with its unit (as written) or bare (tables written before
+        // the units were in the header).
+        let find = |name: &str, unit: &str| {
+            let with_unit = csv_header(name, unit);
+            header.iter().position(|h| *h == with_unit || h == name)
+        };
         let mut axis_col = Vec::new();
         for a in &meta.axes {
-            axis_col.push(find(&a.name).ok_or_else(|| TableError::MissingAxis {
-                file: cfile.clone(),
-                axis: a.name.clone(),
-            })?);
+            axis_col.push(
+                find(&a.name, &a.unit).ok_or_else(|| TableError::MissingAxis {
+                    file: cfile.clone(),
+                    axis: a.name.clone(),
+                })?,
+            );
         }
         let mut val_col = Vec::new();
         for c in &meta.columns {
-            val_col.push(find(&c.name).ok_or_else(|| TableError::Format {
+            val_col.push(find(&c.name, &c.unit).ok_or_else(|| TableError::Format {
                 file: cfile.clone(),
                 field: c.name.clone(),
                 message: "column declared in the sidecar is missing from the CSV".into(),
@@ -584,6 +597,25 @@ fn check_meta(meta: &TableMeta, json_path: &Path, expect: &Expect) -> Result<(),
     Ok(())
 }
 
+/// The CSV column name of quantity `name` in `unit`: the name with the unit's suffix
+/// (`m/s` -> `velocity_m_s`, `Pa s` -> `viscosity_pa_s`, `1/s` -> `rate_per_s`), the bare name for
+/// a dimensionless quantity (unit `1`) or one whose name already ends in the suffix.
+pub fn csv_header(name: &str, unit: &str) -> String {
+    let suffix = match unit.trim() {
+        "" | "1" => return name.to_string(),
+        "1/s" => "per_s".to_string(),
+        u => u
+            .to_lowercase()
+            .replace("^", "")
+            .replace(['/', ' ', '*', '.'], "_"),
+    };
+    if name.ends_with(&format!("_{suffix}")) {
+        name.to_string()
+    } else {
+        format!("{name}_{suffix}")
+    }
+}
+
 /// Opens a CSV file with a header row: the reader and the trimmed column names (errors name
 /// the file).
 pub(crate) fn open_csv(
@@ -608,4 +640,19 @@ pub(crate) fn open_csv(
         .map(|h| h.trim().to_string())
         .collect();
     Ok((rdr, header))
+}
+
+#[cfg(test)]
+mod header_tests {
+    use super::csv_header;
+
+    #[test]
+    fn csv_headers_carry_the_unit() {
+        assert_eq!(csv_header("velocity", "m/s"), "velocity_m_s");
+        assert_eq!(csv_header("viscosity", "Pa s"), "viscosity_pa_s");
+        assert_eq!(csv_header("stress_energy", "J"), "stress_energy_j");
+        assert_eq!(csv_header("rate", "1/s"), "rate_per_s");
+        assert_eq!(csv_header("p_b", "1"), "p_b");
+        assert_eq!(csv_header("mass_kg", "kg"), "mass_kg");
+    }
 }

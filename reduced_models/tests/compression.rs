@@ -158,12 +158,12 @@ fn bad_values_are_refused_with_file_field_and_value() {
         e.contains("p_b") && e.contains("0.75") && e.contains("decrease"),
         "{e}"
     );
-    let e = corrupt("compression", "work", 1, "-1e-15");
+    let e = corrupt("compression", "work_j", 1, "-1e-15");
     assert!(
         e.contains("work") && e.contains("-0.000000000000001"),
         "{e}"
     );
-    let e = corrupt("compression", "height", 0, "0");
+    let e = corrupt("compression", "height_m", 0, "0");
     assert!(e.contains("height") && e.contains("0 m"), "{e}");
     let e = corrupt("compression_fragments", "cum_mass", 1, "0.1");
     assert!(

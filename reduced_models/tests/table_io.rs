@@ -82,9 +82,9 @@ fn round_trip_is_bit_identical() {
             assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
         }
     }
-    // The CSV is long format: a header and one row per node.
+    // The CSV is long format: a header (units in the names) and one row per node.
     let csv = std::fs::read_to_string(dir.path().join("sample.csv")).unwrap();
-    assert_eq!(csv.lines().next().unwrap(), "stress_energy,df,f,g");
+    assert_eq!(csv.lines().next().unwrap(), "stress_energy_j,df,f,g_j");
     assert_eq!(csv.lines().count(), 1 + 9 * 5);
 }
 
@@ -331,4 +331,23 @@ fn stress_energy_reader() {
         .unwrap_err()
         .to_string();
     assert!(msg.contains("rate_per_s (line 2)"), "{msg}");
+}
+
+#[test]
+fn tables_with_bare_header_names_still_read() {
+    // Tables written before the units were in the CSV header name their columns bare.
+    let t = sample_table();
+    let dir = tempfile::tempdir().unwrap();
+    t.write(dir.path()).unwrap();
+    let p = dir.path().join("sample.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let bare = text.replacen("stress_energy_j,df,f,g_j", "stress_energy,df,f,g", 1);
+    assert_ne!(bare, text);
+    std::fs::write(&p, bare).unwrap();
+    let back = Table::read_files(&p, &dir.path().join("sample.json")).unwrap();
+    for c in 0..2 {
+        for (a, b) in t.values(c).iter().zip(back.values(c)) {
+            assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+        }
+    }
 }
