@@ -226,3 +226,35 @@ fn bad_input_exits_2_and_writes_nothing() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_rate_that_breaks_nothing_is_named_in_a_warning() {
+    // k = 1e-3 per m^3 on a lognormal start of 5 um: S <= 5e-16 1/s, nothing breaks in 600 s.
+    let o = Command::new(env!("CARGO_BIN_EXE_comminute"))
+        .args([
+            "pbe",
+            "--rate",
+            "power:k=1e-3,a=1",
+            "--initial",
+            "lognormal:x50=5,sigma=0.5",
+            "--times",
+            "60,600",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let w = v["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "{w:?}");
+    let w = w[0].as_str().unwrap();
+    assert!(w.contains("power:k=0.001,a=1") && w.contains("m^3"), "{w}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: --rate"));
+    // The analytic case (S = x, exp start) breaks: no warning.
+    let o = Command::new(env!("CARGO_BIN_EXE_comminute"))
+        .args(["pbe", "--times", "1", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["warnings"].as_array().unwrap().is_empty());
+}

@@ -103,6 +103,8 @@ struct Summary {
     stats: Stats,
     times: Vec<TimeRecord>,
     analytic_reference: Option<&'static str>,
+    /// What looks like a mistake in the input (a rate that breaks nothing).
+    warnings: Vec<String>,
     out_dir: Option<String>,
     wall_seconds: f64,
 }
@@ -152,6 +154,12 @@ pub fn run(args: PbeArgs, out: Output) -> Result<()> {
         columns: args.order,
         ..Settings::default()
     };
+    let warnings = negligible_rate_warning(&grid, &rate, &n0, &args.times, physical)
+        .into_iter()
+        .collect::<Vec<_>>();
+    for w in &warnings {
+        out.say(format!("warning: {w}"));
+    }
     let run = simulate(&grid, &rate, &breakage, scheme, &n0, &args.times, settings)?;
     for (t, n) in args.times.iter().zip(&run.states) {
         if let Some(i) = n.iter().position(|v| !v.is_finite()) {
@@ -245,6 +253,7 @@ pub fn run(args: PbeArgs, out: Output) -> Result<()> {
         times: records,
         analytic_reference: (binary && analytic::m0(&initial, rate.k, rate.a, 0.0).is_some())
             .then_some("Ziff & McGrady 1985 (b = 2/y; S = k x or k x^2; exp or delta start)"),
+        warnings,
         out_dir: None,
         wall_seconds: 0.0,
     };
@@ -280,6 +289,47 @@ pub fn run(args: PbeArgs, out: Output) -> Result<()> {
     }
     summary.wall_seconds = t0.elapsed().as_secs_f64();
     out.summary(&summary)
+}
+
+/// A warning when the rate breaks less than a millionth of any class that holds mass by the
+/// last output time (`S(x) t_end < 1e-6`): usually `k` given for the wrong coordinate (a
+/// lognormal or CSV start puts x in m^3, where `k x^a` with `a > 0` is tiny).
+fn negligible_rate_warning(
+    grid: &Grid,
+    rate: &kernels::PowerLawRate,
+    n0: &[f64],
+    times: &[f64],
+    physical: bool,
+) -> Option<String> {
+    let t_end = times.iter().cloned().fold(0.0, f64::max);
+    let (mut s_max, mut x_at) = (0.0f64, 0.0);
+    for (i, &n) in n0.iter().enumerate() {
+        let s = kernels::SelectionRate::rate(rate, grid.x(i));
+        if n > 0.0 && s > s_max {
+            (s_max, x_at) = (s, grid.x(i));
+        }
+    }
+    if t_end <= 0.0 || s_max * t_end >= 1e-6 {
+        return None;
+    }
+    let coordinate = if physical {
+        format!(
+            "x is the particle volume in m^3 (the largest rate at x = {:.3e} m^3, d = {:.3} um)",
+            x_at,
+            psd::diameter_um_of_volume(x_at)
+        )
+    } else {
+        format!("x is the dimensionless mass (the largest rate at x = {x_at:.3e})")
+    };
+    Some(format!(
+        "--rate {}: S = k x^a is at most {s_max:.3e} 1/s where the start holds mass, so by t = \
+         {t_end} s less than 1e-6 of any class breaks; {coordinate}",
+        rate_label(rate)
+    ))
+}
+
+fn rate_label(r: &kernels::PowerLawRate) -> String {
+    format!("power:k={},a={}", r.k, r.a)
 }
 
 /// `(size, q3 per ln x)` at the pivots; size is d in micrometres for physical starts.
