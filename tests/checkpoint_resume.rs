@@ -108,13 +108,35 @@ fn liggghts_c3_stopped_and_resumed_is_bitwise_the_straight_run() {
         steps.iter().filter(|&&s| s > 72000).count() >= 2,
         "{breaks}"
     );
-    for f in ["breaks.csv", "timeseries.csv", "fragments.csv"] {
+    for f in [
+        "breaks.csv",
+        "timeseries.csv",
+        "fragments.csv",
+        "fragments.vtp",
+    ] {
         assert!(
             bytes(&a.join(f)) == bytes(&b.join(f)),
             "{f} differs between the straight and the resumed run"
         );
     }
     assert_eq!(summary_numbers(&a), summary_numbers(&b));
+    // The ParaView end state labels each atom with its fragment of fragments.csv.
+    let labels =
+        comminute::io::vtp::read_array(&bytes(&a.join("fragments.vtp")), "fragment").unwrap();
+    let csv = String::from_utf8(bytes(&a.join("fragments.csv"))).unwrap();
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let (k, size): (f64, usize) = (cells[0].parse().unwrap(), cells[1].parse().unwrap());
+        assert_eq!(
+            labels.iter().filter(|&&l| l == k).count(),
+            size,
+            "fragment {k}"
+        );
+        for id in cells[2].split(' ') {
+            let id: usize = id.parse().unwrap();
+            assert_eq!(labels[id - 1], k, "atom {id}");
+        }
+    }
 }
 
 fn copy_script(dir: &Path, case: &str, name: &str, extra: &str) -> PathBuf {

@@ -622,10 +622,44 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     let mut frags: Vec<Vec<usize>> = groups.into_values().collect();
     frags.sort_by(|x, y| y.len().cmp(&x.len()).then(x[0].cmp(&y[0])));
     let mut fr = String::from("fragment,size,ids\n");
+    let mut fragment_of = vec![0i64; n];
     for (k, f) in frags.iter().enumerate() {
         let ids: Vec<String> = f.iter().map(|i| i.to_string()).collect();
         let _ = writeln!(fr, "{k},{},{}", f.len(), ids.join(" "));
+        for &id in f {
+            fragment_of[id - 1] = k as i64;
+        }
     }
+    // The end state for ParaView: atoms labelled by fragment (0 = the largest, as in
+    // fragments.csv), with their ids (1-based, as LIGGGHTS numbers them).
+    let atom_ids: Vec<i64> = (1..=n as i64).collect();
+    let vtp = {
+        use crate::io::vtp::{polydata, Array, Cells, Values};
+        let p = &sim.particles;
+        polydata(
+            &p.pos[..n],
+            Cells::Vertices,
+            &[
+                Array {
+                    name: "fragment",
+                    values: Values::Label(&fragment_of),
+                },
+                Array {
+                    name: "id",
+                    values: Values::Label(&atom_ids),
+                },
+                Array {
+                    name: "radius_m",
+                    values: Values::Scalar(&p.radius[..n]),
+                },
+                Array {
+                    name: "velocity_m_s",
+                    values: Values::Vector(&p.vel[..n]),
+                },
+            ],
+            &[],
+        )
+    };
     let sigma = sim
         .breaks
         .iter()
@@ -659,6 +693,7 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     dir.write("timeseries.csv", ts.as_bytes())?;
     dir.write("breaks.csv", br.as_bytes())?;
     dir.write("fragments.csv", fr.as_bytes())?;
+    dir.write("fragments.vtp", &vtp)?;
     dir.write("summary.json", json.as_bytes())?;
     // The checkpoint of a cut script stays in the output folder for --resume; a finished
     // script's is removed by the commit (it is not among the new outputs).
