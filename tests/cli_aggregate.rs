@@ -57,7 +57,7 @@ fn writes_aggregates_contacts_and_summary() {
     for k in 0..4 {
         let csv = std::fs::read_to_string(dir.join(format!("aggregate_{k:04}.csv"))).unwrap();
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("x,y,z,r"));
+        assert_eq!(lines.next(), Some("x_m,y_m,z_m,r_m"));
         let n = if k < 2 { 60 } else { 120 };
         assert_eq!(lines.clone().count(), n);
         let r: f64 = lines

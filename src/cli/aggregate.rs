@@ -331,7 +331,7 @@ fn one(
     let name = format!("aggregate_{k:04}.csv");
     let cname = format!("contacts_{k:04}.csv");
     let mut s = String::with_capacity(80 * agg.len());
-    s.push_str("x,y,z,r\n");
+    s.push_str("x_m,y_m,z_m,r_m\n");
     for (q, r) in agg.pos_m.iter().zip(&agg.r_m) {
         let _ = writeln!(s, "{:e},{:e},{:e},{:e}", q.x, q.y, q.z, r);
     }

@@ -1,4 +1,5 @@
-//! Reading sphere packings (`x,y,z,r` in metres, as `comminute aggregate` writes them) and
+//! Reading sphere packings (`x_m,y_m,z_m,r_m`, as `comminute aggregate` writes them, or bare
+//! `x,y,z,r`, both in metres) and
 //! contact lists (`i,j`, zero-based), with errors that name the file, line, field and value.
 
 use crate::error::{Error, Result};
@@ -15,16 +16,31 @@ pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
         .headers()
         .map_err(|e| Error::input(format!("{}: {e}", path.display())))?
         .clone();
-    let col = |name: &str| {
-        headers.iter().position(|h| h == name).ok_or_else(|| {
-            Error::input(format!(
-                "{}: no column '{name}' in the header (need x,y,z,r)",
-                path.display()
-            ))
-        })
-    };
-    let idx = [col("x")?, col("y")?, col("z")?, col("r")?];
-    let names = ["x", "y", "z", "r"];
+    // Each column by its name with the unit (x_m) or bare (x); `names` as the file has them.
+    let mut names = ["x", "y", "z", "r"].map(String::from);
+    let mut idx = [0usize; 4];
+    for (c, name) in ["x", "y", "z", "r"].iter().enumerate() {
+        let with_unit = format!("{name}_m");
+        let (i, found) = headers
+            .iter()
+            .position(|h| h == with_unit)
+            .map(|i| (i, with_unit.clone()))
+            .or_else(|| {
+                headers
+                    .iter()
+                    .position(|h| h == *name)
+                    .map(|i| (i, name.to_string()))
+            })
+            .ok_or_else(|| {
+                Error::input(format!(
+                    "{}: no column '{with_unit}' (or '{name}') in the header (need \
+                     x_m,y_m,z_m,r_m)",
+                    path.display()
+                ))
+            })?;
+        idx[c] = i;
+        names[c] = found;
+    }
     let mut pos = Vec::new();
     let mut rad = Vec::new();
     for (k, rec) in rdr.records().enumerate() {
@@ -51,8 +67,9 @@ pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
         }
         if v[3] <= 0.0 {
             return Err(Error::input(format!(
-                "{}: line {line}, field 'r': radius {} must be positive",
+                "{}: line {line}, field '{}': radius {} must be positive",
                 path.display(),
+                names[3],
                 v[3]
             )));
         }
