@@ -90,7 +90,7 @@ pub enum BenchKind {
         #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = vec![4.0, 6.0, 5.0])]
         speeds: Vec<f64>,
         /// Folder for the full runs' outputs.
-        #[arg(long, default_value = "bench_mill_out")]
+        #[arg(long, default_value = "out/bench_mill")]
         out: std::path::PathBuf,
         /// Steps timed for the throughput rows.
         #[arg(long, default_value_t = 2000)]
