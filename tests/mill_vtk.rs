@@ -5,33 +5,7 @@ use comminute::io::vtp::read_array;
 use comminute::mill::{self, MillOptions, MillScene};
 use std::path::Path;
 
-const SCENE: &str = r#"
-gravity_m_s2 = [0.0, 0.0, -200.0]
-[time]
-dt_s = 2e-6
-spinup_s = 1e-3
-measure_s = 1e-3
-[stirrer]
-tip_speed_m_s = 4.0
-[geometry.analytic]
-chamber_diameter_m = 0.02
-chamber_length_m = 0.008
-shaft_diameter_m = 0.005
-disc_diameter_m = 0.014
-disc_thickness_m = 0.002
-disc_z_m = [0.004]
-n_theta = 32
-[beads]
-filling_ratio = 0.5
-diameter_m = 0.001
-density_kg_m3 = 6000.0
-seed = 3
-[material]
-youngs_pa = 1e8
-poisson = 0.3
-restitution = 0.5
-friction = 0.3
-"#;
+mod common;
 
 fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -39,17 +13,17 @@ fn read(p: &Path) -> Vec<u8> {
 
 #[test]
 fn frames_carry_the_beads_and_the_turning_stirrer() {
-    let scene = MillScene::from_toml_str(SCENE, Path::new(".")).unwrap();
+    let scene = MillScene::from_toml_str(&common::small_mill(), Path::new(".")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("mill");
     let opts = MillOptions {
-        vtk_every_steps: Some(250),
+        vtk_every_steps: Some(625),
         ..MillOptions::default()
     };
     let s = mill::run(&scene, &out, &opts).unwrap();
     let vtk = out.join("vtk");
     let pvd = std::fs::read_to_string(vtk.join("mill.pvd")).unwrap();
-    // 1000 steps, a frame every 250: four times, three parts each (beads, stirrer, chamber).
+    // 2500 steps, a frame every 625: four times, three parts each (beads, stirrer, chamber).
     let sets: Vec<(f64, String)> = pvd
         .lines()
         .filter(|l| l.starts_with("<DataSet"))
@@ -63,12 +37,12 @@ fn frames_carry_the_beads_and_the_turning_stirrer() {
         .collect();
     assert_eq!(sets.len(), 12, "{pvd}");
     for (k, (t, file)) in sets.iter().enumerate() {
-        let step = 250 * (k / 3 + 1);
+        let step = 625 * (k / 3 + 1);
         // Physical time, the step times dt (to the last bit of the printed value).
         assert!((t - step as f64 * 2e-6).abs() < 1e-15, "{t} at {file}");
         assert!(vtk.join(file).is_file(), "{file}");
     }
-    let frame = read(&vtk.join("beads_00001000.vtp"));
+    let frame = read(&vtk.join("beads_00002500.vtp"));
     let n = s.n_beads;
     let mut ids = read_array(&frame, "id").unwrap();
     ids.sort_by(f64::total_cmp);
@@ -92,10 +66,10 @@ fn frames_carry_the_beads_and_the_turning_stirrer() {
     // and stirred, so some are positive, none negative.
     let se = read_array(&frame, "stress_energy_since_last_frame_j").unwrap();
     assert!(se.iter().all(|&e| e >= 0.0) && se.iter().any(|&e| e > 0.0));
-    // The stirrer turns at omega = tip / r_disc: frame 4 is frame 1 turned by omega * 3 * 250 dt.
-    let p1 = read_array(&read(&vtk.join("stirrer_00000250.vtp")), "Points").unwrap();
-    let p4 = read_array(&read(&vtk.join("stirrer_00001000.vtp")), "Points").unwrap();
-    let turn: f64 = 4.0 / 0.007 * 750.0 * 2e-6;
+    // The stirrer turns at omega = tip / r_disc: frame 4 is frame 1 turned by omega * 3 * 625 dt.
+    let p1 = read_array(&read(&vtk.join("stirrer_00000625.vtp")), "Points").unwrap();
+    let p4 = read_array(&read(&vtk.join("stirrer_00002500.vtp")), "Points").unwrap();
+    let turn: f64 = 4.0 / 0.007 * 1875.0 * 2e-6;
     let (c, sn) = (turn.cos(), turn.sin());
     let worst = p1
         .chunks_exact(3)
@@ -108,7 +82,7 @@ fn frames_carry_the_beads_and_the_turning_stirrer() {
                 .max((a[2] - b[2]).abs())
         })
         .fold(0.0, f64::max);
-    // Round-off of the accumulated angle (750 increments) on millimetre coordinates.
+    // Round-off of the accumulated angle (1875 increments) on millimetre coordinates.
     assert!(worst < 1e-12, "stirrer vertices off by {worst} m");
     assert!(p1 != p4);
 }

@@ -112,6 +112,18 @@ struct Tables {
     drag: Option<DragCorrection>,
 }
 
+impl Tables {
+    /// The drag table, or the error that there is none.
+    fn drag(&self) -> PyResult<&DragCorrection> {
+        self.drag.as_ref().ok_or_else(|| {
+            ComminuteError::new_err((
+                format!("{}: no drag table (drag.json)", self.dir.display()),
+                2u8,
+            ))
+        })
+    }
+}
+
 #[pymethods]
 impl Tables {
     /// Reads the tables in `dir` (the drag table is optional).
@@ -149,15 +161,7 @@ impl Tables {
         let table = match name {
             "fracture" => &self.fracture.table,
             "capture" => &self.capture.table,
-            "drag" => match &self.drag {
-                Some(d) => &d.table,
-                None => {
-                    return Err(ComminuteError::new_err((
-                        format!("{}: no drag table (drag.json)", self.dir.display()),
-                        2u8,
-                    )))
-                }
-            },
+            "drag" => &self.drag()?.table,
             other => {
                 return Err(ComminuteError::new_err((
                     format!("table {other:?}: expected \"fracture\", \"capture\" or \"drag\""),
@@ -236,12 +240,7 @@ impl Tables {
     /// Hydrodynamic over gyration radius `Rh/Rg` at fractal dimension `df` and `n_primaries`.
     fn rh_over_rg(&self, df: Vec<f64>, n_primaries: Vec<f64>, outside: &str) -> PyResult<Vec<f64>> {
         let pol = policy(outside)?;
-        let Some(drag) = &self.drag else {
-            return Err(ComminuteError::new_err((
-                format!("{}: no drag table (drag.json)", self.dir.display()),
-                2u8,
-            )));
-        };
+        let drag = self.drag()?;
         columns("rh_over_rg", [&df, &n_primaries], |[d, n]| {
             drag.rh_over_rg(d, n, pol)
         })

@@ -407,25 +407,14 @@ pub(crate) fn orientation(seed: u64, k: usize) -> UnitQuaternion<f64> {
 
 /// The ParaView file of a run's end state (primaries coloured by fragment).
 fn end_state_vtp(e: &crate::fracture::EndState) -> Vec<u8> {
-    use crate::io::vtp::{polydata, Array, Cells, Values};
-    polydata(
+    use crate::io::vtp::{particles, Values};
+    particles(
         &e.pos_m,
-        Cells::Vertices,
         &[
-            Array {
-                name: "fragment",
-                values: Values::Label(&e.fragment),
-            },
-            Array {
-                name: "radius_m",
-                values: Values::Scalar(&e.radius_m),
-            },
-            Array {
-                name: "velocity_m_s",
-                values: Values::Vector(&e.vel_m_s),
-            },
+            ("fragment", Values::Label(&e.fragment)),
+            ("radius_m", Values::Scalar(&e.radius_m)),
+            ("velocity_m_s", Values::Vector(&e.vel_m_s)),
         ],
-        &[],
     )
 }
 

@@ -634,30 +634,16 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
     // fragments.csv), with their ids (1-based, as LIGGGHTS numbers them).
     let atom_ids: Vec<i64> = (1..=n as i64).collect();
     let vtp = {
-        use crate::io::vtp::{polydata, Array, Cells, Values};
+        use crate::io::vtp::{particles, Values};
         let p = &sim.particles;
-        polydata(
+        particles(
             &p.pos[..n],
-            Cells::Vertices,
             &[
-                Array {
-                    name: "fragment",
-                    values: Values::Label(&fragment_of),
-                },
-                Array {
-                    name: "id",
-                    values: Values::Label(&atom_ids),
-                },
-                Array {
-                    name: "radius_m",
-                    values: Values::Scalar(&p.radius[..n]),
-                },
-                Array {
-                    name: "velocity_m_s",
-                    values: Values::Vector(&p.vel[..n]),
-                },
+                ("fragment", Values::Label(&fragment_of)),
+                ("id", Values::Label(&atom_ids)),
+                ("radius_m", Values::Scalar(&p.radius[..n])),
+                ("velocity_m_s", Values::Vector(&p.vel[..n])),
             ],
-            &[],
         )
     };
     let sigma = sim

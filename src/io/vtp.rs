@@ -159,6 +159,15 @@ pub fn polydata(
     out
 }
 
+/// A `.vtp` of particles at `pos` (m), one vertex each, with the named point arrays.
+pub fn particles(pos: &[Vector3<f64>], arrays: &[(&str, Values)]) -> Vec<u8> {
+    let arrays: Vec<Array> = arrays
+        .iter()
+        .map(|&(name, values)| Array { name, values })
+        .collect();
+    polydata(pos, Cells::Vertices, &arrays, &[])
+}
+
 /// One dataset of a `.pvd` collection: the file (relative to the `.pvd`), its time (s) and its
 /// part (one part per body: beads, stirrer, chamber).
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@
 use super::sim::{ContactKind, MillSim};
 use crate::dem::contact_log::NO_BEAD;
 use crate::error::{Error, Result};
-use crate::io::vtp::{self, Array, Cells, PvdEntry, Values};
+use crate::io::vtp::{self, Cells, PvdEntry, Values};
 use crate::io::AtomicDir;
 use nalgebra::{Rotation3, Vector3};
 
@@ -73,36 +73,19 @@ impl VtkFrames {
             self.stress_slot_j[slot] = self.stress_j[id as usize];
             self.labels[slot] = i64::from(id);
         }
-        let beads = vtp::polydata(
+        let beads = vtp::particles(
             &p.pos,
-            Cells::Vertices,
             &[
-                Array {
-                    name: "id",
-                    values: Values::Label(&self.labels),
-                },
-                Array {
-                    name: "radius_m",
-                    values: Values::Scalar(&p.radius),
-                },
-                Array {
-                    name: "velocity_m_s",
-                    values: Values::Vector(&p.vel),
-                },
-                Array {
-                    name: "angular_velocity_rad_s",
-                    values: Values::Vector(&p.omega),
-                },
-                Array {
-                    name: "force_n",
-                    values: Values::Vector(&p.force),
-                },
-                Array {
-                    name: "stress_energy_since_last_frame_j",
-                    values: Values::Scalar(&self.stress_slot_j),
-                },
+                ("id", Values::Label(&self.labels)),
+                ("radius_m", Values::Scalar(&p.radius)),
+                ("velocity_m_s", Values::Vector(&p.vel)),
+                ("angular_velocity_rad_s", Values::Vector(&p.omega)),
+                ("force_n", Values::Vector(&p.force)),
+                (
+                    "stress_energy_since_last_frame_j",
+                    Values::Scalar(&self.stress_slot_j),
+                ),
             ],
-            &[],
         );
         dir.write(&format!("{VTK_DIR}/beads_{step:08}.vtp"), &beads)?;
         self.stress_j.iter_mut().for_each(|e| *e = 0.0);
