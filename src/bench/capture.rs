@@ -38,7 +38,7 @@ pub struct CaptureBenchArgs {
     #[arg(long, default_value_t = 2000)]
     pub table_samples: usize,
     /// P_S vs Stokes number plot of the collapse study (SVG).
-    #[arg(long, default_value = "capture_collapse.svg")]
+    #[arg(long, default_value = "out/bench/capture_collapse.svg")]
     pub plot: PathBuf,
 }
 
@@ -281,6 +281,9 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
                     "P_S vs particle Stokes number: one-parameter sweeps from the default case",
                     &refs,
                 )?;
+                if let Some(dir) = args.plot.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                }
                 crate::io::write_atomic(&args.plot, svg.as_bytes())?;
                 let _ = writeln!(t, "  plot: {}", args.plot.display());
                 doc.insert(
