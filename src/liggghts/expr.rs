@@ -1,4 +1,5 @@
-//! Arithmetic of LIGGGHTS `variable NAME equal EXPR`: numbers, `+ - * / ^`, parentheses,
+//! Arithmetic of LIGGGHTS `variable NAME equal EXPR`: numbers, `+ - * / % ^`, comparisons and
+//! logic (`< <= > >= == != && || |^ !`), parentheses,
 //! functions, `v_NAME` references and the thermo keywords and atom values an [`Env`] supplies.
 
 /// What an expression may ask of the running script.
@@ -76,7 +77,74 @@ impl Parser<'_> {
         self.s.get(self.k).copied()
     }
 
+    /// Two-byte operator `op` next (after blanks): consumes it.
+    fn eat(&mut self, op: &[u8]) -> bool {
+        self.ws();
+        if self.s[self.k..].starts_with(op) {
+            self.k += op.len();
+            true
+        } else {
+            false
+        }
+    }
+
+    /// `||` and `|^` (lowest precedence), then `&&`, `==` `!=`, `<` `<=` `>` `>=`, `+` `-`,
+    /// `*` `/` `%`, `^`, unary `-` `!`: LAMMPS's order, each left to right. Truth is 1, false 0.
     fn expr(&mut self) -> Result<f64, String> {
+        let mut v = self.and()?;
+        loop {
+            if self.eat(b"||") {
+                let r = self.and()?;
+                v = f64::from(v != 0.0 || r != 0.0);
+            } else if self.eat(b"|^") {
+                let r = self.and()?;
+                v = f64::from((v != 0.0) != (r != 0.0));
+            } else {
+                return Ok(v);
+            }
+        }
+    }
+
+    fn and(&mut self) -> Result<f64, String> {
+        let mut v = self.equality()?;
+        while self.eat(b"&&") {
+            let r = self.equality()?;
+            v = f64::from(v != 0.0 && r != 0.0);
+        }
+        Ok(v)
+    }
+
+    fn equality(&mut self) -> Result<f64, String> {
+        let mut v = self.relation()?;
+        loop {
+            if self.eat(b"==") {
+                v = f64::from(v == self.relation()?);
+            } else if self.eat(b"!=") {
+                v = f64::from(v != self.relation()?);
+            } else {
+                return Ok(v);
+            }
+        }
+    }
+
+    fn relation(&mut self) -> Result<f64, String> {
+        let mut v = self.sum()?;
+        loop {
+            if self.eat(b"<=") {
+                v = f64::from(v <= self.sum()?);
+            } else if self.eat(b">=") {
+                v = f64::from(v >= self.sum()?);
+            } else if self.eat(b"<") {
+                v = f64::from(v < self.sum()?);
+            } else if self.eat(b">") {
+                v = f64::from(v > self.sum()?);
+            } else {
+                return Ok(v);
+            }
+        }
+    }
+
+    fn sum(&mut self) -> Result<f64, String> {
         let mut v = self.term()?;
         while let Some(c @ (b'+' | b'-')) = self.peek() {
             self.k += 1;
@@ -87,14 +155,28 @@ impl Parser<'_> {
     }
 
     fn term(&mut self) -> Result<f64, String> {
-        let mut v = self.unary()?;
-        while let Some(c @ (b'*' | b'/')) = self.peek() {
+        let mut v = self.power()?;
+        while let Some(c @ (b'*' | b'/' | b'%')) = self.peek() {
             self.k += 1;
-            let r = self.unary()?;
-            if c == b'/' && r == 0.0 {
+            let r = self.power()?;
+            if c != b'*' && r == 0.0 {
                 return Err(format!("division by zero in '{}'", self.text));
             }
-            v = if c == b'*' { v * r } else { v / r };
+            v = match c {
+                b'*' => v * r,
+                b'/' => v / r,
+                _ => v % r,
+            };
+        }
+        Ok(v)
+    }
+
+    fn power(&mut self) -> Result<f64, String> {
+        let mut v = self.unary()?;
+        while self.peek() == Some(b'^') {
+            self.k += 1;
+            let e = self.unary()?;
+            v = v.powf(e);
         }
         Ok(v)
     }
@@ -109,18 +191,12 @@ impl Parser<'_> {
                 self.k += 1;
                 self.unary()
             }
-            _ => self.power(),
+            Some(b'!') if self.s.get(self.k + 1) != Some(&b'=') => {
+                self.k += 1;
+                Ok(f64::from(self.unary()? == 0.0))
+            }
+            _ => self.primary(),
         }
-    }
-
-    fn power(&mut self) -> Result<f64, String> {
-        let base = self.primary()?;
-        if self.peek() == Some(b'^') {
-            self.k += 1;
-            let e = self.unary()?;
-            return Ok(base.powf(e));
-        }
-        Ok(base)
     }
 
     fn ident(&mut self) -> &str {
@@ -287,7 +363,7 @@ impl Parser<'_> {
                 let (x, y) = (num(0)?, num(1)?);
                 Ok(x + (y - x) * self.env.ramp_fraction())
             }
-            "bound" | "count" | "xcm" | "mass" => {
+            "bound" | "count" | "xcm" | "vcm" | "fcm" | "mass" => {
                 self.env.group_function(name, args).ok_or_else(|| {
                     format!(
                         "{name}({}) is not supported or names no group",
@@ -305,17 +381,7 @@ impl Parser<'_> {
 
 /// An equal-style value as `${NAME}` puts it into a line: LAMMPS's `%.15g`.
 pub fn format_g15(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e15 {
-        return format!("{}", v as i64);
-    }
-    let s = format!("{v:.14e}");
-    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
-    let m = if m.contains('.') {
-        m.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        m
-    };
-    format!("{m}e{e}")
+    super::printf::c_format("%.15g", v)
 }
 
 #[cfg(test)]
@@ -346,7 +412,16 @@ mod tests {
         let ev = |s: &str| evaluate(s, &E).unwrap();
         assert_eq!(ev("1.0e9/(2.0*(1.0+0.25))"), 4e8);
         assert_eq!(ev("-0.5e-3"), -0.5e-3);
-        assert_eq!(ev("2^3^2"), 512.0);
+        // LAMMPS's order: left to right, unary minus before '^'.
+        assert_eq!(ev("2^3^2"), 64.0);
+        assert_eq!(ev("-2^2"), 4.0);
+        assert_eq!(ev("2^-1"), 0.5);
+        assert_eq!(ev("7%3"), 1.0);
+        assert_eq!(ev("1+2<4 && 3>=3"), 1.0);
+        assert_eq!(ev("1 == 2 || 2 != 2"), 0.0);
+        assert_eq!(ev("!(1<2) |^ 1"), 1.0);
+        assert_eq!(ev("2*3 <= 5"), 0.0);
+        assert_eq!(ev("step > 9.5"), 1.0);
         assert_eq!(ev("v_a+step*2"), 26.0);
         assert_eq!(
             ev("0.001+(0.002-0.001)*ramp(0.0,1.0)"),
@@ -355,7 +430,7 @@ mod tests {
         assert!(evaluate("f_top[3]", &E).is_err());
         assert!(evaluate("1+", &E).is_err());
         assert!(evaluate("v_b", &E).is_err());
-        assert_eq!(format_g15(0.0005), "5e-4");
+        assert_eq!(format_g15(0.0005), "0.0005");
         assert_eq!(format_g15(1e6), "1000000");
         assert_eq!(
             format_g15(-3.484801672941e-03).parse::<f64>(),
