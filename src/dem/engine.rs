@@ -283,7 +283,14 @@ impl<B: BondLaw> Simulation<B> {
 
     /// Bonds `i` and `j` with equilibrium length `l0_m` (m).
     pub fn add_bond(&mut self, i: usize, j: usize, l0_m: f64) {
-        self.bonds.push(i, j, l0_m);
+        self.add_bonds(&[(i, j, l0_m)]);
+    }
+
+    /// Bonds each pair `(i, j, l0_m)`: spheres i and j with equilibrium length l0_m (m).
+    pub fn add_bonds(&mut self, bonds: &[(usize, usize, f64)]) {
+        for &(i, j, l0) in bonds {
+            self.bonds.push(i, j, l0);
+        }
         self.refresh_bond_constants();
     }
 

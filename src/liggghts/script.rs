@@ -27,15 +27,18 @@ use std::path::{Path, PathBuf};
 
 mod atom_ops;
 mod atoms;
+mod ave_time;
 mod bonds;
 mod checkpoint;
 mod control;
+mod data_file;
 mod env;
 mod fixes;
 mod motion;
 mod output;
 mod run;
 mod setup;
+mod variables;
 pub use checkpoint::{run_script_checkpointed, CheckpointOptions, CheckpointReport};
 
 type V3 = Vector3<f64>;
@@ -145,8 +148,12 @@ struct Interp<'p> {
     file: PathBuf,
     line: usize,
     text: String,
-    vars: HashMap<String, String>,
+    vars: HashMap<String, variables::Var>,
+    /// Loops and branches (`jump`, `next`, `if`, `quit`).
+    flow: control::Flow,
     pending: Particles,
+    /// Bonds read by `read_data` (atom indices), made at the first run.
+    data_bonds: Vec<(usize, usize)>,
     density: Vec<f64>,
     types: Vec<u32>,
     ntypes: Option<u32>,
@@ -167,6 +174,8 @@ struct Interp<'p> {
     integrators: Vec<motion::Integrator>,
     bond_create: Option<BondCreate>,
     meshes: HashMap<String, Mesh>,
+    /// Mesh ids in the order they were made (LIGGGHTS's order of its mesh fixes).
+    mesh_order: Vec<String>,
     pending_walls: Vec<Wall>,
     wall_meta: Vec<WallMeta>,
     mesh_moves: HashMap<String, String>,
@@ -226,6 +235,8 @@ type Family = fn(&mut Interp<'_>, &str, &[String]) -> Option<Result<()>>;
 /// The command families, asked in turn for each command.
 const FAMILIES: &[Family] = &[
     control::command,
+    variables::command,
+    data_file::command,
     setup::command,
     atoms::command,
     bonds::command,
@@ -261,7 +272,9 @@ fn fresh_interp<'p>(
         line: 0,
         text: String::new(),
         vars: HashMap::new(),
+        flow: control::Flow::default(),
         pending: Particles::default(),
+        data_bonds: Vec::new(),
         density: Vec::new(),
         types: Vec::new(),
         ntypes: None,
@@ -282,6 +295,7 @@ fn fresh_interp<'p>(
         integrators: Vec::new(),
         bond_create: None,
         meshes: HashMap::new(),
+        mesh_order: Vec::new(),
         pending_walls: Vec::new(),
         wall_meta: Vec::new(),
         mesh_moves: HashMap::new(),
@@ -391,9 +405,10 @@ impl Interp<'_> {
     }
 
     fn exec_text(&mut self, file: &Path, text: &str) -> Result<()> {
-        let lines: Vec<&str> = text.lines().collect();
+        let mut file = file.to_path_buf();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
         let mut k = 0;
-        while k < lines.len() && !self.stopped {
+        while k < lines.len() && !self.stopped && !self.flow.quit {
             let first = k;
             let mut joined = String::new();
             loop {
@@ -410,7 +425,7 @@ impl Interp<'_> {
                 }
                 break;
             }
-            self.file = file.to_path_buf();
+            self.file = file.clone();
             self.line = first + 1;
             self.text = joined.clone();
             let line = strip_comment(&joined).to_string();
@@ -420,14 +435,25 @@ impl Interp<'_> {
             self.cmd_index += 1;
             if self.replay_to.is_some() {
                 self.replay(&line)?;
-                continue;
+            } else {
+                let line = self.substitute(&line)?;
+                let w = words(&line);
+                if w.is_empty() {
+                    continue;
+                }
+                self.command(&w)?;
             }
-            let line = self.substitute(&line)?;
-            let w = words(&line);
-            if w.is_empty() {
-                continue;
+            if let Some(j) = self.flow.pending.take() {
+                if let Some(f) = &j.file {
+                    let p = self.root.join(f);
+                    let t = std::fs::read_to_string(&p)
+                        .map_err(|e| self.err(format!("jump to {}: {e}", p.display())))?;
+                    self.note_input(f, t.as_bytes());
+                    lines = t.lines().map(str::to_string).collect();
+                    file = p;
+                }
+                k = self.label_line(&lines, &file, &j)?;
             }
-            self.command(&w)?;
         }
         Ok(())
     }
@@ -467,15 +493,6 @@ impl Interp<'_> {
             out.push(c);
         }
         Ok(out)
-    }
-
-    fn value_of(&self, name: &str) -> Result<String> {
-        let e = self
-            .vars
-            .get(name)
-            .ok_or_else(|| self.err(format!("unknown variable '{name}'")))?;
-        let v = evaluate(e, self).map_err(|m| self.err(format!("variable '{name}': {m}")))?;
-        Ok(format_g15(v))
     }
 
     fn num(&self, s: &str) -> Result<f64> {
@@ -540,17 +557,6 @@ impl Interp<'_> {
                 matches!(c[0].as_str(), "rolling_friction" | "cohesion" | "surface")
                     && matches!(c[1].as_str(), "off" | "default")
             })
-    }
-
-    fn cmd_variable(&mut self, w: &[String]) -> Result<()> {
-        let name = self.arg(w, 1, "variable name")?.to_string();
-        match w.get(2).map(String::as_str) {
-            Some("equal") if w.len() >= 4 => {
-                self.vars.insert(name, w[3..].join(" "));
-                Ok(())
-            }
-            _ => Err(self.err("only 'variable NAME equal EXPRESSION' is supported")),
-        }
     }
 }
 

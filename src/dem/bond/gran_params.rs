@@ -4,6 +4,7 @@
 //! (`gran_lanes`).
 
 use super::{ConstantTable, LANES};
+use nalgebra::Vector3;
 use std::f64::consts::PI;
 
 /// Parameters of a `bond_coeff` line (SI units).
@@ -71,6 +72,28 @@ impl LiggghtsGran {
         sigma_max_pa: 5e6,
         tau_max_pa: 5e6,
     };
+
+    /// The elastic force (N) on the first sphere of a bond and the bond's moment (N m), as
+    /// LIGGGHTS's `compute property/local bforce*`, `btorque*` report them: the normal spring
+    /// at the centre distance `d_m` (first minus second sphere, m) plus the stored shear force,
+    /// and the stored twisting plus bending moment (no damping).
+    pub fn elastic_load(
+        &self,
+        d_m: Vector3<f64>,
+        r1_m: f64,
+        r2_m: f64,
+        l0_m: f64,
+        state: &super::BondState,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let kn = self.youngs_pa * self.section(r1_m, r2_m).a / l0_m;
+        let r = d_m.norm();
+        let f_n = if r > 0.0 {
+            -kn * (r - l0_m) * (d_m / r)
+        } else {
+            Vector3::zeros()
+        };
+        (f_n + state.ft, state.mn + state.mt)
+    }
 
     /// The cross-section of a bond between spheres of radii `r1`, `r2` (m).
     pub(super) fn section(&self, r1: f64, r2: f64) -> Section {

@@ -318,27 +318,45 @@ impl Interp<'_> {
         if self.sim.is_some() {
             return Err(self.err("delete_atoms after the first 'run' is not supported"));
         }
-        let mut keep = vec![true; n];
-        for &i in &doomed {
-            keep[i] = false;
+        if self.bonded_style && !doomed.is_empty() {
+            return Err(self.err(
+                "delete_atoms with atom_style hybrid granular bond/gran is not supported (LIGGGHTS \
+                 keeps the other atoms' ids for bonded styles, leaving gaps; here an atom's id is \
+                 its place)",
+            ));
         }
+        // LIGGGHTS's order: each deleted atom is replaced by the last one, then the ids are
+        // numbered again in that order.
+        let mut dead = vec![false; n];
+        for &i in &doomed {
+            dead[i] = true;
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        let (mut i, mut len) = (0, n);
+        while i < len {
+            if dead[order[i]] {
+                order[i] = order[len - 1];
+                len -= 1;
+            } else {
+                i += 1;
+            }
+        }
+        order.truncate(len);
         let p = std::mem::take(&mut self.pending);
         let mut q = Particles::default();
         let (mut density, mut types) = (Vec::new(), Vec::new());
-        for (i, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
-            {
-                let k = q.push(p.pos[i], p.radius[i], 1.0);
-                q.mass[k] = p.mass[i];
-                q.vel[k] = p.vel[i];
-                q.omega[k] = p.omega[i];
-                density.push(self.density[i]);
-                types.push(self.types[i]);
-            }
+        for &i in &order {
+            let k = q.push(p.pos[i], p.radius[i], 1.0);
+            q.mass[k] = p.mass[i];
+            q.vel[k] = p.vel[i];
+            q.omega[k] = p.omega[i];
+            density.push(self.density[i]);
+            types.push(self.types[i]);
         }
         self.pending = q;
         self.density = density;
         self.types = types;
-        self.renumber_atoms(&keep);
+        self.renumber_atoms(&order, n);
         Ok(())
     }
 }

@@ -67,15 +67,31 @@ impl Interp<'_> {
     pub(super) fn cmd_region(&mut self, w: &[String]) -> Result<()> {
         let name = self.arg(w, 1, "region id")?.to_string();
         if w.get(2).map(String::as_str) != Some("block") || w.len() < 9 {
-            return Err(self.err("only 'region ID block xlo xhi ylo yhi zlo zhi' is supported"));
+            return Err(self.err(
+                "only 'region ID block xlo xhi ylo yhi zlo zhi' (numbers, INF or EDGE) is supported",
+            ));
         }
         let units = self.units_kw(&w[9..])?;
         let s = self.lattice_scale(units.as_deref())?;
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
+        // INF: unbounded (LAMMPS's 1e20), EDGE: the box's bound.
+        let bound = |it: &Self, text: &str, a: usize, upper: bool| -> Result<f64> {
+            let sign = if upper { 1.0 } else { -1.0 };
+            match text {
+                "INF" => Ok(sign * 1e20),
+                "EDGE" => {
+                    let (blo, bhi) = it
+                        .box_lohi
+                        .ok_or_else(|| it.err("region bound EDGE before the box is defined"))?;
+                    Ok(if upper { bhi[a] } else { blo[a] })
+                }
+                _ => Ok(it.num(text)? * s),
+            }
+        };
         for a in 0..3 {
-            lo[a] = self.num(&w[3 + 2 * a])? * s;
-            hi[a] = self.num(&w[4 + 2 * a])? * s;
+            lo[a] = bound(self, &w[3 + 2 * a], a, false)?;
+            hi[a] = bound(self, &w[4 + 2 * a], a, true)?;
             if hi[a] < lo[a] {
                 return Err(self.err("region block with hi < lo"));
             }

@@ -105,6 +105,10 @@ impl Interp<'_> {
                 let line = self.substitute(line)?;
                 self.command(&words(&line))?;
             }
+            let at = self.cmd_index;
+            if let Ok(k) = self.flow.trail.binary_search_by_key(&at, |t| t.0) {
+                self.flow.pending = Some(self.flow.trail[k].1.clone());
+            }
             return Ok(());
         }
         self.replay_to = None;
@@ -123,6 +127,11 @@ impl Interp<'_> {
     pub(super) fn write_checkpoint(&mut self, run_seconds: f64) -> Result<()> {
         let Some(c) = &self.ckpt else { return Ok(()) };
         let Some(s) = &c.schedule else { return Ok(()) };
+        if self.flow.if_depth > 0 {
+            // A run inside an `if` has no command index of its own to resume at; the next
+            // run outside one writes the checkpoint.
+            return Ok(());
+        }
         let position = format!(
             "LIGGGHTS step {} ({}:{}: '{}')",
             self.lig_step,

@@ -5,7 +5,7 @@ use super::*;
 
 impl Env for Interp<'_> {
     fn variable(&self, name: &str) -> Option<String> {
-        self.vars.get(name).cloned()
+        self.formula_of(name)
     }
 
     fn keyword(&self, name: &str) -> Option<f64> {
@@ -15,6 +15,13 @@ impl Env for Interp<'_> {
             "dt" => Some(dt),
             "time" => Some(self.lig_step as f64 * dt),
             "atoms" => Some(self.particles().len() as f64),
+            // Intact bonds.
+            "numbonds" => Some(
+                self.sim
+                    .as_ref()
+                    .map_or(0, |s| s.bonds.intact.iter().filter(|&&b| b).count())
+                    as f64,
+            ),
             // LIGGGHTS's thermo ke: translational kinetic energy (compute ke).
             "ke" => {
                 let p = self.particles();
@@ -55,6 +62,30 @@ impl Env for Interp<'_> {
         let p = self.particles();
         match (name, args.len()) {
             ("count", 1) => Some(m.len() as f64),
+            ("xcm" | "vcm" | "fcm", 2) => {
+                let a = match args[1].as_str() {
+                    "x" => 0,
+                    "y" => 1,
+                    "z" => 2,
+                    _ => return None,
+                };
+                if name == "fcm" {
+                    // The total force on the group.
+                    return Some(m.iter().map(|&i| p.force[i][a]).sum());
+                }
+                let mass: f64 = m.iter().map(|&i| p.mass[i]).sum();
+                if mass == 0.0 {
+                    return Some(0.0);
+                }
+                let v = |i: usize| {
+                    if name == "xcm" {
+                        p.pos[i][a]
+                    } else {
+                        p.vel[i][a]
+                    }
+                };
+                Some(m.iter().map(|&i| p.mass[i] * v(i)).sum::<f64>() / mass)
+            }
             ("mass", 1) => Some(m.iter().map(|&i| p.mass[i]).sum()),
             ("bound", 2) => {
                 let (a, max) = match args[1].as_str() {
@@ -78,6 +109,9 @@ impl Env for Interp<'_> {
     }
 
     fn fix_value(&self, id: &str, k: Option<usize>) -> std::result::Result<f64, String> {
+        if let Some(v) = self.ave_time_value(id, k) {
+            return v;
+        }
         Interp::fix_value(self, id, k).ok_or_else(|| {
             format!(
                 "'f_{id}{}' (fix output) is not supported or names no fix",

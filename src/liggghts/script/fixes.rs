@@ -125,6 +125,10 @@ impl Interp<'_> {
                 let id = id.clone();
                 self.fix_print(&id, w)
             }
+            "ave/time" => {
+                let id = id.clone();
+                self.fix_ave_time(&id, w)
+            }
             "check/timestep/gran" | "check/timestep/bond" => {
                 self.other_fixes.push(id);
                 Ok(())
@@ -204,6 +208,8 @@ impl Interp<'_> {
                 other => return Err(self.err(format!("unsupported mesh/surface option '{other}'"))),
             }
         }
+        self.mesh_order.retain(|m| m != id);
+        self.mesh_order.push(id.to_string());
         self.meshes.insert(
             id.to_string(),
             Mesh {
@@ -344,6 +350,7 @@ impl Interp<'_> {
         self.force_fixes.retain(|f| f.id != id);
         self.moves.retain(|f| f.id != id);
         self.unfix_output(&id)?;
+        self.unfix_ave_time(&id)?;
         if self.meshes.contains_key(&id) {
             if self
                 .wall_meta
@@ -353,6 +360,7 @@ impl Interp<'_> {
                 return Err(self.err("unfix of a mesh still used by a wall/gran is not supported"));
             }
             self.meshes.remove(&id);
+            self.mesh_order.retain(|m| *m != id);
         }
         if let Some(mesh) = self.mesh_moves.remove(&id) {
             if let Some(m) = self.meshes.get_mut(&mesh) {

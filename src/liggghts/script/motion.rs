@@ -302,49 +302,46 @@ impl Interp<'_> {
         }
     }
 
-    /// Every index list the fixes and groups keep, after the atoms with `keep[i] == false`
-    /// were deleted.
-    pub(super) fn renumber_atoms(&mut self, keep: &[bool]) {
-        let mut new = vec![usize::MAX; keep.len()];
-        let mut n = 0;
-        for (i, &k) in keep.iter().enumerate() {
-            if k {
-                new[i] = n;
-                n += 1;
-            }
+    /// Every index list the fixes and groups keep, after the atoms were deleted and reordered:
+    /// `order` lists the old index of the atom now at each index (the deleted are absent).
+    /// Member lists stay in increasing index order, the order LIGGGHTS visits atoms in.
+    pub(super) fn renumber_atoms(&mut self, order: &[usize], old_len: usize) {
+        let mut new = vec![usize::MAX; old_len];
+        for (k, &i) in order.iter().enumerate() {
+            new[i] = k;
         }
-        let map = |v: &mut Vec<usize>| {
-            *v = v
+        let map = |v: &[usize]| -> Vec<usize> {
+            let mut m: Vec<usize> = v
                 .iter()
-                .filter(|&&i| i < keep.len() && keep[i])
+                .filter(|&&i| i < old_len && new[i] != usize::MAX)
                 .map(|&i| new[i])
-                .collect()
+                .collect();
+            m.sort_unstable();
+            m
         };
         for ig in &mut self.integrators {
-            map(&mut ig.members);
+            ig.members = map(&ig.members);
         }
         for f in &mut self.force_fixes {
-            map(&mut f.members);
+            f.members = map(&f.members);
         }
         for mv in &mut self.moves {
-            let origin: Vec<V3> = mv
+            let mut pairs: Vec<(usize, V3)> = mv
                 .members
                 .iter()
                 .zip(&mv.origin)
-                .filter(|(&i, _)| keep[i])
-                .map(|(_, x)| *x)
+                .filter(|(&i, _)| new[i] != usize::MAX)
+                .map(|(&i, x)| (new[i], *x))
                 .collect();
-            map(&mut mv.members);
-            mv.origin = origin;
+            pairs.sort_unstable_by_key(|p| p.0);
+            mv.members = pairs.iter().map(|p| p.0).collect();
+            mv.origin = pairs.iter().map(|p| p.1).collect();
         }
         for g in self.groups.values_mut() {
-            let m: Vec<bool> = g
+            *g = order
                 .iter()
-                .enumerate()
-                .filter(|(i, _)| keep.get(*i).copied().unwrap_or(false))
-                .map(|(_, &x)| x)
+                .map(|&i| g.get(i).copied().unwrap_or(false))
                 .collect();
-            *g = m;
         }
     }
 }

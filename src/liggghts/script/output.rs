@@ -14,6 +14,7 @@
 //! multiple of its N (and it was not written at that step yet), then at every multiple of N.
 
 use super::*;
+pub(super) use crate::liggghts::printf::c_format;
 use std::fmt::Write as _;
 use std::io::Write as _;
 
@@ -30,7 +31,7 @@ pub(super) struct OutFile {
 }
 
 impl OutFile {
-    fn new(name: &str) -> Self {
+    pub(super) fn new(name: &str) -> Self {
         OutFile {
             name: name.to_string(),
             ..Default::default()
@@ -38,7 +39,7 @@ impl OutFile {
     }
 
     /// Appends `text` (opening the file first: truncating it on its first write).
-    fn write(&mut self, dir: &Path, previous: Option<&Path>, text: &str) -> Result<()> {
+    pub(super) fn write(&mut self, dir: &Path, previous: Option<&Path>, text: &str) -> Result<()> {
         let path = dir.join(&self.name);
         if self.fh.is_none() {
             if self.opened {
@@ -65,7 +66,7 @@ impl OutFile {
             .map_err(|e| Error::io(&path, e))
     }
 
-    fn flush(&mut self, dir: &Path) -> Result<()> {
+    pub(super) fn flush(&mut self, dir: &Path) -> Result<()> {
         if let Some(fh) = &mut self.fh {
             fh.flush()
                 .map_err(|e| Error::io(&dir.join(&self.name), e))?;
@@ -95,6 +96,8 @@ enum DumpStyle {
     Custom,
     /// `dump local`: one line per bond of a `compute property/local`.
     Local,
+    /// `dump mesh/stl`: the meshes as an ASCII STL file (`fields` name the meshes; none: all).
+    MeshStl,
 }
 
 /// A `dump ID G custom|local N FILE fields...`.
@@ -119,7 +122,7 @@ pub(super) struct Dump {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 enum Compute {
     /// `compute ID G property/local` of bond fields (batom1, batom2, btype, beqdist,
-    /// bbondbroken).
+    /// bbondbroken, batom1x..batom2z, bforceX..Z, btorqueX..Z).
     BondLocal(Vec<String>),
     /// `compute ID G reduce MODE input...` (sum, min, max, ave) of per-atom values or of
     /// columns of a property/local compute.
@@ -152,6 +155,8 @@ pub(super) struct Outputs {
     prints: Vec<Print>,
     dumps: Vec<Dump>,
     computes: HashMap<String, Compute>,
+    /// The fixes ave/time, in the order they were made.
+    pub(super) ave_times: Vec<super::ave_time::AveTime>,
     /// Notices already given (one per output command that is not written).
     said: Vec<String>,
     /// Wall-clock start of the current run (s since the first run), for `cpu`.
@@ -160,10 +165,16 @@ pub(super) struct Outputs {
 }
 
 /// Why a file is not written when the run has no working directory.
-const NO_DIR: &str = "no working directory was given for the script's files";
+pub(super) const NO_DIR: &str = "no working directory was given for the script's files";
 
 /// Per-atom values a dump, `compute reduce` or `x[i]` can read.
-fn atom_field(p: &Particles, types: &[u32], density: &[f64], name: &str, i: usize) -> Option<f64> {
+pub(super) fn atom_field(
+    p: &Particles,
+    types: &[u32],
+    density: &[f64],
+    name: &str,
+    i: usize,
+) -> Option<f64> {
     Some(match name {
         "id" => (i + 1) as f64,
         "type" => types.get(i).copied().unwrap_or(1) as f64,
@@ -195,131 +206,6 @@ fn int_field(name: &str) -> bool {
     matches!(name, "id" | "type")
 }
 
-/// Formats `v` with the C conversion `spec` (`%[-+ 0][width][.prec](d|i|f|e|E|g|G)`), as
-/// printf does.
-pub(super) fn c_format(spec: &str, v: f64) -> String {
-    let s = spec.strip_prefix('%').unwrap_or(spec);
-    let b = s.as_bytes();
-    let mut k = 0;
-    let (mut left, mut plus, mut space, mut zero) = (false, false, false, false);
-    while k < b.len() && matches!(b[k], b'-' | b'+' | b' ' | b'0' | b'#') {
-        match b[k] {
-            b'-' => left = true,
-            b'+' => plus = true,
-            b' ' => space = true,
-            b'0' => zero = true,
-            _ => {}
-        }
-        k += 1;
-    }
-    let mut width = 0usize;
-    while k < b.len() && b[k].is_ascii_digit() {
-        width = width * 10 + (b[k] - b'0') as usize;
-        k += 1;
-    }
-    let mut prec: Option<usize> = None;
-    if k < b.len() && b[k] == b'.' {
-        k += 1;
-        let mut p = 0;
-        while k < b.len() && b[k].is_ascii_digit() {
-            p = p * 10 + (b[k] - b'0') as usize;
-            k += 1;
-        }
-        prec = Some(p);
-    }
-    while k < b.len() && matches!(b[k], b'l' | b'h') {
-        k += 1;
-    }
-    let conv = b.get(k).copied().unwrap_or(b'g');
-    let rest = if k < b.len() { &s[k + 1..] } else { "" };
-    let body = if !v.is_finite() {
-        if v.is_nan() {
-            "nan".to_string()
-        } else if v > 0.0 {
-            "inf".to_string()
-        } else {
-            "-inf".to_string()
-        }
-    } else {
-        match conv {
-            b'd' | b'i' => format!("{}", v as i64),
-            b'f' | b'F' => format!("{:.*}", prec.unwrap_or(6), v),
-            b'e' | b'E' => {
-                let e = c_exp(v, prec.unwrap_or(6));
-                if conv == b'E' {
-                    e.to_uppercase()
-                } else {
-                    e
-                }
-            }
-            _ => {
-                let g = c_g(v, prec.unwrap_or(6));
-                if conv == b'G' {
-                    g.to_uppercase()
-                } else {
-                    g
-                }
-            }
-        }
-    };
-    let body = if !body.starts_with('-') && plus {
-        format!("+{body}")
-    } else if !body.starts_with('-') && space {
-        format!(" {body}")
-    } else {
-        body
-    };
-    let padded = if body.len() >= width {
-        body
-    } else if left {
-        format!("{body:<width$}")
-    } else if zero && v.is_finite() {
-        let (sign, digits) = match body.strip_prefix(['-', '+', ' ']) {
-            Some(d) => (&body[..1], d),
-            None => ("", body.as_str()),
-        };
-        format!("{sign}{digits:0>w$}", w = width - sign.len())
-    } else {
-        format!("{body:>width$}")
-    };
-    format!("{padded}{rest}")
-}
-
-/// `%.{prec}e` as C writes it: at least two exponent digits with a sign.
-fn c_exp(v: f64, prec: usize) -> String {
-    let s = format!("{v:.prec$e}");
-    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
-    let e: i32 = e.parse().unwrap_or(0);
-    format!("{m}e{}{:02}", if e < 0 { '-' } else { '+' }, e.abs())
-}
-
-/// `%.{prec}g` as C writes it.
-fn c_g(v: f64, prec: usize) -> String {
-    let p = prec.max(1);
-    if v == 0.0 {
-        return if v.is_sign_negative() { "-0" } else { "0" }.to_string();
-    }
-    let s = format!("{v:.*e}", p - 1);
-    let x: i32 = s
-        .split_once('e')
-        .and_then(|(_, e)| e.parse().ok())
-        .unwrap_or(0);
-    let strip = |t: String| -> String {
-        if t.contains('.') {
-            t.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            t
-        }
-    };
-    if x < -4 || x >= p as i32 {
-        let e = c_exp(v, p - 1);
-        let (m, ex) = e.split_once('e').unwrap_or((&e, ""));
-        format!("{}e{ex}", strip(m.to_string()))
-    } else {
-        strip(format!("{:.*}", (p as i32 - 1 - x) as usize, v))
-    }
-}
-
 /// The thermo header word of a keyword, as LIGGGHTS prints it.
 fn thermo_header(key: &str) -> &str {
     match key {
@@ -342,7 +228,7 @@ fn thermo_int(key: &str) -> bool {
 
 impl Interp<'_> {
     /// Says once (per `tag`) that an output is not written, naming the current line.
-    fn not_written(&mut self, tag: &str, why: &str) {
+    pub(super) fn not_written(&mut self, tag: &str, why: &str) {
         if self.out.said.iter().any(|s| s == tag) {
             return;
         }
@@ -354,6 +240,11 @@ impl Interp<'_> {
             self.text.trim()
         );
         self.not_written.push(msg);
+    }
+
+    /// True when compute `id` exists.
+    pub(super) fn has_compute(&self, id: &str) -> bool {
+        self.out.computes.contains_key(id)
     }
 
     /// The value of a `c_ID` or `c_ID[k]` reference (k from 1).
@@ -437,16 +328,12 @@ impl Interp<'_> {
             };
             return match self.out.computes.get(cid) {
                 Some(Compute::BondLocal(fields)) => {
-                    let f = match col {
-                        Some(k) if k >= 1 && k <= fields.len() => &fields[k - 1],
-                        None if fields.len() == 1 => &fields[0],
+                    let c = match col {
+                        Some(k) if k >= 1 && k <= fields.len() => k - 1,
+                        None if fields.len() == 1 => 0,
                         _ => return Err(format!("'{input}': no such column")),
                     };
-                    Ok(self
-                        .bond_rows(std::slice::from_ref(f))
-                        .into_iter()
-                        .map(|r| r[0])
-                        .collect())
+                    Ok(self.bond_rows(fields).into_iter().map(|r| r[c]).collect())
                 }
                 Some(Compute::PropertyAtom(g, fields)) => {
                     let f = match col {
@@ -474,6 +361,9 @@ impl Interp<'_> {
             };
         }
         let m = self.members(group).map_err(|e| e.to_string())?;
+        if let Some(name) = input.strip_prefix("v_") {
+            return self.atom_var_values(name, &m);
+        }
         let p = self.particles();
         m.iter()
             .map(|&i| {
@@ -484,14 +374,36 @@ impl Interp<'_> {
     }
 
     /// The rows of the bond fields `fields`, one per bond LIGGGHTS still lists (intact, or
-    /// broken: `bbondbroken` is 1 for those).
+    /// broken: `bbondbroken` is 1 for those). As in LIGGGHTS, a field list without batom1,
+    /// batom2 or btype lists no bond.
     fn bond_rows(&self, fields: &[String]) -> Vec<Vec<f64>> {
         let Some(sim) = &self.sim else {
             return Vec::new();
         };
+        if !fields
+            .iter()
+            .any(|f| matches!(f.as_str(), "batom1" | "batom2" | "btype"))
+        {
+            return Vec::new();
+        }
         let b = &sim.bonds;
+        let p = &sim.particles;
+        let loads = fields
+            .iter()
+            .any(|f| f.starts_with("bforce") || f.starts_with("btorque"));
         (0..b.len())
             .map(|k| {
+                let (i, j) = (b.i[k] as usize, b.j[k] as usize);
+                let (force, moment) = match (&self.bond_law, loads && b.intact[k]) {
+                    (Some(law), true) => law.elastic_load(
+                        p.pos[i] - p.pos[j],
+                        p.radius[i],
+                        p.radius[j],
+                        b.l0[k],
+                        &b.state(k),
+                    ),
+                    _ => (V3::zeros(), V3::zeros()),
+                };
                 fields
                     .iter()
                     .map(|f| match f.as_str() {
@@ -499,6 +411,18 @@ impl Interp<'_> {
                         "batom2" => (b.j[k] + 1) as f64,
                         "btype" => 1.0,
                         "beqdist" => b.l0[k],
+                        "batom1x" => p.pos[i].x,
+                        "batom1y" => p.pos[i].y,
+                        "batom1z" => p.pos[i].z,
+                        "batom2x" => p.pos[j].x,
+                        "batom2y" => p.pos[j].y,
+                        "batom2z" => p.pos[j].z,
+                        "bforceX" => force.x,
+                        "bforceY" => force.y,
+                        "bforceZ" => force.z,
+                        "btorqueX" => moment.x,
+                        "btorqueY" => moment.y,
+                        "btorqueZ" => moment.z,
                         _ => {
                             if b.intact[k] {
                                 0.0
@@ -527,7 +451,25 @@ impl Interp<'_> {
                 if fields.is_empty() {
                     return Err(self.err("compute property/local needs fields"));
                 }
-                let known = ["batom1", "batom2", "btype", "beqdist", "bbondbroken"];
+                let known = [
+                    "batom1",
+                    "batom2",
+                    "btype",
+                    "beqdist",
+                    "bbondbroken",
+                    "batom1x",
+                    "batom1y",
+                    "batom1z",
+                    "batom2x",
+                    "batom2y",
+                    "batom2z",
+                    "bforceX",
+                    "bforceY",
+                    "bforceZ",
+                    "btorqueX",
+                    "btorqueY",
+                    "btorqueZ",
+                ];
                 match fields.iter().find(|f| !known.contains(&f.as_str())) {
                     None => Compute::BondLocal(fields),
                     Some(f) => Compute::Unsupported(format!(
@@ -735,17 +677,31 @@ impl Interp<'_> {
                 let style = match w[3].as_str() {
                     "custom" => DumpStyle::Custom,
                     "local" => DumpStyle::Local,
+                    "mesh/stl" => DumpStyle::MeshStl,
                     other => {
                         self.not_written(
                             &format!("dump {id}"),
-                            &format!("dump style '{other}': only custom and local are written"),
+                            &format!(
+                                "dump style '{other}': only custom, local and mesh/stl are written"
+                            ),
                         );
                         return Ok(());
                     }
                 };
                 let every = self.int(&w[4])?;
                 let fields = w[6..].to_vec();
-                if fields.is_empty() {
+                if style == DumpStyle::MeshStl {
+                    if !w[5].contains('*') {
+                        return Err(self.err(
+                            "dump mesh/stl writes one file per step: its file name needs a '*'",
+                        ));
+                    }
+                    if let Some(m) = fields.iter().find(|m| !self.meshes.contains_key(*m)) {
+                        return Err(self.err(format!(
+                            "dump mesh/stl: '{m}' is not a mesh (fix mesh/surface)"
+                        )));
+                    }
+                } else if fields.is_empty() {
                     return Err(self.err("dump without fields"));
                 }
                 if let Some(why) = self.dump_unsupported(style, &fields) {
@@ -889,13 +845,17 @@ impl Interp<'_> {
     /// Why a dump's fields cannot be written, if they cannot.
     fn dump_unsupported(&self, style: DumpStyle, fields: &[String]) -> Option<String> {
         match style {
+            DumpStyle::MeshStl => None,
             DumpStyle::Custom => {
                 let p = Particles::default();
                 let mut q = p.clone();
                 q.push(V3::zeros(), 1.0, 1.0);
                 fields
                     .iter()
-                    .find(|f| atom_field(&q, &[1], &[1.0], f, 0).is_none())
+                    .find(|f| {
+                        atom_field(&q, &[1], &[1.0], f, 0).is_none()
+                            && !f.strip_prefix("v_").is_some_and(|v| self.is_atom_var(v))
+                    })
                     .map(|f| format!("dump custom field '{f}' is not supported"))
             }
             DumpStyle::Local => {
@@ -924,9 +884,59 @@ impl Interp<'_> {
         }
     }
 
+    /// The ASCII STL of the meshes `names` (all when empty) where they are now, as LIGGGHTS's
+    /// `dump mesh/stl` writes it.
+    fn mesh_stl(&self, names: &[String]) -> String {
+        let mut t = String::from("solid LIGGGHTS_STL_EXPORT\n");
+        let g = |v: f64| c_format("%g", v);
+        for m in &self.mesh_order {
+            if !names.is_empty() && !names.contains(m) {
+                continue;
+            }
+            let Some(mesh) = self.meshes.get(m) else {
+                continue;
+            };
+            // Meshes move rigidly by translation here: every wall of one has its displacement.
+            let shift = self
+                .sim
+                .as_ref()
+                .and_then(|s| {
+                    let k = self
+                        .wall_meta
+                        .iter()
+                        .position(|w| w.mesh.as_deref() == Some(m.as_str()))?;
+                    Some(s.walls.get(k)?.displacement)
+                })
+                .unwrap_or_else(V3::zeros);
+            for tri in &mesh.triangles {
+                let v: Vec<V3> = tri.iter().map(|x| x + shift).collect();
+                let n = (v[1] - v[0]).cross(&(v[2] - v[0]));
+                let n = if n.norm() > 0.0 { n / n.norm() } else { n };
+                let _ = writeln!(t, "  facet normal {} {} {}", g(n.x), g(n.y), g(n.z));
+                t.push_str("    outer loop\n");
+                for x in &v {
+                    let _ = writeln!(t, "      vertex {} {} {}", g(x.x), g(x.y), g(x.z));
+                }
+                t.push_str("    endloop\n  endfacet\n");
+            }
+        }
+        t.push_str("endsolid LIGGGHTS_STL_EXPORT\n");
+        t
+    }
+
     /// Writes one snapshot of dump `d` at the current step.
     fn write_dump(&mut self, d: &mut Dump) -> Result<()> {
         let step = self.lig_step;
+        if d.style == DumpStyle::MeshStl {
+            let Some(dir) = self.files.workdir.clone() else {
+                self.not_written(&format!("dump {}", d.file), NO_DIR);
+                return Ok(());
+            };
+            let path = dir.join(d.file.replace('*', &step.to_string()));
+            std::fs::write(&path, self.mesh_stl(&d.fields)).map_err(|e| Error::io(&path, e))?;
+            d.last = Some(step);
+            return Ok(());
+        }
         let (lo, hi) = self.box_lohi.unwrap_or(([0.0; 3], [0.0; 3]));
         let mut t = String::new();
         let _ = writeln!(t, "ITEM: TIMESTEP\n{step}");
@@ -936,19 +946,32 @@ impl Interp<'_> {
             DumpStyle::Custom => {
                 let m = self.members(&d.group)?;
                 let p = self.particles();
+                // Atom-style variables, one column each.
+                let mut var_cols = Vec::new();
+                for f in &d.fields {
+                    if let Some(v) = f.strip_prefix("v_") {
+                        let vals = self.atom_var_values(v, &m).map_err(|e| self.err(e))?;
+                        var_cols.push(vals);
+                    }
+                }
                 rows = m
                     .iter()
-                    .map(|&i| {
+                    .enumerate()
+                    .map(|(r, &i)| {
+                        let mut vc = var_cols.iter();
                         d.fields
                             .iter()
-                            .map(|f| atom_field(p, &self.types, &self.density, f, i).unwrap_or(0.0))
+                            .map(|f| match atom_field(p, &self.types, &self.density, f, i) {
+                                Some(v) => v,
+                                None => vc.next().map_or(0.0, |c| c[r]),
+                            })
                             .collect()
                     })
                     .collect();
                 ints = d.fields.iter().map(|f| int_field(f)).collect();
                 let _ = writeln!(t, "ITEM: NUMBER OF ATOMS\n{}", rows.len());
             }
-            DumpStyle::Local => {
+            DumpStyle::Local | DumpStyle::MeshStl => {
                 let cid = d.fields[0][2..]
                     .split('[')
                     .next()
@@ -968,7 +991,22 @@ impl Interp<'_> {
                         cf.get(k.wrapping_sub(1)).cloned().unwrap_or_default()
                     })
                     .collect();
-                rows = self.bond_rows(&cols);
+                let picks: Vec<usize> = d
+                    .fields
+                    .iter()
+                    .map(|f| {
+                        f.split_once('[')
+                            .and_then(|(_, k)| k.trim_end_matches(']').parse::<usize>().ok())
+                            .unwrap_or(1)
+                            .saturating_sub(1)
+                            .min(cf.len().saturating_sub(1))
+                    })
+                    .collect();
+                rows = self
+                    .bond_rows(&cf)
+                    .into_iter()
+                    .map(|r| picks.iter().map(|&k| r[k]).collect())
+                    .collect();
                 ints = vec![false; cols.len()];
                 let _ = writeln!(t, "ITEM: NUMBER OF ENTRIES\n{}", rows.len());
             }
@@ -1014,12 +1052,65 @@ impl Interp<'_> {
         Ok(())
     }
 
-    /// `print "text"` (already substituted) and `log FILE [append]`.
+    /// `print "TEXT" [keyword value ...]` and `log FILE [append]`.
     pub(super) fn cmd_print_log(&mut self, w: &[String]) -> Result<()> {
         match w[0].as_str() {
             "print" => {
-                let text = w[1..].join(" ");
-                self.screen_log(&format!("{text}\n"))
+                // print "TEXT" [file F | append F] [screen yes|no] [universe yes|no]
+                // The quoted text is substituted here, as LIGGGHTS does.
+                let text = self.substitute(self.arg(w, 1, "text")?)?;
+                let (mut file, mut append, mut screen, mut newline) = (None, false, true, true);
+                let mut k = 2;
+                while k < w.len() {
+                    if !matches!(w[k].as_str(), "file" | "append" | "screen" | "newline") {
+                        return Err(self.err(format!(
+                            "print: '{}' is not a keyword (file, append, screen, newline); put \
+                             the text in quotes",
+                            w[k]
+                        )));
+                    }
+                    let v = self
+                        .arg(w, k + 1, &format!("value of '{}'", w[k]))?
+                        .to_string();
+                    match (w[k].as_str(), v.as_str()) {
+                        ("file", _) => file = Some(v),
+                        ("append", _) => {
+                            file = Some(v);
+                            append = true;
+                        }
+                        ("screen" | "newline", "yes" | "no") => {
+                            if w[k] == "screen" {
+                                screen = v == "yes";
+                            } else {
+                                newline = v == "yes";
+                            }
+                        }
+                        (key, _) => {
+                            return Err(self.err(format!(
+                                "print: '{key} {v}' is not a keyword (file, append, screen, \
+                                 newline); put the text in quotes"
+                            )))
+                        }
+                    }
+                    k += 2;
+                }
+                let line = if newline { format!("{text}\n") } else { text };
+                if let Some(name) = file {
+                    match self.files.workdir.clone() {
+                        Some(dir) if self.replay_to.is_none() => {
+                            let mut f = OutFile::new(&name);
+                            f.opened = append;
+                            f.write(&dir, None, &line)?;
+                            f.flush(&dir)?;
+                        }
+                        Some(_) => {}
+                        None => self.not_written(&format!("print {name}"), NO_DIR),
+                    }
+                }
+                if screen {
+                    self.screen_log(&line)?;
+                }
+                Ok(())
             }
             "log" => {
                 let name = self.arg(w, 1, "log file")?.to_string();
@@ -1127,6 +1218,7 @@ impl Interp<'_> {
     /// Output at the setup of a `run`: the thermo header and line, the dumps due.
     pub(super) fn output_setup(&mut self) -> Result<()> {
         self.out.run_clock = Some(std::time::Instant::now());
+        self.ave_times_due()?;
         self.dumps_due(true)?;
         self.thermo_line(true)?;
         self.thermo_line(false)?;
@@ -1137,6 +1229,7 @@ impl Interp<'_> {
     /// Output at the end of a step: fix print, dumps, thermo.
     pub(super) fn output_step(&mut self) -> Result<()> {
         let step = self.lig_step;
+        self.ave_times_due()?;
         if !self.out.prints.is_empty() {
             let mut prints = std::mem::take(&mut self.out.prints);
             let r = self.prints_due(&mut prints, step);
@@ -1246,7 +1339,7 @@ impl Interp<'_> {
                 f.flush(&dir)?;
             }
         }
-        Ok(())
+        self.flush_ave_times(&dir)
     }
 }
 
@@ -1271,24 +1364,4 @@ pub(super) fn command(it: &mut Interp<'_>, cmd: &str, w: &[String]) -> Option<Re
         _ => return None,
     };
     Some(run(it, w))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::c_format;
-
-    #[test]
-    fn printf_formats() {
-        assert_eq!(c_format("%g", 0.0001), "0.0001");
-        assert_eq!(c_format("%g", 0.00001), "1e-05");
-        assert_eq!(c_format("%g", 123456.0), "123456");
-        assert_eq!(c_format("%g", 1234567.0), "1.23457e+06");
-        assert_eq!(c_format("%g", -0.01), "-0.01");
-        assert_eq!(c_format("%14.8g", 1.5), "           1.5");
-        assert_eq!(c_format("%8d", 42.0), "      42");
-        assert_eq!(c_format("%.0f", 3.0), "3");
-        assert_eq!(c_format("%.12e", 0.001), "1.000000000000e-03");
-        assert_eq!(c_format("%g", 1e100), "1e+100");
-        assert_eq!(c_format("%.3g", 99.96), "100");
-    }
 }

@@ -56,6 +56,15 @@ impl Interp<'_> {
         // budget, which then costs nothing.
         sim.track_energy = false;
         sim.walls = std::mem::take(&mut self.pending_walls);
+        // Bonds of a data file: unloaded at the distance they start at (as LIGGGHTS).
+        let read: Vec<(usize, usize, f64)> = std::mem::take(&mut self.data_bonds)
+            .into_iter()
+            .map(|(i, j)| (i, j, (sim.particles.pos[i] - sim.particles.pos[j]).norm()))
+            .collect();
+        if !read.is_empty() {
+            sim.add_bonds(&read);
+            self.bonds_initial += read.len();
+        }
         self.sim = Some(sim);
         Ok(())
     }
@@ -255,18 +264,48 @@ pub(super) fn command(it: &mut Interp<'_>, cmd: &str, w: &[String]) -> Option<Re
     Some(run(it, w))
 }
 
-/// `run`.
+/// `run N [upto] [every M CMD...]`: with `every`, N steps as runs of M steps, the commands
+/// (`NULL`: none) run as script lines after each (a checkpoint is not written inside them).
 fn cmd_run(it: &mut Interp<'_>, w: &[String]) -> Result<()> {
     let n = it.int(it.arg(w, 1, "number of steps")?)?;
-    let n = match w.get(2..).unwrap_or_default() {
-        [] => n,
-        [k] if k == "upto" => n.checked_sub(it.lig_step).ok_or_else(|| {
+    let mut k = 2;
+    let n = if w.get(2).map(String::as_str) == Some("upto") {
+        k = 3;
+        n.checked_sub(it.lig_step).ok_or_else(|| {
             it.err(format!(
                 "run {n} upto: the script is already at step {}",
                 it.lig_step
             ))
-        })?,
-        _ => return Err(it.err("only 'run N' and 'run N upto' are supported")),
+        })?
+    } else {
+        n
     };
-    it.run(n)
+    match w.get(k..).unwrap_or_default() {
+        [] => it.run(n),
+        [e, m, cmds @ ..] if e == "every" && !cmds.is_empty() => {
+            let m = it.int(m)?;
+            if m == 0 || !n.is_multiple_of(m) {
+                return Err(it.err(format!(
+                    "run {n} every {m}: M must be positive and divide N"
+                )));
+            }
+            let cmds: Vec<String> = cmds.iter().filter(|c| *c != "NULL").cloned().collect();
+            it.flow.if_depth += 1;
+            let r = (|| {
+                for _ in 0..n / m {
+                    it.run(m)?;
+                    if it.stopped {
+                        break;
+                    }
+                    it.run_lines(&cmds)?;
+                }
+                Ok(())
+            })();
+            it.flow.if_depth -= 1;
+            r
+        }
+        _ => Err(it.err(
+            "only 'run N [upto] [every M \"CMD\" ...]' is supported (no pre, post, start, stop)",
+        )),
+    }
 }
