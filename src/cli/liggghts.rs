@@ -276,7 +276,10 @@ fn side_by_side(a: SideBySideArgs, out: Output) -> Result<()> {
             .metadata()
             .and_then(|m| m.modified())
             .is_ok_and(|t| t >= copied_at || !inputs.contains(f));
-        if !fresh {
+        // Log files (LIGGGHTS's starts with its banner) are not tables of results.
+        let is_log = f == "log.liggghts"
+            || std::fs::read_to_string(&lp).is_ok_and(|t| t.starts_with("LIGGGHTS ("));
+        if !fresh || is_log {
             continue;
         }
         if let (Some(x), Some(y)) = (sbs::read_table(&lp), sbs::read_table(&cdir.join(f))) {
@@ -348,6 +351,13 @@ fn side_by_side(a: SideBySideArgs, out: Output) -> Result<()> {
                 .unwrap_or_default(),
             worst
         );
+        if f.text_lines != [0, 0] {
+            let _ = writeln!(
+                t,
+                "  lines of words: {}/{}, {} differ",
+                f.text_lines[0], f.text_lines[1], f.text_lines_differing
+            );
+        }
         for (c, x, y) in &f.drop_to_zero_step {
             if x.is_some() || y.is_some() {
                 let _ = writeln!(

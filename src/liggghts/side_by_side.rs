@@ -3,7 +3,7 @@
 //! snapshots), the breaks LIGGGHTS reports on its screen, the loop times.
 //!
 //! Values are compared row by row (the rows of a `fix print` file in order; the lines of each
-//! dump snapshot in order). The relative difference of two values a, b is |a - b| / max(|a|,
+//! dump snapshot in order, by atom id when the first column is `id`). The relative difference of two values a, b is |a - b| / max(|a|,
 //! |b|), counted only where max(|a|, |b|) is above 1e-6 of the column's largest magnitude (a
 //! value at round-off level of its column, such as a force component that is zero in exact
 //! arithmetic, has no meaningful relative difference). Rows are compared up to the step
@@ -88,6 +88,8 @@ pub struct Table {
     pub columns: Vec<String>,
     /// (step, values) per row.
     pub rows: Vec<(Option<u64>, Vec<f64>)>,
+    /// Lines among the rows that are not numbers (a `print` of words), in order.
+    pub text_lines: Vec<String>,
 }
 
 /// Reads a `fix print` file (a title line, then numeric rows) or a dump (ITEM blocks).
@@ -97,7 +99,7 @@ pub fn read_table(path: &Path) -> Option<Table> {
         return read_dump(&text);
     }
     let mut t = Table::default();
-    for (k, l) in text.lines().enumerate() {
+    for l in text.lines() {
         let vals: Option<Vec<f64>> = l.split_whitespace().map(|x| x.parse().ok()).collect();
         match vals {
             Some(v) if !v.is_empty() => {
@@ -107,14 +109,16 @@ pub fn read_table(path: &Path) -> Option<Table> {
                     .map(|x| *x as u64);
                 t.rows.push((step, v));
             }
-            _ if k == 0 => {
+            Some(_) => {}
+            // Title lines before the rows: the last names the columns.
+            None if t.rows.is_empty() && t.text_lines.is_empty() => {
                 t.columns = l
                     .trim_start_matches('#')
                     .split_whitespace()
                     .map(str::to_string)
                     .collect()
             }
-            _ => return None,
+            None => t.text_lines.push(l.trim_end().to_string()),
         }
     }
     if t.rows.is_empty() {
@@ -153,15 +157,23 @@ fn read_dump(text: &str) -> Option<Table> {
             .skip(2)
             .map(str::to_string)
             .collect();
+        // Atoms in id order: LIGGGHTS writes them in its storage order unless the script
+        // sorts the dump.
+        let by_id = cols.first().is_some_and(|c| c == "id");
         t.columns = cols;
+        let mut snap = Vec::with_capacity(n);
         for _ in 0..n {
             let v: Vec<f64> = lines
                 .next()?
                 .split_whitespace()
                 .map(|x| x.parse().ok())
                 .collect::<Option<_>>()?;
-            t.rows.push((Some(step), v));
+            snap.push((Some(step), v));
         }
+        if by_id {
+            snap.sort_by(|a, b| a.1[0].total_cmp(&b.1[0]));
+        }
+        t.rows.extend(snap);
     }
     Some(t)
 }
@@ -180,6 +192,10 @@ pub struct FileComparison {
     /// Per column: the first step at which the value falls to exactly 0 after being nonzero
     /// and stays 0 to the end (a broken bond's force), in LIGGGHTS and in comminute.
     pub drop_to_zero_step: Vec<(String, Option<u64>, Option<u64>)>,
+    /// Lines of words (not numbers) in each file, and how many of them differ.
+    pub text_lines: [usize; 2],
+    /// Lines of words that differ (in order; the longer file's extra lines counted).
+    pub text_lines_differing: usize,
 }
 
 /// The first step at which column `c` falls to exactly 0 and stays there.
@@ -240,6 +256,14 @@ pub fn compare_tables(file: &str, a: &Table, b: &Table, before: Option<u64>) -> 
         rows_compared: pairs.len(),
         max_rel,
         drop_to_zero_step: drops,
+        text_lines: [a.text_lines.len(), b.text_lines.len()],
+        text_lines_differing: a
+            .text_lines
+            .iter()
+            .zip(&b.text_lines)
+            .filter(|(x, y)| x != y)
+            .count()
+            + a.text_lines.len().abs_diff(b.text_lines.len()),
     }
 }
 
@@ -278,12 +302,33 @@ mod tests {
                 (Some(2), vec![2.0, 4.0]),
                 (Some(3), vec![3.0, 0.0]),
             ],
+            text_lines: vec!["broken".into()],
         };
         let mut b = a.clone();
         b.rows[1].1[1] = 4.0 * (1.0 + 1e-7);
+        b.text_lines.push("extra".into());
         let c = compare_tables("f.txt", &a, &b, Some(3));
         assert_eq!(c.rows_compared, 2);
         assert!((c.max_rel[1].1 - 1e-7).abs() < 1e-12);
         assert_eq!(c.drop_to_zero_step[1], ("f".into(), Some(3), Some(3)));
+        assert_eq!((c.text_lines, c.text_lines_differing), ([1, 2], 1));
+    }
+
+    #[test]
+    fn tables_with_titles_words_and_unsorted_dumps() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.txt");
+        std::fs::write(&p, "# Time-averaged data for fix a\n# TimeStep v_x v_y\n10 1 2\nbroken in pass 3\n20 3 4\n").unwrap();
+        let t = read_table(&p).unwrap();
+        assert_eq!(t.columns, vec!["TimeStep", "v_x", "v_y"]);
+        assert_eq!(t.rows.len(), 2);
+        assert_eq!(t.text_lines, vec!["broken in pass 3"]);
+        let d = dir.path().join("d.dump");
+        std::fs::write(&d, "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id x \n2 0.5 \n1 0.25 \n").unwrap();
+        let t = read_table(&d).unwrap();
+        assert_eq!(
+            t.rows,
+            vec![(Some(5), vec![1.0, 0.25]), (Some(5), vec![2.0, 0.5])]
+        );
     }
 }
