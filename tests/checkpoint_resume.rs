@@ -362,3 +362,49 @@ fn sigint_stops_with_a_checkpoint_and_the_resumed_run_matches() {
     }
     assert_eq!(summary_numbers(&a), summary_numbers(&b));
 }
+
+/// data/liggghts/chain_loads.in loops over five loads (label, next, jump, if) with a run of
+/// 20 000 steps in each pass: cut at step 50 000 (in the third pass) and resumed, it must take
+/// the same jumps to find its place and write the same files as the straight run.
+#[test]
+fn looping_script_stopped_and_resumed_is_the_straight_run() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/liggghts");
+    let tmp = tempfile::tempdir().unwrap();
+    for f in ["chain_loads.in", "pair_head.in"] {
+        std::fs::copy(src.join(f), tmp.path().join(f)).unwrap();
+    }
+    let script = tmp.path().join("chain_loads.in");
+    let (a, b) = (tmp.path().join("straight"), tmp.path().join("resumed"));
+    let (wa, wb) = (tmp.path().join("wa"), tmp.path().join("wb"));
+    std::fs::create_dir_all(&wa).unwrap();
+    std::fs::create_dir_all(&wb).unwrap();
+    let wa_s = wa.to_str().unwrap().to_string();
+    let wb_s = wb.to_str().unwrap().to_string();
+    let (code, err) = liggghts(&script, &a, &["--workdir", &wa_s]);
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = liggghts(
+        &script,
+        &b,
+        &[
+            "--workdir",
+            &wb_s,
+            "--max-steps",
+            "50000",
+            "--checkpoint-every",
+            "1e-9",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = liggghts(&script, &b, &["--workdir", &wb_s, "--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("resum"), "{err}");
+    let tip = String::from_utf8(bytes(&wb.join("tip.txt"))).unwrap();
+    assert_eq!(tip.lines().count(), 7, "five passes and the end: {tip}");
+    assert!(
+        bytes(&wa.join("tip.txt")) == bytes(&wb.join("tip.txt")),
+        "{tip}"
+    );
+    for f in ["breaks.csv", "timeseries.csv"] {
+        assert!(bytes(&a.join(f)) == bytes(&b.join(f)), "{f} differs");
+    }
+}

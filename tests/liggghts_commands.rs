@@ -301,7 +301,7 @@ fn bad_commands_exit_2_naming_the_line() {
             "unknown variable 'nope'",
             19,
         ),
-        ("run 10 every 5\n", "run N upto", 19),
+        ("run 10 every 5\n", "every M", 19),
         ("fix p all print 0 \"x\"\n", "interval 0", 19),
     ];
     for (k, (line, needle, at)) in cases.iter().enumerate() {

@@ -93,7 +93,9 @@ impl Interp<'_> {
         let mut left = n;
         self.run_begin = self.lig_step;
         self.run_end = self.lig_step + n;
-        if self.integrators.is_empty() && self.moves.is_empty() {
+        // The run that makes the bonds at rest moves nothing on purpose.
+        let bonding = self.bond_create.as_ref().is_some_and(|b| !b.done);
+        if self.integrators.is_empty() && self.moves.is_empty() && !bonding {
             let w =
                 "no fix integrates the atoms (nve/sphere or move): they do not move".to_string();
             if !self.warnings.contains(&w) {
