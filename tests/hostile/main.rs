@@ -595,7 +595,7 @@ fn malformed_files() {
         (
             "endless jump",
             script(far, "1e-8", "10", "label loop\njump SELF loop"),
-            vec!["in.liggghts:36"],
+            vec!["in.liggghts:37", "endless loop"],
         ),
         (
             "coincident atoms",

@@ -24,6 +24,11 @@ pub struct HertzMindlin {
     /// Clamp a negative (attractive) normal force to zero (LIGGGHTS `limitForce on`; off by
     /// default there, and here).
     pub limit_force: bool,
+    /// The forces of a LIGGGHTS run setup: the stored tangential displacement is read as it
+    /// is (not advanced by the step, not turned onto the tangent plane, not cut by Coulomb)
+    /// and left unchanged, as LIGGGHTS's pair and wall styles do while `update->setupflag`.
+    #[serde(default)]
+    pub history_frozen: bool,
 }
 
 /// Relative kinematics of a contact: unit normal from j to i, overlap, radii and velocities.
@@ -110,6 +115,7 @@ impl HertzMindlin {
             beta: beta_of_restitution(restitution),
             friction,
             limit_force: false,
+            history_frozen: false,
         }
     }
 
@@ -184,6 +190,9 @@ impl HertzMindlin {
         let vtr = vt - g.w_lever.cross(&g.n);
         // Stiffness change at the old displacement, then the step's increment, then the
         // projection onto the tangent plane (LIGGGHTS's order).
+        if self.history_frozen {
+            return self.setup_force(g, hist, kn, kt, fn_mag, gamma_t, vtr);
+        }
         let mut history_artifact = 0.5 * shear.norm_squared() * (hist.kt - kt);
         let ds = vtr * dt;
         *shear += ds;
@@ -219,6 +228,42 @@ impl HertzMindlin {
             elastic_energy: 0.4 * kn * g.delta * g.delta + 0.5 * kt * hist.shear.norm_squared(),
             dissipated,
             history_artifact,
+        }
+    }
+
+    /// The force of a run setup ([`HertzMindlin::history_frozen`]): from the stored
+    /// displacement as it is, Coulomb's cut applied to the force only.
+    #[allow(clippy::too_many_arguments)]
+    #[cold]
+    fn setup_force(
+        &self,
+        g: &PairGeometry,
+        hist: &ContactHistory,
+        kn: f64,
+        kt: f64,
+        fn_mag: f64,
+        gamma_t: f64,
+        vtr: Vector3<f64>,
+    ) -> ContactForce {
+        let mut ft = -kt * hist.shear;
+        let ft_friction = self.friction * fn_mag.abs();
+        let shrsq = hist.shear.norm_squared();
+        if kt * kt * shrsq > ft_friction * ft_friction {
+            ft = if shrsq != 0.0 {
+                ft * (ft_friction / (kt * shrsq.sqrt()))
+            } else {
+                Vector3::zeros()
+            };
+        } else {
+            ft -= gamma_t * vtr;
+        }
+        ContactForce {
+            force: fn_mag * g.n + ft,
+            tangential: ft,
+            normal: fn_mag,
+            elastic_energy: 0.4 * kn * g.delta * g.delta + 0.5 * kt * shrsq,
+            dissipated: 0.0,
+            history_artifact: 0.0,
         }
     }
 }

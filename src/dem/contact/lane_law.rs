@@ -131,10 +131,16 @@ pub fn hertz_mindlin<L: LaneMath, const ENERGY: bool>(
     } else {
         zero
     };
-    let ds = times(&vtr, dt);
+    // A run setup (`history_frozen`) reads the stored displacement as it is.
+    let frozen = contact.history_frozen;
+    let ds = times(&vtr, if frozen { zero } else { dt });
     let shear = add(shear0, &ds);
     let before = if ENERGY { dot(&shear, &shear) } else { zero };
-    let shear = sub(&shear, &scale(dot(&shear, &n), &n));
+    let shear = if frozen {
+        shear
+    } else {
+        sub(&shear, &scale(dot(&shear, &n), &n))
+    };
     let shrsq = dot(&shear, &shear);
     if ENERGY {
         artifact = artifact + half * kt * (before - shrsq);
@@ -174,6 +180,8 @@ pub fn hertz_mindlin<L: LaneMath, const ENERGY: bool>(
         )
     };
     let elastic = L::splat(0.4) * kn * delta * delta + half * kt * dot(&shear, &shear);
+    // A run setup leaves the stored displacement and stiffness as they were.
+    let (shear, kt) = if frozen { (*shear0, kt0) } else { (shear, kt) };
     PairContact {
         force: add(&scale(fn_mag, &n), &ft),
         n_cross_ft: cross(&n, &ft),

@@ -214,10 +214,26 @@ impl Interp<'_> {
             return Err(self.err(format!("no atom {who}")));
         }
         let mut k = 3;
-        if w.len() < 5 || !(w.len() - 3).is_multiple_of(2) {
+        if w.len() < 5 {
             return Err(self.err("set needs KEYWORD VALUE pairs"));
         }
         while k + 1 < w.len() {
+            if w[k] == "omega" {
+                // omega wx wy wz (rad/s).
+                if k + 3 >= w.len() {
+                    return Err(self.err("set omega takes three values"));
+                }
+                let om = V3::new(
+                    self.num(&w[k + 1])?,
+                    self.num(&w[k + 2])?,
+                    self.num(&w[k + 3])?,
+                );
+                for &i in &idx {
+                    self.particles_mut().omega[i] = om;
+                }
+                k += 4;
+                continue;
+            }
             let v = self.num(&w[k + 1])?;
             match w[k].as_str() {
                 "density" => {
@@ -239,6 +255,9 @@ impl Interp<'_> {
                 other => return Err(self.err(format!("unsupported set keyword '{other}'"))),
             }
             k += 2;
+        }
+        if k != w.len() {
+            return Err(self.err("set needs KEYWORD VALUE pairs"));
         }
         // Mass from density and radius (LIGGGHTS keeps the per-atom density).
         for &i in &idx {

@@ -103,7 +103,13 @@ impl Interp<'_> {
         for f in sim.particles.external_force.iter_mut() {
             *f = V3::zeros();
         }
+        // LIGGGHTS's setup builds the neighbour lists (the pairs of bonds broken since the
+        // last build become contacts) and computes the forces without advancing the contacts'
+        // tangential histories (bonds' histories advance as in any step).
+        sim.refresh_neighbors();
+        sim.contact.history_frozen = true;
         sim.compute_forces();
+        sim.contact.history_frozen = false;
         self.post_force()
     }
 
