@@ -401,6 +401,18 @@ print \"${V}\" file vmax.txt
 dump s all custom 1 speeds.dump id v_v2
 run 0
 ";
+    // set ... omega gives the spin, read back by a dump of omegay.
+    let spin = HEAD.replace(
+        "set group all density 1000 diameter 0.01\n",
+        "set group all density 1000 diameter 0.01 omega 0.0 -533.0 1.5\n",
+    ) + "run 0\nwrite_dump all custom spin.dump id omegax omegay omegaz\n";
+    let (code, err, sf) = run(dir.path(), "spin.in", &spin);
+    assert_eq!(code, 0, "{err}");
+    let w: Vec<Vec<f64>> = rows(&sf.join("spin.dump"))
+        .into_iter()
+        .filter(|r| r.len() == 4)
+        .collect();
+    assert_eq!(w, vec![vec![1.0, 0.0, -533.0, 1.5], vec![2.0, 0.0, -533.0, 1.5]]);
     let (code, err, files) = run(dir.path(), "loads.in", text);
     assert_eq!(code, 0, "{err}");
     assert_eq!(read(&files.join("vmax.txt")).trim(), "25");
