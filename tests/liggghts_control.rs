@@ -363,6 +363,42 @@ run 100
 }
 
 #[test]
+fn move_mesh_rotate_turns_the_mesh_by_omega_t() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("tri.stl"),
+        "solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0.5 0 0.5\n   vertex 0.75 0 0.5\n   vertex 0.5 0.25 0.5\n  endloop\n endfacet\nendsolid t\n",
+    )
+    .unwrap();
+    // Period 4e-3 s: 100 steps of 1e-5 s are a quarter turn about z through the origin.
+    let text = format!(
+        "{HEAD}fix integr all nve/sphere
+fix tri all mesh/surface/stress file tri.stl type 1 reference_point 0.0 0.0 0.0
+fix w all wall/gran model hertz tangential history mesh n_meshes 1 meshes tri
+fix turn all move/mesh mesh tri rotate origin 0.0 0.0 0.0 axis 0.0 0.0 1.0 period 4.0e-3
+dump d all mesh/stl 100 tri_*.stl
+run 100
+"
+    );
+    let (code, err, files) = run(dir.path(), "rot.in", &text);
+    assert_eq!(code, 0, "{err}");
+    let t = read(&files.join("tri_100.stl"));
+    // (0.5, 0, z) -> (0, 0.5, z), (0.75, 0, z) -> (0, 0.75, z), (0.5, 0.25, z) -> (-0.25, 0.5, z);
+    // %g shows 6 digits, so the round-off of 100 turns of 0.9 degree (1e-16) does not show.
+    let v: Vec<Vec<f64>> = t
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("vertex "))
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let want = [[0.0, 0.5, 0.5], [0.0, 0.75, 0.5], [-0.25, 0.5, 0.5]];
+    for (a, b) in v.iter().zip(&want) {
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() < 1e-6, "{t}");
+        }
+    }
+}
+
+#[test]
 fn bond_loads_and_atom_variables_are_the_analytic_values() {
     let dir = tempfile::tempdir().unwrap();
     // Two bonded spheres pulled apart by 1 um and held: the bond force is the spring
@@ -412,7 +448,10 @@ run 0
         .into_iter()
         .filter(|r| r.len() == 4)
         .collect();
-    assert_eq!(w, vec![vec![1.0, 0.0, -533.0, 1.5], vec![2.0, 0.0, -533.0, 1.5]]);
+    assert_eq!(
+        w,
+        vec![vec![1.0, 0.0, -533.0, 1.5], vec![2.0, 0.0, -533.0, 1.5]]
+    );
     let (code, err, files) = run(dir.path(), "loads.in", text);
     assert_eq!(code, 0, "{err}");
     assert_eq!(read(&files.join("vmax.txt")).trim(), "25");

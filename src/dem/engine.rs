@@ -601,6 +601,7 @@ impl<B: BondLaw> Simulation<B> {
         let (built_at, skin) = (self.neighbors.built_at(), self.neighbors.skin);
         for w in &mut self.walls {
             w.force = Vector3::zeros();
+            w.moment = Vector3::zeros();
             // The spheres that may touch the wall: the others have no contact and no history.
             w.refresh_near(rebuilt, built_at, &p.radius, skin);
             let near = std::mem::take(&mut w.near.spheres);
@@ -626,7 +627,9 @@ impl<B: BondLaw> Simulation<B> {
                     delta,
                     r_eff,
                     m_eff: p.mass[i],
-                    v_rel: p.vel[i] - w.velocity,
+                    // The wall's point at the contact (the closest point to the centre) moves
+                    // with the wall's translation and turn.
+                    v_rel: p.vel[i] - w.velocity_at(&(p.pos[i] - (p.radius[i] - delta) * n)),
                     // LIGGGHTS's wall lever arm is R - delta/2 too (surface_model_default).
                     w_lever: (p.radius[i] - 0.5 * delta) * p.omega[i],
                 };
@@ -636,6 +639,7 @@ impl<B: BondLaw> Simulation<B> {
                 p.force[i] += c.force;
                 p.torque[i] -= (p.radius[i] - 0.5 * delta) * n.cross(&c.tangential);
                 w.force -= c.force;
+                w.moment -= (p.pos[i] - (p.radius[i] - delta) * n).cross(&c.force);
                 if self.track_energy {
                     self.contact_energy += c.elastic_energy;
                     self.energy.contact_dissipated_j += c.dissipated;

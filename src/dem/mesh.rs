@@ -231,6 +231,25 @@ impl MeshRegion {
         self.hi += dx;
     }
 
+    /// Turns every vertex by `rot` about the point `origin` (m); normals and bounds follow.
+    pub fn rotate(&mut self, rot: &nalgebra::Rotation3<f64>, origin: &V3) {
+        let turn = |v: &mut V3| *v = origin + rot * (*v - origin);
+        for t in &mut self.triangles {
+            t.iter_mut().for_each(turn);
+        }
+        for s in &mut self.shared {
+            for t in &mut s.others {
+                t.iter_mut().for_each(turn);
+            }
+        }
+        for n in &mut self.normals {
+            *n = rot * *n;
+        }
+        let all = self.triangles.iter().flat_map(|t| t.iter());
+        self.lo = all.clone().fold(V3::repeat(f64::INFINITY), |a, v| a.inf(v));
+        self.hi = all.fold(V3::repeat(f64::NEG_INFINITY), |a, v| a.sup(v));
+    }
+
     /// Bounding box (min, max) of the triangles (m).
     pub fn bounds(&self) -> (V3, V3) {
         (self.lo, self.hi)

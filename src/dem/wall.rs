@@ -42,9 +42,39 @@ pub struct Wall {
     /// Mass (kg) of a wall that is free to slow down under the force of the spheres (a grinding
     /// bead in dynamic stressing); `None` for a wall that keeps its prescribed velocity.
     pub mass_kg: Option<f64>,
+    /// A rigid rotation of the wall (mesh walls turned by LIGGGHTS `fix move/mesh rotate`).
+    #[serde(default)]
+    pub spin: Option<WallSpin>,
+    /// Moment of the spheres' forces on the wall this step about the coordinate origin (N m):
+    /// the sum of contact point cross force.
+    #[serde(default)]
+    pub moment: Vector3<f64>,
     /// The spheres that may touch the wall (see [`NearSpheres`]); made again when needed.
     #[serde(skip)]
     pub near: NearSpheres,
+}
+
+/// A wall turning at a constant rate about a fixed axis.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WallSpin {
+    /// A point of the axis (m).
+    pub origin: Vector3<f64>,
+    /// Unit vector of the axis.
+    pub axis: Vector3<f64>,
+    /// Angular velocity about the axis (rad/s, right-handed).
+    pub omega_rad_s: f64,
+    /// Largest distance of the wall's points from the axis (m): how far a turn moves them.
+    pub reach_m: f64,
+    /// Angle turned so far (rad).
+    pub turned_rad: f64,
+}
+
+impl WallSpin {
+    /// The velocity (m/s) of the wall's point `x` due to the turn.
+    #[inline]
+    pub fn velocity_at(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        (self.omega_rad_s * self.axis).cross(&(x - self.origin))
+    }
 }
 
 /// The spheres that may touch a wall until the neighbour list is rebuilt, or the wall moved by
@@ -79,6 +109,8 @@ enum WallShapeAnchor {
     Mesh {
         lo: Vector3<f64>,
         hi: Vector3<f64>,
+        /// Angle the wall had turned (rad).
+        turned: f64,
     },
 }
 
@@ -92,7 +124,44 @@ impl Wall {
             force: Vector3::zeros(),
             displacement: Vector3::zeros(),
             mass_kg: None,
+            spin: None,
+            moment: Vector3::zeros(),
             near: NearSpheres::default(),
+        }
+    }
+
+    /// Sets the wall turning about the axis through `origin` along `axis` at `omega_rad_s`.
+    pub fn set_spin(&mut self, origin: Vector3<f64>, axis: Vector3<f64>, omega_rad_s: f64) {
+        let axis = axis.normalize();
+        let reach = |x: &Vector3<f64>| {
+            let r = x - origin;
+            (r - r.dot(&axis) * axis).norm()
+        };
+        let reach_m = match &self.shape {
+            WallShape::Plane { .. } => f64::INFINITY,
+            WallShape::Sphere { centre, radius } => reach(centre) + radius,
+            WallShape::Mesh(m) => m
+                .triangles
+                .iter()
+                .flat_map(|t| t.iter())
+                .map(reach)
+                .fold(0.0, f64::max),
+        };
+        self.spin = Some(WallSpin {
+            origin,
+            axis,
+            omega_rad_s,
+            reach_m,
+            turned_rad: 0.0,
+        });
+    }
+
+    /// The velocity (m/s) of the wall's point `x`.
+    #[inline]
+    pub fn velocity_at(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        match &self.spin {
+            Some(s) => self.velocity + s.velocity_at(x),
+            None => self.velocity,
         }
     }
 
@@ -102,7 +171,8 @@ impl Wall {
             &WallShape::Sphere { centre, radius } => WallShapeAnchor::Sphere { centre, radius },
             WallShape::Mesh(m) => {
                 let (lo, hi) = m.bounds();
-                WallShapeAnchor::Mesh { lo, hi }
+                let turned = self.spin.map_or(0.0, |s| s.turned_rad);
+                WallShapeAnchor::Mesh { lo, hi, turned }
             }
         }
     }
@@ -139,11 +209,24 @@ impl Wall {
                     radius: r,
                 },
             ) if r == radius => (c - centre).norm(),
-            (Some(WallShapeAnchor::Mesh { lo, hi }), WallShapeAnchor::Mesh { lo: l, hi: h }) => {
-                // Every point of the box moved by at most this (each bound by at most the max).
-                let m = (l - lo).abs().max().max((h - hi).abs().max());
-                3f64.sqrt() * m
-            }
+            (
+                Some(WallShapeAnchor::Mesh { lo, hi, turned }),
+                WallShapeAnchor::Mesh {
+                    lo: l,
+                    hi: h,
+                    turned: t,
+                },
+            ) => match self.spin {
+                // A turn moves no point further than its angle times the reach; a turning wall
+                // does not also translate (its velocity is zero).
+                Some(s) if self.velocity == Vector3::zeros() => (t - turned).abs() * s.reach_m,
+                Some(_) => f64::INFINITY,
+                None => {
+                    // Every point of the box moved by at most this (each bound by at most the max).
+                    let m = (l - lo).abs().max().max((h - hi).abs().max());
+                    3f64.sqrt() * m
+                }
+            },
             _ => f64::INFINITY,
         }
     }
@@ -189,7 +272,7 @@ impl Wall {
         };
     }
 
-    /// Moves the wall by `velocity dt`.
+    /// Moves the wall by `velocity dt`, and turns it by `omega dt` when it spins.
     pub fn advance(&mut self, dt: f64) {
         let dx = self.velocity * dt;
         self.displacement += dx;
@@ -197,6 +280,21 @@ impl Wall {
             WallShape::Plane { point, .. } => *point += dx,
             WallShape::Sphere { centre, .. } => *centre += dx,
             WallShape::Mesh(m) => m.translate(&dx),
+        }
+        if let Some(s) = &mut self.spin {
+            s.origin += dx;
+            let phi = s.omega_rad_s * dt;
+            s.turned_rad += phi;
+            let rot =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(s.axis), phi);
+            match &mut self.shape {
+                WallShape::Plane { point, normal } => {
+                    *point = s.origin + rot * (*point - s.origin);
+                    *normal = rot * *normal;
+                }
+                WallShape::Sphere { centre, .. } => *centre = s.origin + rot * (*centre - s.origin),
+                WallShape::Mesh(m) => m.rotate(&rot, &s.origin),
+            }
         }
     }
 

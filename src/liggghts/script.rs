@@ -133,6 +133,13 @@ struct WallMeta {
 struct Mesh {
     triangles: Vec<Triangle>,
     velocity: V3,
+    /// `fix move/mesh rotate`: a point of the axis (m), the unit axis and the angular
+    /// velocity (rad/s).
+    #[serde(default)]
+    spin: Option<(V3, V3, f64)>,
+    /// `reference_point` of `fix mesh/surface/stress` (m): the torque `f_ID[4..6]` is about it.
+    #[serde(default)]
+    reference_point: V3,
 }
 
 /// The interpreter's state; serialized whole (but for what the command line gives) in the

@@ -85,22 +85,55 @@ impl Interp<'_> {
             "wall/gran" => self.fix_wall(&id, w),
             "move/mesh" => {
                 // fix ID G move/mesh mesh M linear vx vy vz
-                let ok = w.len() == 10 && w[4] == "mesh" && w[6] == "linear";
-                if !ok {
-                    return Err(
-                        self.err("only 'fix ID G move/mesh mesh M linear vx vy vz' is supported")
-                    );
+                // fix ID G move/mesh mesh M rotate origin ox oy oz axis ax ay az period T
+                let mesh = self.arg(w, 5, "mesh id")?.to_string();
+                if w[4] != "mesh" {
+                    return Err(self.err("expected 'fix ID G move/mesh mesh M linear|rotate ...'"));
                 }
-                let v = V3::new(self.num(&w[7])?, self.num(&w[8])?, self.num(&w[9])?);
-                let mesh = w[5].clone();
-                let Some(m) = self.meshes.get_mut(&mesh) else {
+                if !self.meshes.contains_key(&mesh) {
                     return Err(self.err(format!("unknown mesh '{mesh}'")));
-                };
+                }
                 if self.mesh_moves.values().any(|x| *x == mesh) {
                     return Err(self.err("a second move/mesh on one mesh is not supported"));
                 }
-                m.velocity = v;
-                self.set_mesh_velocity(&mesh, v);
+                match w.get(6).map(String::as_str) {
+                    Some("linear") if w.len() == 10 => {
+                        let v = V3::new(self.num(&w[7])?, self.num(&w[8])?, self.num(&w[9])?);
+                        if let Some(m) = self.meshes.get_mut(&mesh) {
+                            m.velocity = v;
+                        }
+                        self.set_mesh_velocity(&mesh, v);
+                    }
+                    Some("rotate")
+                        if w.len() == 17
+                            && w[7] == "origin"
+                            && w[11] == "axis"
+                            && w[15] == "period" =>
+                    {
+                        let o = V3::new(self.num(&w[8])?, self.num(&w[9])?, self.num(&w[10])?);
+                        let a = V3::new(self.num(&w[12])?, self.num(&w[13])?, self.num(&w[14])?);
+                        let period = self.num(&w[16])?;
+                        if a.norm() == 0.0 || period == 0.0 {
+                            return Err(self.err("move/mesh rotate: a zero axis or period"));
+                        }
+                        let omega = 2.0 * std::f64::consts::PI / period;
+                        let a = a.normalize();
+                        if let Some(m) = self.meshes.get_mut(&mesh) {
+                            m.spin = Some((o, a, omega));
+                        }
+                        let idx: Vec<usize> = (0..self.wall_meta.len())
+                            .filter(|&k| self.wall_meta[k].mesh.as_deref() == Some(mesh.as_str()))
+                            .collect();
+                        let walls = self.walls_mut();
+                        for k in idx {
+                            walls[k].set_spin(o, a, omega);
+                        }
+                    }
+                    _ => return Err(self.err(
+                        "only 'fix ID G move/mesh mesh M linear vx vy vz' and '... rotate origin \
+                             ox oy oz axis ax ay az period T' are supported",
+                    )),
+                }
                 self.mesh_moves.insert(id, mesh);
                 Ok(())
             }
@@ -180,8 +213,17 @@ impl Interp<'_> {
             self.note_input(&w[5], &bytes);
         }
         let mut k = 8;
+        let mut reference_point = V3::zeros();
         while k < w.len() {
             match w[k].as_str() {
+                "reference_point" if k + 3 < w.len() => {
+                    reference_point = V3::new(
+                        self.num(&w[k + 1])?,
+                        self.num(&w[k + 2])?,
+                        self.num(&w[k + 3])?,
+                    );
+                    k += 4;
+                }
                 "scale" if k + 1 < w.len() => {
                     let s = self.num(&w[k + 1])?;
                     for t in &mut tris {
@@ -215,6 +257,8 @@ impl Interp<'_> {
             Mesh {
                 triangles: tris,
                 velocity: V3::zeros(),
+                spin: None,
+                reference_point,
             },
         );
         Ok(())
@@ -257,13 +301,17 @@ impl Interp<'_> {
                         .meshes
                         .get(&m)
                         .ok_or_else(|| self.err(format!("unknown mesh '{m}'")))?;
-                    let vel = mesh.velocity;
+                    let (vel, spin) = (mesh.velocity, mesh.spin);
                     let shapes: Vec<WallShape> = regions(&mesh.triangles)
                         .into_iter()
                         .map(|r| WallShape::Mesh(Box::new(r)))
                         .collect();
                     for s in shapes {
-                        self.walls_mut().push(Wall::new(s, vel, n));
+                        let mut wall = Wall::new(s, vel, n);
+                        if let Some((o, a, om)) = spin {
+                            wall.set_spin(o, a, om);
+                        }
+                        self.walls_mut().push(wall);
                         self.wall_meta.push(WallMeta {
                             fix: id.to_string(),
                             mesh: Some(m.clone()),
@@ -365,8 +413,19 @@ impl Interp<'_> {
         if let Some(mesh) = self.mesh_moves.remove(&id) {
             if let Some(m) = self.meshes.get_mut(&mesh) {
                 m.velocity = V3::zeros();
+                m.spin = None;
             }
             self.set_mesh_velocity(&mesh, V3::zeros());
+            let idx: Vec<usize> = (0..self.wall_meta.len())
+                .filter(|&k| self.wall_meta[k].mesh.as_deref() == Some(mesh.as_str()))
+                .collect();
+            // The walls stop where they are (the angle turned is kept for the mesh dumps).
+            let walls = self.walls_mut();
+            for k in idx {
+                if let Some(s) = &mut walls[k].spin {
+                    s.omega_rad_s = 0.0;
+                }
+            }
         }
         if self.wall_meta.iter().any(|m| m.fix == id) {
             let keep: Vec<bool> = self.wall_meta.iter().map(|m| m.fix != id).collect();

@@ -304,6 +304,14 @@ impl Interp<'_> {
         let f: V3 = walls.iter().map(|&j| sim.walls[j].force).sum();
         match k {
             Some(k @ 1..=3) => Some(f[k - 1]),
+            // fix mesh/surface/stress: the torque about its reference point (which moves with
+            // the mesh's translation).
+            Some(k @ 4..=6) => {
+                let mesh = self.meshes.get(id)?;
+                let r = mesh.reference_point + sim.walls[walls[0]].displacement;
+                let m: V3 = walls.iter().map(|&j| sim.walls[j].moment).sum();
+                Some((m - r.cross(&f))[k - 4])
+            }
             _ => None,
         }
     }

@@ -896,20 +896,30 @@ impl Interp<'_> {
             let Some(mesh) = self.meshes.get(m) else {
                 continue;
             };
-            // Meshes move rigidly by translation here: every wall of one has its displacement.
-            let shift = self
-                .sim
-                .as_ref()
-                .and_then(|s| {
-                    let k = self
-                        .wall_meta
-                        .iter()
-                        .position(|w| w.mesh.as_deref() == Some(m.as_str()))?;
-                    Some(s.walls.get(k)?.displacement)
-                })
-                .unwrap_or_else(V3::zeros);
+            // A mesh moves rigidly: every wall of it has its displacement and its turn.
+            let wall = self.sim.as_ref().and_then(|s| {
+                let k = self
+                    .wall_meta
+                    .iter()
+                    .position(|w| w.mesh.as_deref() == Some(m.as_str()))?;
+                s.walls.get(k)
+            });
+            let shift = wall.map_or_else(V3::zeros, |w| w.displacement);
+            let turn = wall.and_then(|w| w.spin).map(|s| {
+                let axis = nalgebra::Unit::new_normalize(s.axis);
+                (
+                    s.origin,
+                    nalgebra::Rotation3::from_axis_angle(&axis, s.turned_rad),
+                )
+            });
             for tri in &mesh.triangles {
-                let v: Vec<V3> = tri.iter().map(|x| x + shift).collect();
+                let v: Vec<V3> = tri
+                    .iter()
+                    .map(|x| match &turn {
+                        Some((o, r)) => o + r * (x - o),
+                        None => x + shift,
+                    })
+                    .collect();
                 let n = (v[1] - v[0]).cross(&(v[2] - v[0]));
                 let n = if n.norm() > 0.0 { n / n.norm() } else { n };
                 let _ = writeln!(t, "  facet normal {} {} {}", g(n.x), g(n.y), g(n.z));
