@@ -2,32 +2,22 @@
 //! the script's file and line and what is wrong, no panic, no output file, and in bounded
 //! time (an endless loop is detected, not run).
 
+// Only the scene is used: these scripts run with a deadline (run_bounded).
+#[allow(dead_code)]
+mod liggghts_common;
+
+use liggghts_common::TWO_SPHERES;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A valid start: two spheres, materials, a time step.
-const HEAD: &str = "units si
-atom_style granular
-boundary f f f
-region reg block -1 1 -1 1 -1 1 units box
-create_box 1 reg
-create_atoms 1 single 0.0 0.0 0.0 units box
-create_atoms 1 single 0.5 0.0 0.0 units box
-set group all density 1000 diameter 0.01
-fix m1 all property/global youngsModulus peratomtype 1.0e7
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style gran model hertz tangential history
-pair_coeff * *
-timestep 1.0e-5
-variable st equal step
-fix integr all nve/sphere
-";
+/// A valid start: two spheres, materials, a time step, an integrator.
+fn head() -> String {
+    format!("{TWO_SPHERES}fix integr all nve/sphere\n")
+}
 
-/// Lines in HEAD: the first line of a case is HEAD's count + 1.
-const FIRST: usize = 18;
+/// Lines in the start: the first line of a case is its count + 1.
+const FIRST: usize = 20;
 
 /// Runs `comminute liggghts run` on `text` with a deadline; (exit code, stderr, seconds).
 fn run_bounded(dir: &Path, name: &str, text: &str) -> (i32, String, f64) {
@@ -153,7 +143,7 @@ fn malformed_and_unsupported_scripts_exit_2_naming_the_line() {
     for (k, (lines, at, needle)) in cases.iter().enumerate() {
         let name = format!("bad{k}.in");
         // The case's own lines, then a run that must never be reached.
-        let text = format!("{HEAD}{lines}run 1\n");
+        let text = format!("{}{lines}run 1\n", head());
         let (code, err, secs) = run_bounded(dir.path(), &name, &text);
         longest = longest.max(secs);
         assert_eq!(code, 2, "{lines}: exit {code}: {err}");

@@ -4,61 +4,12 @@
 //! without LIGGGHTS: the expected values are analytic (or the exact recurrences of the
 //! velocity-Verlet step LIGGGHTS makes).
 
+mod liggghts_common;
+
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Runs `comminute liggghts run` with `--workdir DIR/files`; returns (exit code, stderr).
-fn run(dir: &Path, name: &str, text: &str, extra: &[&str]) -> (i32, String, PathBuf) {
-    let script = dir.join(name);
-    std::fs::write(&script, text).unwrap();
-    let files = dir.join(format!("{name}.files"));
-    std::fs::create_dir_all(&files).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_comminute"))
-        .args(["-q", "liggghts", "run"])
-        .arg(&script)
-        .arg("--out")
-        .arg(dir.join(format!("{name}.out")))
-        .arg("--workdir")
-        .arg(&files)
-        .args(extra)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-        files,
-    )
-}
-
-/// The numeric rows of a fix print file (title line skipped).
-fn rows(p: &Path) -> Vec<Vec<f64>> {
-    let t = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    t.lines()
-        .skip(1)
-        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
-        .collect()
-}
-
-const HEAD: &str = "units si
-atom_style granular
-boundary f f f
-region reg block -1 1 -1 1 -1 1 units box
-create_box 1 reg
-create_atoms 1 single 0.0 0.0 0.0 units box
-create_atoms 1 single 0.5 0.0 0.0 units box
-set group all density 1000 diameter 0.01
-fix m1 all property/global youngsModulus peratomtype 1.0e7
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style gran model hertz tangential history
-pair_coeff * *
-timestep 1.0e-5
-group a1 id 1
-group a2 id 2
-variable st equal step
-";
+use liggghts_common::{numeric_rows as rows, run_script as run, TWO_SPHERES as HEAD};
 
 const DT: f64 = 1e-5;
 

@@ -5,66 +5,19 @@
 //! are exact (sums of integers, the schedule of LIGGGHTS's FixAveTime, analytic positions and
 //! spring forces).
 
+mod liggghts_common;
+
+use liggghts_common::{numeric_rows as rows, run_script, TWO_SPHERES as HEAD};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Runs `comminute liggghts run` with `--workdir DIR/NAME.files`; (exit code, stderr, files).
 fn run(dir: &Path, name: &str, text: &str) -> (i32, String, PathBuf) {
-    let script = dir.join(name);
-    std::fs::write(&script, text).unwrap();
-    let files = dir.join(format!("{name}.files"));
-    std::fs::create_dir_all(&files).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_comminute"))
-        .args(["-q", "liggghts", "run"])
-        .arg(&script)
-        .arg("--out")
-        .arg(dir.join(format!("{name}.out")))
-        .arg("--workdir")
-        .arg(&files)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-        files,
-    )
+    run_script(dir, name, text, &[])
 }
 
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
-
-/// The numeric rows of a file (lines that are not all numbers skipped).
-fn rows(p: &Path) -> Vec<Vec<f64>> {
-    read(p)
-        .lines()
-        .filter_map(|l| {
-            l.split_whitespace()
-                .map(|x| x.parse::<f64>().ok())
-                .collect::<Option<Vec<f64>>>()
-                .filter(|v| !v.is_empty())
-        })
-        .collect()
-}
-
-/// Two unbonded spheres 0.5 m apart (never touching) in a granular scene.
-const HEAD: &str = "units si
-atom_style granular
-boundary f f f
-region reg block -1 1 -1 1 -1 1 units box
-create_box 1 reg
-create_atoms 1 single 0.0 0.0 0.0 units box
-create_atoms 1 single 0.5 0.0 0.0 units box
-set group all density 1000 diameter 0.01
-fix m1 all property/global youngsModulus peratomtype 1.0e7
-fix m2 all property/global poissonsRatio peratomtype 0.25
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style gran model hertz tangential history
-pair_coeff * *
-timestep 1.0e-5
-variable st equal step
-";
 
 #[test]
 fn loops_with_index_and_loop_variables_and_branches() {
