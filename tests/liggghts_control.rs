@@ -352,6 +352,64 @@ run 100
 }
 
 #[test]
+fn pair_gran_local_lists_each_contact_with_its_hertz_force() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two spheres of 1 mm overlapping by 0.8 um at rest, and a third far away: one contact,
+    // Fn = 4/3 Y* sqrt(R* delta) delta along the line of centres, no tangential force.
+    let text = "units si
+atom_style granular
+boundary f f f
+region reg block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
+create_box 1 reg
+create_atoms 1 single 0.0 0.0 0.0 units box
+create_atoms 1 single 0.6e-3 0.0 0.799e-3 units box
+create_atoms 1 single 0.005 0.005 0.005 units box
+set group all density 2500 diameter 1.0e-3
+fix m1 all property/global youngsModulus peratomtype 5.0e7
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.6
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.4
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1.0e-7
+# Columns in LIGGGHTS's order whatever the keywords' order: pos 1-6, id 7-9, force_normal
+# 10-12, force_tangential 13-15, contactArea 16, delta 17.
+compute c all pair/gran/local delta id force_normal force_tangential pos contactArea
+compute dmax all reduce max c_c[17]
+variable d equal c_dmax
+run 0
+print \"${d}\" file dmax.txt
+write_dump all local c.dump c_c[7] c_c[8] c_c[10] c_c[11] c_c[12] c_c[13] c_c[14] c_c[15] c_c[16] c_c[17] modify format \"%.0f %.0f %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"
+";
+    let (code, err, files) = run(dir.path(), "pgl.in", text);
+    assert_eq!(code, 0, "{err}");
+    let r: Vec<Vec<f64>> = rows(&files.join("c.dump"))
+        .into_iter()
+        .filter(|r| r.len() == 10)
+        .collect();
+    assert_eq!(r.len(), 1, "one contact: {r:?}");
+    let c = &r[0];
+    assert_eq!((c[0], c[1]), (1.0, 2.0));
+    // The centres are 0.6 and 0.799 mm apart along x and z: r = 0.99920 mm.
+    let d = (0.6e-3f64.powi(2) + 0.799e-3f64.powi(2)).sqrt();
+    let delta = 1.0e-3 - d;
+    let y_eff = 5.0e7 / (2.0 * (1.0 - 0.09));
+    let fn_mag = 4.0 / 3.0 * y_eff * (0.25e-3 * delta).sqrt() * delta;
+    // On sphere 1, away from sphere 2: -(0.6, 0, 0.799)/d; relative 1e-12: the round-off of
+    // an overlap of 8e-7 m taken from distances of 1e-3 m.
+    for (k, e) in [(2, -0.6e-3 / d), (3, 0.0), (4, -0.799e-3 / d)] {
+        assert!((c[k] - fn_mag * e).abs() <= 1e-12 * fn_mag, "{c:?}");
+    }
+    assert_eq!(&c[5..8], &[0.0, 0.0, 0.0], "at rest: no tangential force");
+    // contactArea: the circle where the spheres' surfaces cross, pi (R^2 - (d/2)^2).
+    let area = std::f64::consts::PI * (0.25e-6 - 0.25 * d * d);
+    assert!((c[8] / area - 1.0).abs() < 1e-9, "{} vs {area}", c[8]);
+    assert!((c[9] / delta - 1.0).abs() < 1e-9);
+    let dmax: f64 = read(&files.join("dmax.txt")).trim().parse().unwrap();
+    assert!((dmax / delta - 1.0).abs() < 1e-9);
+}
+
+#[test]
 fn bond_loads_and_atom_variables_are_the_analytic_values() {
     let dir = tempfile::tempdir().unwrap();
     // Two bonded spheres pulled apart by 1 um and held: the bond force is the spring

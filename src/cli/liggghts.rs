@@ -131,6 +131,8 @@ struct Summary {
     fragments: usize,
     fragment_sizes: Vec<usize>,
     steps: u64,
+    /// Builds of the neighbour list (LIGGGHTS's "Neighbor list builds", with the setup ones).
+    neighbor_builds: u64,
     truncated: bool,
     wall_seconds: f64,
     particle_steps_per_second: f64,
@@ -673,6 +675,7 @@ fn run_one(a: RunArgs, out: Output) -> Result<()> {
         fragments: sizes.len(),
         fragment_sizes: sizes,
         steps: res.steps,
+        neighbor_builds: sim.neighbors.builds,
         truncated: res.truncated,
         wall_seconds: t0.elapsed().as_secs_f64(),
         particle_steps_per_second: if res.stepping_seconds > 0.0 {

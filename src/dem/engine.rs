@@ -112,6 +112,22 @@ fn run_parallel(items: usize, from: usize) -> bool {
     items >= from && rayon::current_num_threads() > 1
 }
 
+/// One sphere-sphere contact as [`Simulation::contacts_now`] reports it: the spheres, the
+/// normal and tangential force on `i` (N) and the overlap (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactReport {
+    /// First sphere (index).
+    pub i: usize,
+    /// Second sphere (index).
+    pub j: usize,
+    /// Normal force on `i` (N).
+    pub force_normal_n: Vector3<f64>,
+    /// Tangential force on `i` (N).
+    pub force_tangential_n: Vector3<f64>,
+    /// Overlap (m).
+    pub delta_m: f64,
+}
+
 /// A DEM scene and its state. Serialized whole (scratch buffers and what is derived from the
 /// scene skipped) by the checkpoints of [`super::checkpoint`].
 #[derive(Debug, Serialize, serde::Deserialize)]
@@ -292,6 +308,62 @@ impl<B: BondLaw> Simulation<B> {
             self.bonds.push(i, j, l0);
         }
         self.refresh_bond_constants();
+    }
+
+    /// Every sphere-sphere contact now (pairs overlapping and not held by an intact bond), each
+    /// with its force evaluated at the current state without advancing its history: what
+    /// LIGGGHTS's `compute pair/gran/local` reports (it evaluates the pair style the same way
+    /// when asked). In pair-list order, then the contacts of broken bonds not yet moved to it.
+    pub fn contacts_now(&self) -> Vec<ContactReport> {
+        let p = &self.particles;
+        let mut law = self.contact;
+        law.history_frozen = true;
+        let t_over_n = law.damping_ratio_t_over_n();
+        let report = |i: usize, j: usize, h: ContactHistory| -> Option<ContactReport> {
+            let d = p.pos[i] - p.pos[j];
+            let r = d.norm();
+            let rs = p.radius[i] + p.radius[j];
+            if r >= rs || r == 0.0 {
+                return None;
+            }
+            let delta = rs - r;
+            let half = 0.5 * delta;
+            let g = PairGeometry {
+                n: d * (1.0 / r),
+                delta,
+                r_eff: p.radius[i] * p.radius[j] / rs,
+                m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                v_rel: p.vel[i] - p.vel[j],
+                w_lever: (p.radius[i] - half) * p.omega[i] + (p.radius[j] - half) * p.omega[j],
+            };
+            let mut h = h;
+            let f = law.force_with_ratio(&g, &mut h, self.dt, t_over_n);
+            Some(ContactReport {
+                i,
+                j,
+                force_normal_n: f.normal * g.n,
+                force_tangential_n: f.tangential,
+                delta_m: delta,
+            })
+        };
+        let mut out = Vec::new();
+        for (k, &(i, j)) in self.neighbors.pairs.iter().enumerate() {
+            let states = &self.pair_contacts.states;
+            let h = if k < states.len() {
+                states[k].hist
+            } else {
+                ContactHistory::default()
+            };
+            out.extend(report(i as usize, j as usize, h));
+        }
+        let b = &self.bonds;
+        for k in 0..b.len().min(self.bond_contact_on.len()) {
+            if self.bond_contact_on[k] && !b.intact[k] {
+                let h = b.history[k / LANES].contact_history(k % LANES);
+                out.extend(report(b.i[k] as usize, b.j[k] as usize, h));
+            }
+        }
+        out
     }
 
     /// The contact history between spheres `i` and `j`, wherever the engine keeps it (with the
@@ -524,6 +596,16 @@ impl<B: BondLaw> Simulation<B> {
         };
         let new = &self.neighbors.pairs;
         self.pair_contacts.carry_over(&old_pairs, new, fresh);
+        if self.contact.keep_ended_history {
+            // LIGGGHTS keeps an ended contact's history only until the next rebuild, which
+            // restores the histories of the pairs touching at that moment.
+            let p = &self.particles;
+            self.pair_contacts.clear_states_where(|k| {
+                let (i, j) = (new[k].0 as usize, new[k].1 as usize);
+                let rs = p.radius[i] + p.radius[j];
+                (p.pos[i] - p.pos[j]).norm_squared() >= rs * rs
+            });
+        }
         if self.pack_broken_bonds && self.broken_since_pack >= (nb / 32).max(LANES) {
             self.pack_bonds();
         }

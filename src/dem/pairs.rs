@@ -67,6 +67,16 @@ impl PairContacts {
             .extend(self.states.iter().map(|s| s.hist.is_active() as u8));
     }
 
+    /// Resets to the fresh state every pair `k` for which `clear(k)` holds (its history gone).
+    pub fn clear_states_where(&mut self, clear: impl Fn(usize) -> bool) {
+        for (k, s) in self.states.iter_mut().enumerate() {
+            if clear(k) {
+                *s = ContactState::default();
+                self.touch[k] = 0;
+            }
+        }
+    }
+
     /// Replaces the states (a reordering of the spheres: `states` parallel to the new pair list).
     pub fn set_states(&mut self, states: Vec<ContactState>) {
         self.states = states;
@@ -152,7 +162,8 @@ impl PairContacts {
                     near.push(k as u32);
                 }
                 if f & 3 == 2 {
-                    // Contact ended: whatever its tangential spring held is lost.
+                    // Contact ended: whatever its tangential spring held is lost (unless the
+                    // law keeps it, as LIGGGHTS does).
                     let s = states[k];
                     if ENERGY {
                         sums.artifact_j += s.hist.energy();
@@ -165,7 +176,14 @@ impl PairContacts {
                             onset_vn: s.onset_vn,
                         });
                     }
-                    states[k] = ContactState::default();
+                    states[k] = if c.contact.keep_ended_history {
+                        ContactState {
+                            hist: s.hist,
+                            ..ContactState::default()
+                        }
+                    } else {
+                        ContactState::default()
+                    };
                 }
             }
             // SAFETY: slots 0..nt were written above (nt <= np <= the capacity).

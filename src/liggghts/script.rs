@@ -186,6 +186,12 @@ struct Interp<'p> {
     pending_walls: Vec<Wall>,
     wall_meta: Vec<WallMeta>,
     mesh_moves: HashMap<String, String>,
+    /// The neighbour build count and each wall's (displacement, angle turned) at the last build.
+    #[serde(default)]
+    mesh_at_build: (u64, Vec<(V3, f64)>),
+    /// A moving mesh moved past half the skin: the neighbour lists are built at the next step.
+    #[serde(default)]
+    mesh_rebuild_due: bool,
     force_fixes: Vec<motion::ForceFix>,
     moves: Vec<motion::MoveFix>,
     /// Thermo, fix print, dumps and computes.
@@ -306,6 +312,8 @@ fn fresh_interp<'p>(
         pending_walls: Vec::new(),
         wall_meta: Vec::new(),
         mesh_moves: HashMap::new(),
+        mesh_at_build: (0, Vec::new()),
+        mesh_rebuild_due: false,
         force_fixes: Vec::new(),
         moves: Vec::new(),
         out: output::Outputs::default(),

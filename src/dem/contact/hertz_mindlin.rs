@@ -29,6 +29,13 @@ pub struct HertzMindlin {
     /// and left unchanged, as LIGGGHTS's pair and wall styles do while `update->setupflag`.
     #[serde(default)]
     pub history_frozen: bool,
+    /// A sphere-sphere contact that ends keeps its tangential displacement while the pair
+    /// stays in the neighbour list, and a new contact of the pair starts from it: LIGGGHTS
+    /// 3.8's behaviour with the default `contact_distance_factor` 1 (its pair style resets a
+    /// history only for pairs closer than that factor times the radii sum without touching,
+    /// which then never happens). Off: a new contact starts from zero.
+    #[serde(default)]
+    pub keep_ended_history: bool,
 }
 
 /// Relative kinematics of a contact: unit normal from j to i, overlap, radii and velocities.
@@ -116,6 +123,7 @@ impl HertzMindlin {
             friction,
             limit_force: false,
             history_frozen: false,
+            keep_ended_history: false,
         }
     }
 

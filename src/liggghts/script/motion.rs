@@ -175,7 +175,11 @@ impl Interp<'_> {
         for w in &mut sim.walls {
             w.advance(dt);
         }
+        if std::mem::take(&mut self.mesh_rebuild_due) {
+            sim.refresh_neighbors();
+        }
         sim.compute_forces();
+        self.mesh_moved_check();
         self.post_force()?;
         let sim = self.sim.as_mut().expect("built");
         let p = &mut sim.particles;
@@ -195,6 +199,36 @@ impl Interp<'_> {
             }
         }
         Ok(())
+    }
+
+    /// LIGGGHTS rebuilds the neighbour lists at the next step when a node of a moving mesh
+    /// moved more than half the skin since the last build (`MultiNodeMesh::decideRebuild`):
+    /// the wall positions are noted at each build and checked at the other steps.
+    fn mesh_moved_check(&mut self) {
+        let sim = self.sim.as_ref().expect("built");
+        let builds = sim.neighbors.builds;
+        let state = |w: &Wall| (w.displacement, w.spin.map_or(0.0, |s| s.turned_rad));
+        if builds != self.mesh_at_build.0 || self.mesh_at_build.1.len() != sim.walls.len() {
+            self.mesh_at_build = (builds, sim.walls.iter().map(state).collect());
+            return;
+        }
+        let half = 0.5 * sim.neighbors.skin;
+        let moved = sim
+            .walls
+            .iter()
+            .zip(&self.mesh_at_build.1)
+            .any(|(w, (d0, t0))| {
+                if !matches!(w.shape, WallShape::Mesh(_)) {
+                    return false;
+                }
+                let (d, t) = state(w);
+                // A turn by dt moves the farthest node by the chord 2 r sin(dt / 2).
+                let chord = w
+                    .spin
+                    .map_or(0.0, |s| 2.0 * s.reach_m * (0.5 * (t - t0)).abs().sin());
+                (d - d0).norm() + chord > half
+            });
+        self.mesh_rebuild_due = moved;
     }
 
     /// The post-force fixes in the order they were defined, on the engine's forces.

@@ -124,6 +124,10 @@ enum Compute {
     /// `compute ID G property/local` of bond fields (batom1, batom2, btype, beqdist,
     /// bbondbroken, batom1x..batom2z, bforceX..Z, btorqueX..Z).
     BondLocal(Vec<String>),
+    /// `compute ID G pair/gran/local KEYWORDS`: one row per sphere-sphere contact, its columns
+    /// in LIGGGHTS's order (pos: 6, vel: 6, id: 3, force, force_normal, force_tangential: 3
+    /// each, contactArea, delta: 1, contactPoint: 3), each column named by its quantity.
+    PairGranLocal(Vec<String>),
     /// `compute ID G reduce MODE input...` (sum, min, max, ave) of per-atom values or of
     /// columns of a property/local compute.
     Reduce {
@@ -204,6 +208,43 @@ pub(super) fn atom_field(
 /// Integer-valued columns of a dump custom (`%d`).
 fn int_field(name: &str) -> bool {
     matches!(name, "id" | "type")
+}
+
+/// The columns of `compute pair/gran/local KEYWORDS`, in LIGGGHTS's order whatever the order
+/// of the keywords; a keyword this interpreter does not evaluate makes it unsupported.
+fn pair_gran_local_columns(keys: &[String]) -> Compute {
+    let groups: [(&str, &[&str]); 8] = [
+        ("pos", &["x0", "x1", "x2", "x_j0", "x_j1", "x_j2"]),
+        ("vel", &["v0", "v1", "v2", "v_j0", "v_j1", "v_j2"]),
+        ("id", &["id0", "id_j0", "periodic0"]),
+        ("force", &["f0", "f1", "f2"]),
+        ("force_normal", &["fn0", "fn1", "fn2"]),
+        ("force_tangential", &["ft0", "ft1", "ft2"]),
+        ("contactArea", &["area0"]),
+        ("delta", &["delta0"]),
+    ];
+    if keys.is_empty() {
+        return Compute::Unsupported("pair/gran/local without keywords".into());
+    }
+    if let Some(k) = keys
+        .iter()
+        .find(|k| !groups.iter().any(|g| g.0 == k.as_str()) && *k != "contactPoint")
+    {
+        return Compute::Unsupported(format!(
+            "pair/gran/local keyword '{k}' (pos, vel, id, force, force_normal, \
+             force_tangential, contactArea, delta, contactPoint are evaluated)"
+        ));
+    }
+    let mut cols: Vec<String> = Vec::new();
+    for (key, names) in groups {
+        if keys.iter().any(|k| k == key) {
+            cols.extend(names.iter().map(|s| s.to_string()));
+        }
+    }
+    if keys.iter().any(|k| k == "contactPoint") {
+        cols.extend(["cp0", "cp1", "cp2"].map(String::from));
+    }
+    Compute::PairGranLocal(cols)
 }
 
 /// The thermo header word of a keyword, as LIGGGHTS prints it.
@@ -296,10 +337,11 @@ impl Interp<'_> {
                     _ => return Err(format!("c_{id}: reduce has {} values", inputs.len())),
                 };
                 let vals = self.reduce_inputs(group, &inputs[idx])?;
+                // An empty set: LAMMPS's start values (0, and +-1e20 for min and max).
                 Ok(match mode.as_str() {
-                    "sum" => vals.iter().sum(),
-                    "min" => vals.iter().copied().fold(f64::INFINITY, f64::min),
-                    "max" => vals.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                    "sum" => vals.iter().fold(0.0, |a, v| a + v),
+                    "min" => vals.iter().copied().fold(1e20, f64::min),
+                    "max" => vals.iter().copied().fold(-1e20, f64::max),
                     _ => {
                         if vals.is_empty() {
                             0.0
@@ -327,13 +369,14 @@ impl Interp<'_> {
                 None => (rest, None),
             };
             return match self.out.computes.get(cid) {
-                Some(Compute::BondLocal(fields)) => {
+                Some(Compute::BondLocal(fields) | Compute::PairGranLocal(fields)) => {
                     let c = match col {
                         Some(k) if k >= 1 && k <= fields.len() => k - 1,
                         None if fields.len() == 1 => 0,
                         _ => return Err(format!("'{input}': no such column")),
                     };
-                    Ok(self.bond_rows(fields).into_iter().map(|r| r[c]).collect())
+                    let rows = self.local_rows(cid).unwrap_or_default();
+                    Ok(rows.into_iter().map(|r| r[c]).collect())
                 }
                 Some(Compute::PropertyAtom(g, fields)) => {
                     let f = match col {
@@ -369,6 +412,58 @@ impl Interp<'_> {
             .map(|&i| {
                 atom_field(p, &self.types, &self.density, input, i)
                     .ok_or_else(|| format!("compute reduce input '{input}' is not supported"))
+            })
+            .collect()
+    }
+
+    /// The rows of local compute `cid` (bond or contact rows), `None` if it is not one.
+    fn local_rows(&self, cid: &str) -> Option<Vec<Vec<f64>>> {
+        match self.out.computes.get(cid)? {
+            Compute::BondLocal(f) => Some(self.bond_rows(f)),
+            Compute::PairGranLocal(f) => Some(self.contact_rows(f)),
+            _ => None,
+        }
+    }
+
+    /// One row per sphere-sphere contact now, of the columns `cols` of a pair/gran/local.
+    fn contact_rows(&self, cols: &[String]) -> Vec<Vec<f64>> {
+        let Some(sim) = &self.sim else {
+            return Vec::new();
+        };
+        let p = &sim.particles;
+        sim.contacts_now()
+            .iter()
+            .map(|c| {
+                let (i, j) = (c.i, c.j);
+                let f = c.force_normal_n + c.force_tangential_n;
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                let r = (p.pos[i] - p.pos[j]).norm();
+                let cp = (p.pos[i] * rj + p.pos[j] * ri) / (ri + rj);
+                cols.iter()
+                    .map(|col| {
+                        let (name, k) = col.split_at(col.len() - 1);
+                        let k = k.parse::<usize>().unwrap_or(0);
+                        match name {
+                            "x" => p.pos[i][k],
+                            "x_j" => p.pos[j][k],
+                            "v" => p.vel[i][k],
+                            "v_j" => p.vel[j][k],
+                            "id" => (i + 1) as f64,
+                            "id_j" => (j + 1) as f64,
+                            "periodic" => 0.0,
+                            "f" => f[k],
+                            "fn" => c.force_normal_n[k],
+                            "ft" => c.force_tangential_n[k],
+                            "area" => {
+                                let q =
+                                    (r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj);
+                                -std::f64::consts::PI / 4.0 * q / (r * r)
+                            }
+                            "delta" => c.delta_m,
+                            _ => cp[k],
+                        }
+                    })
+                    .collect()
             })
             .collect()
     }
@@ -478,6 +573,7 @@ impl Interp<'_> {
                     )),
                 }
             }
+            "pair/gran/local" => pair_gran_local_columns(&w[4..]),
             "reduce" => {
                 let mode = self.arg(w, 4, "reduce mode")?.to_string();
                 if !matches!(mode.as_str(), "sum" | "min" | "max" | "ave") {
@@ -872,7 +968,7 @@ impl Interp<'_> {
                     }
                     cid = Some(c);
                     match self.out.computes.get(c) {
-                        Some(Compute::BondLocal(_)) => {}
+                        Some(Compute::BondLocal(_) | Compute::PairGranLocal(_)) => {}
                         Some(Compute::Unsupported(why)) => {
                             return Some(format!("compute '{c}' is not supported: {why}"))
                         }
@@ -987,8 +1083,9 @@ impl Interp<'_> {
                     .next()
                     .unwrap_or_default()
                     .to_string();
-                let Some(Compute::BondLocal(cf)) = self.out.computes.get(&cid).cloned() else {
-                    return Err(self.err(format!("dump {}: compute '{cid}' is gone", d.id)));
+                let cf = match self.out.computes.get(&cid) {
+                    Some(Compute::BondLocal(cf) | Compute::PairGranLocal(cf)) => cf.clone(),
+                    _ => return Err(self.err(format!("dump {}: compute '{cid}' is gone", d.id))),
                 };
                 let cols: Vec<String> = d
                     .fields
@@ -1013,7 +1110,8 @@ impl Interp<'_> {
                     })
                     .collect();
                 rows = self
-                    .bond_rows(&cf)
+                    .local_rows(&cid)
+                    .unwrap_or_default()
                     .into_iter()
                     .map(|r| picks.iter().map(|&k| r[k]).collect())
                     .collect();

@@ -26,7 +26,9 @@ impl Interp<'_> {
             need(self.restitution, "coefficientRestitution")?,
             need(self.friction, "coefficientFriction")?,
         );
-        let contact = HertzMindlin::new(e, nu, er, mu);
+        let mut contact = HertzMindlin::new(e, nu, er, mu);
+        // LIGGGHTS keeps an ended contact's tangential history (see the field).
+        contact.keep_ended_history = true;
         let law = self.bond_law.unwrap_or(LiggghtsGran {
             ro: 1.0,
             ri: 0.0,
