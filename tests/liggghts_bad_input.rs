@@ -47,8 +47,11 @@ fn run_bounded(dir: &Path, name: &str, text: &str) -> (i32, String, f64) {
         std::thread::sleep(Duration::from_millis(20));
     }
     let o = child.wait_with_output().unwrap();
+    // A case whose error follows a run may have written that run's log; no other may write.
+    let case: Vec<&str> = text.lines().skip(FIRST - 1).collect();
+    let runs_first = case[..case.len() - 1].iter().any(|l| l.starts_with("run "));
     let n_files = std::fs::read_dir(&files).unwrap().count();
-    assert_eq!(n_files, 0, "{name}: wrote output files");
+    assert!(runs_first || n_files == 0, "{name}: wrote output files");
     (
         o.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&o.stderr).into_owned(),
@@ -137,6 +140,11 @@ fn malformed_and_unsupported_scripts_exit_2_naming_the_line() {
         ("region r block 0 1 0 1 0\n", 0, "only 'region ID block"),
         ("velocity all set 1.0 0.0\n", 0, "velocity"),
         ("include\n", 0, "missing file name"),
+        (
+            "run 1\ncompute c all pair/gran/local id delta\n",
+            1,
+            "before the first run",
+        ),
     ];
     assert!(cases.len() >= 20);
     let mut longest = 0.0f64;

@@ -573,7 +573,15 @@ impl Interp<'_> {
                     )),
                 }
             }
-            "pair/gran/local" => pair_gran_local_columns(&w[4..]),
+            "pair/gran/local" => {
+                if self.sim.is_some() {
+                    return Err(self.err(
+                        "compute pair/gran/local must be defined before the first run (LIGGGHTS \
+                         refuses it after)",
+                    ));
+                }
+                pair_gran_local_columns(&w[4..])
+            }
             "reduce" => {
                 let mode = self.arg(w, 4, "reduce mode")?.to_string();
                 if !matches!(mode.as_str(), "sum" | "min" | "max" | "ave") {
