@@ -410,6 +410,42 @@ write_dump all local c.dump c_c[7] c_c[8] c_c[10] c_c[11] c_c[12] c_c[13] c_c[14
 }
 
 #[test]
+fn check_timestep_gran_gives_the_rayleigh_hertz_and_skin_fractions() {
+    let dir = tempfile::tempdir().unwrap();
+    // The two spheres of 10 mm (1000 kg/m^3, E = 1e7 Pa, nu = 0.25), one moving at 2 m/s, no
+    // skin set (0): Rayleigh time pi r sqrt(rho/G) / (0.1631 nu + 0.8766), Hertz estimate
+    // 2.87 (m^2 / (r/2 Y*^2 v_rel))^(1/5) with v_rel = 2 v.
+    let text = format!(
+        "{HEAD}neighbor 0.004 bin
+fix integr all nve/sphere
+velocity a2 set 2.0 0.0 0.0 units box
+fix ts all check/timestep/gran 10 0.2 0.2
+variable fr equal f_ts[1]
+variable fh equal f_ts[2]
+variable fs equal f_ts[3]
+fix p all print 10 \"${{fr}} ${{fh}} ${{fs}}\" file ts.txt screen no
+run 10
+"
+    );
+    let (code, err, files) = run(dir.path(), "ts.in", &text);
+    assert_eq!(code, 0, "{err}");
+    let r = rows(&files.join("ts.txt"));
+    let (dt, rad, rho, e, nu): (f64, f64, f64, f64, f64) = (1e-5, 0.005, 1000.0, 1e7, 0.25);
+    let g = e / (2.0 * (1.0 + nu));
+    let rayleigh = std::f64::consts::PI * rad * (rho / g).sqrt() / (0.1631 * nu + 0.8766);
+    let y_eff = e / (2.0 * (1.0 - nu * nu));
+    let m = 4.0 / 3.0 * std::f64::consts::PI * rad.powi(3) * rho;
+    let hertz = 2.87 * (m * m / (0.5 * rad * y_eff * y_eff * 4.0)).powf(0.2);
+    // %.15g of each: relative 1e-14.
+    for (got, want) in r[0]
+        .iter()
+        .zip([dt / rayleigh, dt / hertz, 4.0 * dt / 0.004])
+    {
+        assert!((got / want - 1.0).abs() < 1e-13, "{:?}", r[0]);
+    }
+}
+
+#[test]
 fn bond_loads_and_atom_variables_are_the_analytic_values() {
     let dir = tempfile::tempdir().unwrap();
     // Two bonded spheres pulled apart by 1 um and held: the bond force is the spring

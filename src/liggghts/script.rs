@@ -29,6 +29,7 @@ mod atom_ops;
 mod atoms;
 mod ave_time;
 mod bonds;
+mod check_timestep;
 mod checkpoint;
 mod control;
 mod data_file;
@@ -192,6 +193,9 @@ struct Interp<'p> {
     /// A moving mesh moved past half the skin: the neighbour lists are built at the next step.
     #[serde(default)]
     mesh_rebuild_due: bool,
+    /// The fixes check/timestep/gran.
+    #[serde(default)]
+    check_ts: Vec<check_timestep::CheckTimestep>,
     force_fixes: Vec<motion::ForceFix>,
     moves: Vec<motion::MoveFix>,
     /// Thermo, fix print, dumps and computes.
@@ -314,6 +318,7 @@ fn fresh_interp<'p>(
         mesh_moves: HashMap::new(),
         mesh_at_build: (0, Vec::new()),
         mesh_rebuild_due: false,
+        check_ts: Vec::new(),
         force_fixes: Vec::new(),
         moves: Vec::new(),
         out: output::Outputs::default(),

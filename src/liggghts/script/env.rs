@@ -112,6 +112,10 @@ impl Env for Interp<'_> {
         if let Some(v) = self.ave_time_value(id, k) {
             return v;
         }
+        if let Some(v) = self.check_timestep_value(id, k) {
+            return v
+                .ok_or_else(|| format!("check/timestep/gran '{id}' has the values f_{id}[1..3]"));
+        }
         Interp::fix_value(self, id, k).ok_or_else(|| {
             format!(
                 "'f_{id}{}' (fix output) is not supported or names no fix",

@@ -162,7 +162,12 @@ impl Interp<'_> {
                 let id = id.clone();
                 self.fix_ave_time(&id, w)
             }
-            "check/timestep/gran" | "check/timestep/bond" => {
+            "check/timestep/gran" => {
+                self.fix_check_timestep(&id, w)?;
+                self.other_fixes.push(id);
+                Ok(())
+            }
+            "check/timestep/bond" => {
                 self.other_fixes.push(id);
                 Ok(())
             }
@@ -399,6 +404,7 @@ impl Interp<'_> {
         self.moves.retain(|f| f.id != id);
         self.unfix_output(&id)?;
         self.unfix_ave_time(&id)?;
+        self.check_ts.retain(|c| c.id() != id);
         if self.meshes.contains_key(&id) {
             if self
                 .wall_meta

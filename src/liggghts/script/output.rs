@@ -1345,6 +1345,7 @@ impl Interp<'_> {
     /// Output at the end of a step: fix print, dumps, thermo.
     pub(super) fn output_step(&mut self) -> Result<()> {
         let step = self.lig_step;
+        self.check_timesteps_due()?;
         self.ave_times_due()?;
         if !self.out.prints.is_empty() {
             let mut prints = std::mem::take(&mut self.out.prints);
