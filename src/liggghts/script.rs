@@ -399,6 +399,26 @@ fn words(line: &str) -> Vec<String> {
     out
 }
 
+/// The script line starting at `lines[*k]` with its `&` continuations joined; `*k` moves past
+/// them.
+fn joined_line(lines: &[String], k: &mut usize) -> String {
+    let mut joined = String::new();
+    loop {
+        let l = lines[*k].trim_end();
+        *k += 1;
+        if let Some(stripped) = l.strip_suffix('&') {
+            joined.push_str(stripped);
+            joined.push(' ');
+            if *k < lines.len() {
+                continue;
+            }
+        } else {
+            joined.push_str(l);
+        }
+        return joined;
+    }
+}
+
 /// Strips a `#` comment outside quotes.
 fn strip_comment(line: &str) -> &str {
     let mut quote: Option<char> = None;
@@ -430,21 +450,7 @@ impl Interp<'_> {
         let mut k = 0;
         while k < lines.len() && !self.stopped && !self.flow.quit {
             let first = k;
-            let mut joined = String::new();
-            loop {
-                let l = lines[k].trim_end();
-                k += 1;
-                if let Some(stripped) = l.strip_suffix('&') {
-                    joined.push_str(stripped);
-                    joined.push(' ');
-                    if k < lines.len() {
-                        continue;
-                    }
-                } else {
-                    joined.push_str(l);
-                }
-                break;
-            }
+            let joined = joined_line(&lines, &mut k);
             self.file = file.clone();
             self.line = first + 1;
             self.text = joined.clone();

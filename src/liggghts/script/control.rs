@@ -258,21 +258,7 @@ impl Interp<'_> {
         };
         let mut k = 0;
         while k < lines.len() {
-            let mut joined = String::new();
-            loop {
-                let l = lines[k].trim_end();
-                k += 1;
-                match l.strip_suffix('&') {
-                    Some(s) if k < lines.len() => {
-                        joined.push_str(s);
-                        joined.push(' ');
-                    }
-                    _ => {
-                        joined.push_str(l.trim_end_matches('&'));
-                        break;
-                    }
-                }
-            }
+            let joined = joined_line(lines, &mut k);
             let w = words(strip_comment(&joined));
             if w.len() >= 2 && w[0] == "label" && w[1] == *label {
                 return Ok(k);
