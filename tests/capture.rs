@@ -552,3 +552,77 @@ fn wilson_interval_matches_newcombe_1998() {
         );
     }
 }
+
+#[test]
+fn sampling_to_a_precision_holds_the_analytic_limits_and_is_cheaper_than_plain_sampling() {
+    use comminute::capture::{estimate_to_precision, Precision, Settings};
+    let settings = Settings::default();
+    let pr = |rel: f64| Precision {
+        relative_half_width: rel,
+        ..Precision::default()
+    };
+    // Fluid-following aggregates: the exact P_S = 0.07087 of the test above (u0 = 0.26621).
+    let light = CaptureCase {
+        particle_density_kg_m3: 0.1,
+        ..case()
+    };
+    let e = estimate_to_precision(&light, &pr(0.02), 3, &settings).unwrap();
+    let half = 0.5 * (e.p_s_ci95[1] - e.p_s_ci95[0]);
+    assert_eq!(e.precision_met, Some(true));
+    assert!(half <= 0.02 * e.p_s * (1.0 + 1e-12), "{half} vs {}", e.p_s);
+    assert!(
+        e.p_s_ci95[0] <= 0.07087 && 0.07087 <= e.p_s_ci95[1],
+        "{} {:?}",
+        e.p_s,
+        e.p_s_ci95
+    );
+    // Plain sampling needs (1.96/0.02)^2 (1 - p)/p samples, p = P_S/2.441 the captured share
+    // of the sampled volume: 3.2e5. The strata reach it with a fraction of that.
+    let plain = (1.96f64 / 0.02).powi(2) * (1.0 - e.p_s / 2.441) / (e.p_s / 2.441);
+    assert!(
+        (e.samples as f64) < 0.35 * plain,
+        "{} samples vs {plain:.0} plain",
+        e.samples
+    );
+    // Inertial aggregates: P_S = (1 - h_f/x)^2.
+    let heavy = CaptureCase {
+        particle_density_kg_m3: 1e9,
+        ..case()
+    };
+    let e = estimate_to_precision(&heavy, &pr(0.01), 3, &settings).unwrap();
+    assert!(
+        e.p_s_ci95[0] <= e.p_s_geometric && e.p_s_geometric <= e.p_s_ci95[1],
+        "{} {:?} vs {}",
+        e.p_s,
+        e.p_s_ci95,
+        e.p_s_geometric
+    );
+    // Beads that stop before x: exactly nothing, no sample spent.
+    let stuck = CaptureCase {
+        viscosity_pa_s: 0.4,
+        ..heavy
+    };
+    let e = estimate_to_precision(&stuck, &pr(0.05), 3, &settings).unwrap();
+    assert_eq!((e.p_s, e.samples, e.precision_met), (0.0, 0, Some(true)));
+    // The default case (St 0.05) against 60 000 plain samples: the two estimates agree within
+    // their combined half-widths, and the same on one and two threads, bit for bit.
+    let c = case();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| estimate_to_precision(&c, &pr(0.05), 9, &settings).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.p_s.to_bits(), b.p_s.to_bits());
+    assert_eq!(a.samples, b.samples);
+    let p = estimate(&c, 60_000, 4).unwrap();
+    let h = |e: &comminute::capture::CaptureEstimate| 0.5 * (e.p_s_ci95[1] - e.p_s_ci95[0]);
+    assert!(
+        (a.p_s - p.p_s).abs() <= h(&a) + h(&p),
+        "{} vs {} (plain)",
+        a.p_s,
+        p.p_s
+    );
+}

@@ -180,7 +180,13 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
                 }
                 let rpy = t0.elapsed().as_secs_f64();
                 let t1 = Instant::now();
-                let rows = crate::capture::sweep(&cases, args.table_samples, 1, &set, &|| {})?;
+                let rows = crate::capture::sweep(
+                    &cases,
+                    &crate::capture::Sampling::Fixed(args.table_samples),
+                    1,
+                    &set,
+                    &|| {},
+                )?;
                 let wall = t1.elapsed().as_secs_f64();
                 let _ = writeln!(
                     t,
@@ -201,7 +207,13 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
                           vals: &[f64]|
                  -> Result<Vec<crate::capture::TableRow>> {
                     let cases: Vec<CaptureCase> = vals.iter().map(|&v| f(v)).collect();
-                    crate::capture::sweep(&cases, args.samples, 1, &set, &|| {})
+                    crate::capture::sweep(
+                        &cases,
+                        &crate::capture::Sampling::Fixed(args.samples),
+                        1,
+                        &set,
+                        &|| {},
+                    )
                 };
                 let groups = vec![
                     (

@@ -24,9 +24,14 @@ pub mod monte_carlo;
 pub mod particle;
 pub use crate::dem::contact::wet as restitution;
 pub mod squeeze;
+pub mod stratified;
 pub mod table;
 
-pub use monte_carlo::{estimate, estimate_with, wilson_interval, BeadPath, Settings};
+pub use monte_carlo::{
+    estimate, estimate_by, estimate_to_precision, estimate_with, wilson_interval, BeadPath,
+    Sampling, Settings,
+};
+pub use stratified::Precision;
 pub use table::{sweep, Sweep, TableRow};
 
 use crate::error::{Error, Result};
@@ -318,4 +323,8 @@ pub struct CaptureEstimate {
     pub particle: particle::ParticleProps,
     /// Time steps of the particle phase.
     pub steps: usize,
+    /// Strata of the sampling (1: plain Monte Carlo).
+    pub strata: usize,
+    /// Whether the precision asked for was reached (`None`: a fixed sample count).
+    pub precision_met: Option<bool>,
 }

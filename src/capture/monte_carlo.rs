@@ -263,6 +263,28 @@ fn simulate(c: &Ctx, mut p: [f64; 3]) -> Outcome {
     }
 }
 
+/// The map from three uniforms in [0, 1) to a start position: `u[0]` sets the radius (its
+/// cumulative volume fraction), `u[1]` the azimuth, `u[2]` the height within the gap.
+struct Draw {
+    delta: f64,
+    r_s: f64,
+    big_r: f64,
+}
+
+impl Draw {
+    fn start(&self, u: [f64; 3]) -> [f64; 3] {
+        let (delta, r_s, big_r) = (self.delta, self.r_s, self.big_r);
+        // Inverse CDF of the radial density r (delta + r^2/R): F in q = r^2 is
+        // delta q + q^2/(2R), a quadratic (for delta = 0, r = r_s U^(1/4)).
+        let f = u[0] * (delta * r_s * r_s + r_s.powi(4) / (2.0 * big_r));
+        let q = 2.0 * f / (delta + (delta * delta + 2.0 * f / big_r).sqrt());
+        let r = q.sqrt();
+        let phi = std::f64::consts::TAU * u[1];
+        let z = (2.0 * u[2] - 1.0) * 0.5 * (delta + r * r / big_r);
+        [r * phi.cos(), r * phi.sin(), z]
+    }
+}
+
 /// Monte Carlo estimate of the capture probability of `case` with `samples` start positions
 /// from `seed` and default [`Settings`]; deterministic for a seed whatever the thread count.
 pub fn estimate(case: &CaptureCase, samples: usize, seed: u64) -> Result<CaptureEstimate> {
@@ -273,6 +295,62 @@ pub fn estimate(case: &CaptureCase, samples: usize, seed: u64) -> Result<Capture
 pub fn estimate_with(
     case: &CaptureCase,
     samples: usize,
+    seed: u64,
+    settings: &Settings,
+) -> Result<CaptureEstimate> {
+    run(case, samples, None, seed, settings)
+}
+
+/// The capture probability of `case` sampled until the half-width of its 95 % interval is at
+/// most `precision.relative_half_width` of `P_S` (or `precision.max_samples` are spent):
+/// stratified sampling over the start radius and height with Neyman allocation
+/// ([`super::stratified`]). Deterministic for a seed whatever the thread count.
+pub fn estimate_to_precision(
+    case: &CaptureCase,
+    precision: &super::stratified::Precision,
+    seed: u64,
+    settings: &Settings,
+) -> Result<CaptureEstimate> {
+    precision.validate()?;
+    run(case, 1, Some(precision), seed, settings)
+}
+
+/// How many samples a capture estimate takes.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub enum Sampling {
+    /// A fixed count of plain Monte Carlo samples.
+    Fixed(usize),
+    /// Stratified until a relative precision ([`super::stratified`]).
+    Precision(super::stratified::Precision),
+}
+
+impl Sampling {
+    /// The most samples one case can take.
+    pub fn max_samples(&self) -> usize {
+        match self {
+            Sampling::Fixed(n) => *n,
+            Sampling::Precision(p) => p.max_samples,
+        }
+    }
+}
+
+/// [`estimate_with`] or [`estimate_to_precision`], as `sampling` says.
+pub fn estimate_by(
+    case: &CaptureCase,
+    sampling: &Sampling,
+    seed: u64,
+    settings: &Settings,
+) -> Result<CaptureEstimate> {
+    match sampling {
+        Sampling::Fixed(n) => estimate_with(case, *n, seed, settings),
+        Sampling::Precision(p) => estimate_to_precision(case, p, seed, settings),
+    }
+}
+
+fn run(
+    case: &CaptureCase,
+    samples: usize,
+    precision: Option<&super::stratified::Precision>,
     seed: u64,
     settings: &Settings,
 ) -> Result<CaptureEstimate> {
@@ -351,9 +429,15 @@ pub fn estimate_with(
         closest_approach_mean: 0.0,
         particle: props,
         steps: path.t_s.len().saturating_sub(1),
+        strata: 1,
+        precision_met: None,
     };
     if !path.reaches_size {
         // Exact: no gap ever closes to x, nothing is captured.
+        if precision.is_some() {
+            est.samples = 0;
+            est.precision_met = Some(true);
+        }
         return Ok(est);
     }
     let flow = GapFlow {
@@ -370,37 +454,60 @@ pub fn estimate_with(
         r_s,
         v_ref: case.velocity_m_s,
     };
-    let outcomes: Vec<Outcome> = (0..samples)
-        .into_par_iter()
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(i as u64);
-            // Inverse CDF of the radial density r (delta + r^2/R): F in q = r^2 is
-            // delta q + q^2/(2R), a quadratic (for delta = 0, r = r_s U^(1/4)).
-            let f = rng.gen::<f64>() * (delta * r_s * r_s + r_s.powi(4) / (2.0 * big_r));
-            let q = 2.0 * f / (delta + (delta * delta + 2.0 * f / big_r).sqrt());
-            let r = q.sqrt();
-            let phi = std::f64::consts::TAU * rng.gen::<f64>();
-            let z = (2.0 * rng.gen::<f64>() - 1.0) * 0.5 * (delta + r * r / big_r);
-            simulate(&ctx, [r * phi.cos(), r * phi.sin(), z])
-        })
-        .collect();
-    let (mut k, mut share, mut near) = (0usize, 0.0, 0usize);
-    est.closest_approach_mean = outcomes.iter().map(|o| o.closest).sum::<f64>() / samples as f64;
-    for o in &outcomes {
-        if o.captured {
-            k += 1;
-            share += o.energy_share;
-            near += usize::from(o.near_margin);
+    let draw = Draw { delta, r_s, big_r };
+    match precision {
+        None => {
+            let outcomes: Vec<Outcome> = (0..samples)
+                .into_par_iter()
+                .map(|i| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    rng.set_stream(i as u64);
+                    let u = [rng.gen::<f64>(), rng.gen::<f64>(), rng.gen::<f64>()];
+                    simulate(&ctx, draw.start(u))
+                })
+                .collect();
+            let (mut k, mut share, mut near) = (0usize, 0.0, 0usize);
+            est.closest_approach_mean =
+                outcomes.iter().map(|o| o.closest).sum::<f64>() / samples as f64;
+            for o in &outcomes {
+                if o.captured {
+                    k += 1;
+                    share += o.energy_share;
+                    near += usize::from(o.near_margin);
+                }
+            }
+            let ci = wilson_interval(k, samples);
+            est.captured = k;
+            est.p_s = scale * k as f64 / samples as f64;
+            est.p_s_ci95 = [scale * ci[0], scale * ci[1]];
+            if k > 0 {
+                est.energy_share_mean = share / k as f64;
+                est.captured_near_margin = near as f64 / k as f64;
+            }
         }
-    }
-    let ci = wilson_interval(k, samples);
-    est.captured = k;
-    est.p_s = scale * k as f64 / samples as f64;
-    est.p_s_ci95 = [scale * ci[0], scale * ci[1]];
-    if k > 0 {
-        est.energy_share_mean = share / k as f64;
-        est.captured_near_margin = near as f64 / k as f64;
+        Some(pr) => {
+            let s = super::stratified::run(pr, |stream| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(stream.index);
+                let u = stream.uniforms([rng.gen::<f64>(), rng.gen::<f64>(), rng.gen::<f64>()]);
+                let o = simulate(&ctx, draw.start(u));
+                super::stratified::Sample {
+                    captured: o.captured,
+                    energy_share: o.energy_share,
+                    near_margin: o.near_margin,
+                    closest: o.closest,
+                }
+            });
+            est.samples = s.samples;
+            est.captured = s.captured;
+            est.p_s = scale * s.mean;
+            est.p_s_ci95 = [scale * s.ci95[0], scale * s.ci95[1]];
+            est.energy_share_mean = s.energy_share_mean;
+            est.captured_near_margin = s.near_margin_share;
+            est.closest_approach_mean = s.closest_mean;
+            est.strata = s.strata;
+            est.precision_met = Some(s.met);
+        }
     }
     Ok(est)
 }

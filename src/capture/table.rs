@@ -1,7 +1,7 @@
 //! A sweep of capture cases into a capture table (CSV, one row per case) for the reduced
 //! models, and the P_S vs particle Stokes number plot.
 
-use super::{estimate_with, CaptureCase, CaptureEstimate, Settings, SpinAxis};
+use super::{estimate_by, CaptureCase, CaptureEstimate, Sampling, Settings, SpinAxis};
 use crate::error::Result;
 use serde::Serialize;
 
@@ -75,7 +75,7 @@ pub struct TableRow {
 /// cases differ by their physics, not their noise). `progress` is called after each case.
 pub fn sweep(
     cases: &[CaptureCase],
-    samples: usize,
+    sampling: &Sampling,
     seed: u64,
     settings: &Settings,
     progress: &(dyn Fn() + Sync),
@@ -85,7 +85,7 @@ pub fn sweep(
     }
     let mut rows = Vec::with_capacity(cases.len());
     for c in cases {
-        let e = estimate_with(c, samples, seed, settings)?;
+        let e = estimate_by(c, sampling, seed, settings)?;
         rows.push(TableRow {
             case: c.clone(),
             estimate: e,

@@ -67,9 +67,16 @@ pub struct CaseArgs {
     /// Bead Stokes number below which beads do not rebound.
     #[arg(long, default_value_t = CaptureCase::default().critical_stokes)]
     pub critical_stokes: f64,
-    /// Monte Carlo samples.
+    /// Monte Carlo samples (plain sampling; ignored with --precision).
     #[arg(long, default_value_t = 2000)]
     pub samples: usize,
+    /// Sample until the half-width of the 95 % interval is at most this fraction of P_S
+    /// (stratified sampling), e.g. 0.05.
+    #[arg(long)]
+    pub precision: Option<f64>,
+    /// Most samples of one case with --precision.
+    #[arg(long, default_value_t = capture::Precision::default().max_samples)]
+    pub max_samples: usize,
     /// Seed of the start positions.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -106,6 +113,18 @@ impl CaseArgs {
             approach_gap_over_diameter: self.approach_gap,
             dry_restitution: self.dry_restitution,
             critical_stokes: self.critical_stokes,
+        }
+    }
+
+    /// Fixed samples, or stratified to `--precision`.
+    pub fn sampling(&self) -> capture::Sampling {
+        match self.precision {
+            None => capture::Sampling::Fixed(self.samples),
+            Some(r) => capture::Sampling::Precision(capture::Precision {
+                relative_half_width: r,
+                max_samples: self.max_samples,
+                ..Default::default()
+            }),
         }
     }
 
@@ -210,8 +229,9 @@ fn check_cost(samples: usize, cases: usize, out: Output) -> Result<()> {
 fn run_case(a: &CaseArgs, out: Output) -> Result<()> {
     let t0 = Instant::now();
     let case = a.case();
-    check_cost(a.samples, 1, out)?;
-    let e = capture::estimate_with(&case, a.samples, a.seed, &a.settings())?;
+    let sampling = a.sampling();
+    check_cost(sampling.max_samples(), 1, out)?;
+    let e = capture::estimate_by(&case, &sampling, a.seed, &a.settings())?;
     let wall = t0.elapsed().as_secs_f64();
     out.say(format!(
         "capture: d {} m, v {} m/s, x {} m, Df {}, mu {} Pa s\n  \
@@ -274,7 +294,11 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
     for c in &cases {
         c.validate()?;
     }
-    check_cost(s.case.samples, cases.len(), out)?;
+    let sampling = s.case.sampling();
+    if let capture::Sampling::Precision(p) = &sampling {
+        p.validate()?;
+    }
+    check_cost(sampling.max_samples(), cases.len(), out)?;
     if let Some(p) = &s.plot {
         if p.extension().and_then(|e| e.to_str()) != Some("svg") {
             return Err(Error::input(format!(
@@ -289,13 +313,9 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
         crate::io::atomic::prepare_file("--plot", p)?;
     }
     let pb = out.progress(cases.len() as u64, "cases");
-    let rows = capture::sweep(
-        &cases,
-        s.case.samples,
-        s.case.seed,
-        &s.case.settings(),
-        &|| pb.inc(1),
-    )?;
+    let rows = capture::sweep(&cases, &sampling, s.case.seed, &s.case.settings(), &|| {
+        pb.inc(1)
+    })?;
     pb.finish_and_clear();
     let csv = capture::table::to_csv(&rows);
     let wall = t0.elapsed().as_secs_f64();
@@ -303,7 +323,7 @@ fn run_sweep(s: SweepArgs, out: Output) -> Result<()> {
     let meta = json!({
         "table": "capture", "toolkit": concat!("comminute ", env!("CARGO_PKG_VERSION")),
         "columns_unit": "SI, in the column names", "p_s_reference_volume": "(pi/4) d x^2",
-        "base_case": base, "samples": s.case.samples, "seed": s.case.seed,
+        "base_case": base, "samples": s.case.samples, "sampling": sampling, "seed": s.case.seed,
         "settings": s.case.settings(), "cases": rows.len(), "wall_seconds": wall,
         "axes": {
             "velocity_m_s": s.velocities, "size_m": s.sizes, "df": s.dfs,
