@@ -824,3 +824,82 @@ fn adding_compression_nodes_runs_only_the_new_cases() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("another config"));
 }
+
+/// A capture study replaced by one with a sliding axis and sampling to a precision (in a sweep
+/// with a compression study after it): only the capture cases run again, the compression cases
+/// keep their records under their new numbers, the directory equals the sweep built in one go,
+/// and the capture table has the sixth axis.
+#[test]
+fn replacing_the_capture_study_reruns_only_its_cases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cut = CONFIG.find("[fracture]").unwrap();
+    let head = &CONFIG[..cut];
+    let capture = &CONFIG[CONFIG.find("[capture]").unwrap()..];
+    let old = tmp.path().join("old.toml");
+    std::fs::write(&old, format!("{head}{capture}{COMPRESSION}")).unwrap();
+    let sliding = capture.replace(
+        "samples = 32",
+        "sliding_ratio = [0.0, 2.0, 8.0]\nsamples = 4000\nprecision = 0.2",
+    );
+    let new = tmp.path().join("new.toml");
+    std::fs::write(&new, format!("{head}{sliding}{COMPRESSION}")).unwrap();
+    let ext = tmp.path().join("extended");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(&old),
+        "--out",
+        s(&ext),
+        "--quiet",
+    ]));
+    let o = comminute(&[
+        "tables",
+        "build",
+        s(&new),
+        "--out",
+        s(&ext),
+        "--quiet",
+        "--json",
+    ]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 2 x 3 capture cases + 2 compression cases, the 2 compression cases done before.
+    assert_eq!(j["cases_total"].as_u64(), Some(8));
+    assert_eq!(j["cases_already_done"].as_u64(), Some(2));
+    assert_eq!(j["cases_run"].as_u64(), Some(6));
+    let once = tmp.path().join("once");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(&new),
+        "--out",
+        s(&once),
+        "--quiet",
+    ]));
+    assert_same(&ext, &once);
+    let cap = reduced_models::CaptureProbability::read(&ext).unwrap();
+    assert!(cap.has_sliding());
+    let p0 = cap
+        .p_s_sliding(
+            1.0,
+            1e-4,
+            2e-6,
+            2.2,
+            1e-3,
+            0.0,
+            reduced_models::OutOfRange::Error,
+        )
+        .unwrap();
+    assert_eq!(
+        p0,
+        cap.p_s(
+            1.0,
+            1e-4,
+            2e-6,
+            2.2,
+            1e-3,
+            reduced_models::OutOfRange::Error
+        )
+        .unwrap()
+    );
+}

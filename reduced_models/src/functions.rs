@@ -59,6 +59,20 @@ pub const CAPTURE: Expect<'static> = Expect {
     ],
 };
 
+/// Schema of a capture table with the sliding of the bead surfaces as a sixth axis
+/// (`sliding_ratio`: sliding speed at the contact point over the normal approach speed).
+pub const CAPTURE_SLIDING: Expect<'static> = Expect {
+    axes: &[
+        ("velocity", "m/s"),
+        ("bead_diameter", "m"),
+        ("size", "m"),
+        ("df", "1"),
+        ("viscosity", "Pa s"),
+        ("sliding_ratio", "1"),
+    ],
+    columns: CAPTURE.columns,
+};
+
 /// Schema of the drag table.
 pub const DRAG: Expect<'static> = Expect {
     axes: &[("df", "1"), ("n_primaries", "1")],
@@ -407,15 +421,29 @@ pub struct CaptureProbability {
 }
 
 impl CaptureProbability {
-    /// Reads `DIR/capture.{csv,json}` (every `p_s` finite in [0, 1]).
+    /// Reads `DIR/capture.{csv,json}` (every `p_s` finite in [0, 1]): a head-on table
+    /// ([`CAPTURE`]) or one with the sliding axis ([`CAPTURE_SLIDING`]).
     pub fn read(dir: &Path) -> Result<Self, TableError> {
-        let table = Table::read(dir, "capture", &CAPTURE)?;
+        let (_, json_path) = Table::paths(dir, "capture");
+        let meta = Table::read_meta(&json_path)?;
+        let expect = if meta.axes.iter().any(|a| a.name == "sliding_ratio") {
+            &CAPTURE_SLIDING
+        } else {
+            &CAPTURE
+        };
+        let table = Table::read(dir, "capture", expect)?;
         check_probabilities(&table, "capture.csv", "p_s")?;
         Ok(Self { table })
     }
 
+    /// Whether the table has the sliding axis.
+    pub fn has_sliding(&self) -> bool {
+        self.table.meta.axes.len() == CAPTURE_SLIDING.axes.len()
+    }
+
     /// `P_S` for relative bead velocity `velocity_m_s`, bead diameter `bead_diameter_m`,
-    /// aggregate size `size_m`, fractal dimension `df` and viscosity `viscosity_pa_s`, in [0, 1].
+    /// aggregate size `size_m`, fractal dimension `df` and viscosity `viscosity_pa_s`, in [0, 1]:
+    /// a head-on approach (sliding ratio 0).
     pub fn p_s(
         &self,
         velocity_m_s: f64,
@@ -425,12 +453,41 @@ impl CaptureProbability {
         viscosity_pa_s: f64,
         policy: OutOfRange,
     ) -> Result<f64, TableError> {
-        let c = self.table.column("p_s")?;
-        let p = self.table.interpolate(
-            c,
-            &[velocity_m_s, bead_diameter_m, size_m, df, viscosity_pa_s],
+        self.p_s_sliding(
+            velocity_m_s,
+            bead_diameter_m,
+            size_m,
+            df,
+            viscosity_pa_s,
+            0.0,
             policy,
-        )?;
+        )
+    }
+
+    /// [`CaptureProbability::p_s`] at normal approach speed `velocity_m_s` with the surfaces
+    /// sliding at `sliding_ratio` times it; a head-on table ignores the sliding.
+    #[allow(clippy::too_many_arguments)]
+    pub fn p_s_sliding(
+        &self,
+        velocity_m_s: f64,
+        bead_diameter_m: f64,
+        size_m: f64,
+        df: f64,
+        viscosity_pa_s: f64,
+        sliding_ratio: f64,
+        policy: OutOfRange,
+    ) -> Result<f64, TableError> {
+        let c = self.table.column("p_s")?;
+        let q = [
+            velocity_m_s,
+            bead_diameter_m,
+            size_m,
+            df,
+            viscosity_pa_s,
+            sliding_ratio,
+        ];
+        let n = self.table.meta.axes.len();
+        let p = self.table.interpolate(c, &q[..n], policy)?;
         Ok(p.clamp(0.0, 1.0))
     }
 }

@@ -14,8 +14,8 @@ use std::time::Instant;
 /// Arguments of `comminute bench capture`.
 #[derive(Debug, clap::Args)]
 pub struct CaptureBenchArgs {
-    /// Parts to run: samples, step, table, collapse, start.
-    #[arg(long, value_delimiter = ',', default_values_t = vec!["samples".to_string(), "step".into(), "table".into(), "collapse".into(), "start".into()])]
+    /// Parts to run: samples, step, table, collapse, oblique, start.
+    #[arg(long, value_delimiter = ',', default_values_t = vec!["samples".to_string(), "step".into(), "table".into(), "collapse".into(), "oblique".into(), "start".into()])]
     pub parts: Vec<String>,
     /// Particle density of the benchmark case (kg/m^3): 1e4 puts the default case at
     /// St = 0.2, in the rise of P_S.
@@ -34,9 +34,16 @@ pub struct CaptureBenchArgs {
     /// Samples of the step, collapse and start studies.
     #[arg(long, default_value_t = 4000)]
     pub samples: usize,
+    /// Relative half-width of the 95 % interval of each node of the collapse study.
+    #[arg(long, default_value_t = 0.05)]
+    pub precision: f64,
     /// Samples per case of the table timing.
     #[arg(long, default_value_t = 2000)]
     pub table_samples: usize,
+    /// P_S vs the sliding ratio plot of the oblique study (SVG); the impact-angle plot goes
+    /// beside it (`_angle` added to the name).
+    #[arg(long, default_value = "out/bench/capture_sliding.svg")]
+    pub sliding_plot: PathBuf,
     /// P_S vs Stokes number plot of the collapse study (SVG).
     #[arg(long, default_value = "out/bench/capture_collapse.svg")]
     pub plot: PathBuf,
@@ -202,106 +209,14 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
                 );
             }
             "collapse" => {
-                // One-parameter sweeps through the Stokes number from the base case.
-                let mk = |f: &dyn Fn(f64) -> CaptureCase,
-                          vals: &[f64]|
-                 -> Result<Vec<crate::capture::TableRow>> {
-                    let cases: Vec<CaptureCase> = vals.iter().map(|&v| f(v)).collect();
-                    crate::capture::sweep(
-                        &cases,
-                        &crate::capture::Sampling::Fixed(args.samples),
-                        1,
-                        &set,
-                        &|| {},
-                    )
-                };
-                let groups = vec![
-                    (
-                        "velocity 0.03-30 m/s".to_string(),
-                        mk(
-                            &|v| CaptureCase {
-                                velocity_m_s: v,
-                                ..base.clone()
-                            },
-                            &[0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0],
-                        )?,
-                    ),
-                    (
-                        "particle density 250-1e6 kg/m3".to_string(),
-                        mk(
-                            &|v| CaptureCase {
-                                particle_density_kg_m3: v,
-                                ..base.clone()
-                            },
-                            &[250.0, 1e3, 3e3, 1e4, 3e4, 1e5, 3e5, 1e6],
-                        )?,
-                    ),
-                    (
-                        "size 1-40 um".to_string(),
-                        mk(
-                            &|v| CaptureCase {
-                                size_m: v,
-                                ..base.clone()
-                            },
-                            &[1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 4e-5],
-                        )?,
-                    ),
-                    (
-                        "viscosity 0.1-100 mPa s".to_string(),
-                        mk(
-                            &|v| CaptureCase {
-                                viscosity_pa_s: v,
-                                ..base.clone()
-                            },
-                            &[1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1],
-                        )?,
-                    ),
-                    (
-                        "Df 1.8, velocity".to_string(),
-                        mk(
-                            &|v| CaptureCase {
-                                velocity_m_s: v,
-                                df: 1.8,
-                                ..base.clone()
-                            },
-                            &[0.1, 0.3, 1.0, 3.0, 10.0, 30.0],
-                        )?,
-                    ),
-                ];
-                let _ = writeln!(t, "collapse of P_S on the particle Stokes number ({} samples):\n  sweep                            St        P_S     CI95             bead St", args.samples);
-                let mut js = Vec::new();
-                for (label, rows) in &groups {
-                    for r in rows {
-                        let e = &r.estimate;
-                        let _ = writeln!(
-                            t,
-                            "  {label:<32} {:<9.3e} {:.4}  [{:.4}, {:.4}]  {:.3e}",
-                            e.stokes_number,
-                            e.p_s,
-                            e.p_s_ci95[0],
-                            e.p_s_ci95[1],
-                            e.bead_stokes_number
-                        );
-                        js.push(json!({ "sweep": label, "stokes_number": e.stokes_number, "p_s": e.p_s, "p_s_ci95": e.p_s_ci95, "bead_stokes_number": e.bead_stokes_number, "reaches_size": e.reaches_size }));
-                    }
-                }
-                let refs: Vec<(String, Vec<&crate::capture::TableRow>)> = groups
-                    .iter()
-                    .map(|(l, rows)| (l.clone(), rows.iter().collect()))
-                    .collect();
-                let svg = crate::capture::table::plot_svg(
-                    "P_S vs particle Stokes number: one-parameter sweeps from the default case",
-                    &refs,
-                )?;
-                if let Some(dir) = args.plot.parent().filter(|d| !d.as_os_str().is_empty()) {
-                    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
-                }
-                crate::io::write_atomic(&args.plot, svg.as_bytes())?;
-                let _ = writeln!(t, "  plot: {}", args.plot.display());
-                doc.insert(
-                    "collapse".into(),
-                    json!({ "rows": js, "plot": args.plot.display().to_string() }),
-                );
+                let (t2, js) = collapse(&base, &set, args)?;
+                t += &t2;
+                doc.insert("collapse".into(), js);
+            }
+            "oblique" => {
+                let (t2, js) = oblique(&base, &set, args)?;
+                t += &t2;
+                doc.insert("oblique".into(), js);
             }
             "start" => {
                 let _ = writeln!(t, "start gap of the aggregates (x = 1 is the V_act convention; larger: uniform at an earlier gap, bulk-normalised) ({} samples):\n  St         start/x  P_S     CI95", args.samples);
@@ -333,11 +248,349 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
             }
             other => {
                 return Err(Error::input(format!(
-                    "--parts {other}: unknown part (samples, step, table, collapse, start)"
+                    "--parts {other}: unknown part (samples, step, table, collapse, oblique, start)"
                 )))
             }
         }
         out.say(t);
     }
     Ok(serde_json::Value::Object(doc))
+}
+
+/// One-parameter sweeps through the particle Stokes number from the base case, each node
+/// sampled to `--precision`: particle density (only St changes: the master curve), velocity,
+/// size and viscosity (St with the bead Stokes number or x/R). Each node off the master curve
+/// is compared with the master interpolated linearly in log St, in units of the combined
+/// standard error (half-widths over 1.96, the master's interpolation error not counted).
+fn collapse(
+    base: &CaptureCase,
+    set: &Settings,
+    args: &CaptureBenchArgs,
+) -> Result<(String, serde_json::Value)> {
+    let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
+        relative_half_width: args.precision,
+        ..Default::default()
+    });
+    // The master curve and the other sweeps take different seeds, so that their errors are
+    // independent and the z-scores below are what the sampling error allows.
+    let mk_seeded = |f: &dyn Fn(f64) -> CaptureCase, vals: &[f64], seed: u64| {
+        let cases: Vec<CaptureCase> = vals.iter().map(|&v| f(v)).collect();
+        crate::capture::sweep(&cases, &sampling, seed, set, &|| {})
+    };
+    let mk = |f: &dyn Fn(f64) -> CaptureCase, vals: &[f64]| mk_seeded(f, vals, 2);
+    let decades = |lo: f64, hi: f64, per: usize| -> Vec<f64> {
+        let n = ((hi / lo).log10() * per as f64).round() as usize;
+        (0..=n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
+            .collect()
+    };
+    let t0 = Instant::now();
+    // Density 5 - 5e6 kg/m3 takes the base case (St 0.2 at 1e4) from 1e-4 to 1e2.
+    let master = mk_seeded(
+        &|v| CaptureCase {
+            particle_density_kg_m3: v,
+            ..base.clone()
+        },
+        &decades(5.0, 5e6, 3),
+        1,
+    )?;
+    let groups = [
+        (
+            "velocity 0.01-30 m/s".to_string(),
+            mk(
+                &|v| CaptureCase {
+                    velocity_m_s: v,
+                    ..base.clone()
+                },
+                &decades(0.01, 30.0, 2),
+            )?,
+        ),
+        (
+            "size 1-80 um".to_string(),
+            mk(
+                &|v| CaptureCase {
+                    size_m: v,
+                    ..base.clone()
+                },
+                &[1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 4e-5, 8e-5],
+            )?,
+        ),
+        (
+            "viscosity 0.1-100 mPa s".to_string(),
+            mk(
+                &|v| CaptureCase {
+                    viscosity_pa_s: v,
+                    ..base.clone()
+                },
+                &decades(1e-4, 1e-1, 2),
+            )?,
+        ),
+        (
+            "Df 1.8, density".to_string(),
+            mk(
+                &|v| CaptureCase {
+                    particle_density_kg_m3: v,
+                    df: 1.8,
+                    ..base.clone()
+                },
+                &decades(10.0, 1e6, 1),
+            )?,
+        ),
+    ];
+    let wall = t0.elapsed().as_secs_f64();
+    let sd = |e: &CaptureEstimate| half(e) / 1.959_963_984_540_054;
+    let mpts: Vec<(f64, f64, f64)> = master
+        .iter()
+        .map(|r| {
+            (
+                r.estimate.stokes_number.ln(),
+                r.estimate.p_s,
+                sd(&r.estimate),
+            )
+        })
+        .collect();
+    let on_master = |st: f64| -> Option<(f64, f64)> {
+        let l = st.ln();
+        mpts.windows(2)
+            .find(|w| w[0].0 <= l && l <= w[1].0)
+            .map(|w| {
+                let f = (l - w[0].0) / (w[1].0 - w[0].0);
+                (
+                    w[0].1 + f * (w[1].1 - w[0].1),
+                    ((1.0 - f) * w[0].2).hypot(f * w[1].2),
+                )
+            })
+    };
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "P_S against the particle Stokes number, every node to +-{:.0} % (95 %), {wall:.1} s:\n  \
+         sweep                      St         P_S     CI95               samples  bead St    z vs density",
+        100.0 * args.precision
+    );
+    let mut js = Vec::new();
+    let mut worst = Vec::new();
+    let all = std::iter::once(("density 5-5e6 kg/m3 (master)".to_string(), &master))
+        .chain(groups.iter().map(|(l, r)| (l.clone(), r)));
+    for (label, rows) in all {
+        let (mut zmax, mut rel_max): (f64, f64) = (0.0, 0.0);
+        let mut within = (0usize, 0usize);
+        for r in rows.iter() {
+            let e = &r.estimate;
+            let m = if label.ends_with("(master)") || !e.reaches_size {
+                None
+            } else {
+                on_master(e.stokes_number)
+            };
+            let z = m.map(|(m, sm)| (e.p_s - m) / sd(e).hypot(sm));
+            if let Some((m, _)) = m {
+                rel_max = rel_max.max((e.p_s / m - 1.0).abs());
+            }
+            if let Some(z) = z {
+                zmax = zmax.max(z.abs());
+                within.1 += 1;
+                within.0 += usize::from(z.abs() <= 2.0);
+            }
+            let _ = writeln!(
+                t,
+                "  {label:<26} {:<10.3e} {:.4}  [{:.4}, {:.4}]  {:>8}  {:<9.3e}  {}",
+                e.stokes_number,
+                e.p_s,
+                e.p_s_ci95[0],
+                e.p_s_ci95[1],
+                e.samples,
+                e.bead_stokes_number,
+                z.map_or("-".to_string(), |z| format!("{z:+.2}"))
+            );
+            js.push(json!({ "sweep": label, "stokes_number": e.stokes_number, "p_s": e.p_s,
+                "p_s_ci95": e.p_s_ci95, "samples": e.samples, "bead_stokes_number": e.bead_stokes_number,
+                "reaches_size": e.reaches_size, "z_vs_master": z }));
+        }
+        if within.1 > 0 {
+            worst.push(
+                json!({ "sweep": label, "max_abs_z": zmax, "max_relative_deviation": rel_max,
+                "within_2_sigma": within.0, "compared": within.1 }),
+            );
+        }
+    }
+    let refs: Vec<(String, Vec<&crate::capture::TableRow>)> = std::iter::once((
+        "particle density (master)".to_string(),
+        master.iter().collect(),
+    ))
+    .chain(
+        groups
+            .iter()
+            .map(|(l, rows)| (l.clone(), rows.iter().collect())),
+    )
+    .collect();
+    let svg = crate::capture::table::plot_svg(
+        "P_S vs particle Stokes number: one-parameter sweeps from the default case",
+        &refs,
+    )?;
+    if let Some(dir) = args.plot.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+    }
+    crate::io::write_atomic(&args.plot, svg.as_bytes())?;
+    let _ = writeln!(t, "  plot: {}", args.plot.display());
+    Ok((
+        t,
+        json!({ "rows": js, "collapse": worst, "precision": args.precision, "wall_s": wall,
+            "plot": args.plot.display().to_string() }),
+    ))
+}
+
+fn write_svg(path: &std::path::Path, svg: &str) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes())
+}
+
+/// Oblique and spinning collisions at three particle Stokes numbers of the base case (particle
+/// density 2.5e3, 1e4, 1e5 kg/m^3), every node sampled to `--precision`:
+/// - P_S against the sliding ratio `s = U/v_n` (surface sliding speed over the normal speed) at
+///   the base normal speed, the sliding made three ways: an eccentric approach (`e = s/sqrt(1 +
+///   s^2)`, speed `v_n sqrt(1 + s^2)`), both beads spinning about an axis normal to the line of
+///   centres (`omega = s v_n/(2R)`), and both spinning about the line of centres (swirl,
+///   `omega R = s v_n`);
+/// - P_S against the impact angle `asin(e)` at the base relative speed (the normal speed falls
+///   as `cos`).
+fn oblique(
+    base: &CaptureCase,
+    set: &Settings,
+    args: &CaptureBenchArgs,
+) -> Result<(String, serde_json::Value)> {
+    use crate::capture::SpinAxis;
+    let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
+        relative_half_width: args.precision,
+        ..Default::default()
+    });
+    let big_r = 0.5 * base.bead_diameter_m;
+    let vn = base.normal_velocity_m_s();
+    let ratios = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+    let angles_deg = [0.0, 15.0, 30.0, 45.0, 60.0, 75.0];
+    let t0 = Instant::now();
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "oblique and spinning collisions, every node to +-{:.0} % (95 %):\n  \
+         St        made by             s = U/v_n  angle deg  P_S     CI95",
+        100.0 * args.precision
+    );
+    let (mut by_ratio, mut by_angle, mut js) = (Vec::new(), Vec::new(), Vec::new());
+    for rho in [2.5e3, 1e4, 1e5] {
+        let b = CaptureCase {
+            particle_density_kg_m3: rho,
+            eccentricity: 0.0,
+            bead_spin_rad_s: 0.0,
+            ..base.clone()
+        };
+        let st = b.stokes_number();
+        let kinds: [(&str, &dyn Fn(f64) -> CaptureCase); 3] = [
+            ("eccentric approach", &|s: f64| CaptureCase {
+                velocity_m_s: vn * (1.0 + s * s).sqrt(),
+                eccentricity: s / (1.0 + s * s).sqrt(),
+                ..b.clone()
+            }),
+            ("spin, tangential axis", &|s: f64| CaptureCase {
+                velocity_m_s: vn,
+                bead_spin_rad_s: s * vn / (2.0 * big_r),
+                spin_axis: SpinAxis::Tangential,
+                ..b.clone()
+            }),
+            ("spin, normal axis", &|s: f64| CaptureCase {
+                velocity_m_s: vn,
+                bead_spin_rad_s: s * vn / big_r,
+                spin_axis: SpinAxis::Normal,
+                ..b.clone()
+            }),
+        ];
+        for (kind, f) in kinds {
+            let cases: Vec<CaptureCase> = ratios.iter().map(|&s| f(s)).collect();
+            let rows = crate::capture::sweep(&cases, &sampling, 1, set, &|| {})?;
+            let mut pts = Vec::new();
+            for (&s, r) in ratios.iter().zip(&rows) {
+                let e = &r.estimate;
+                let _ = writeln!(
+                    t,
+                    "  {st:<9.3e} {kind:<21} {s:<9} -          {:.4}  [{:.4}, {:.4}]",
+                    e.p_s, e.p_s_ci95[0], e.p_s_ci95[1]
+                );
+                js.push(
+                    json!({ "stokes_number": st, "made_by": kind, "sliding_ratio": s,
+                    "p_s": e.p_s, "p_s_ci95": e.p_s_ci95, "samples": e.samples }),
+                );
+                pts.push((s, e.p_s));
+            }
+            by_ratio.push((format!("St {st:.2}, {kind}"), pts));
+        }
+        let cases: Vec<CaptureCase> = angles_deg
+            .iter()
+            .map(|&a: &f64| CaptureCase {
+                eccentricity: a.to_radians().sin(),
+                ..b.clone()
+            })
+            .collect();
+        let rows = crate::capture::sweep(&cases, &sampling, 1, set, &|| {})?;
+        let mut pts = Vec::new();
+        for (&a, r) in angles_deg.iter().zip(&rows) {
+            let e = &r.estimate;
+            let _ = writeln!(
+                t,
+                "  {st:<9.3e} {:<21} -         {a:<10} {:.4}  [{:.4}, {:.4}]",
+                "angle, fixed speed", e.p_s, e.p_s_ci95[0], e.p_s_ci95[1]
+            );
+            js.push(json!({ "stokes_number": st, "made_by": "impact angle at fixed speed",
+                "impact_angle_deg": a, "p_s": e.p_s, "p_s_ci95": e.p_s_ci95, "samples": e.samples }));
+            pts.push((a, e.p_s));
+        }
+        by_angle.push((format!("St {st:.2}"), pts));
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let spec = |title, x_label| crate::plot::PlotSpec {
+        title,
+        x_label,
+        y_label: "P_S",
+        x_scale: crate::plot::Scale::Linear,
+        y_scale: crate::plot::Scale::Linear,
+    };
+    let ratio_plot = &args.sliding_plot;
+    let angle_plot = ratio_plot.with_file_name(format!(
+        "{}_angle.svg",
+        ratio_plot
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("capture_sliding")
+    ));
+    write_svg(
+        ratio_plot,
+        &crate::plot::line_plot_svg(
+            &spec(
+                "P_S vs sliding of the bead surfaces, at the default normal speed",
+                "sliding ratio U / v_n",
+            ),
+            &by_ratio,
+        )?,
+    )?;
+    write_svg(
+        &angle_plot,
+        &crate::plot::line_plot_svg(
+            &spec(
+                "P_S vs impact angle, at the default relative speed",
+                "impact angle asin(offset / d) (deg)",
+            ),
+            &by_angle,
+        )?,
+    )?;
+    let _ = writeln!(
+        t,
+        "  {wall:.1} s; plots: {}, {}",
+        ratio_plot.display(),
+        angle_plot.display()
+    );
+    Ok((
+        t,
+        json!({ "rows": js, "precision": args.precision, "wall_s": wall,
+            "plots": [ratio_plot.display().to_string(), angle_plot.display().to_string()] }),
+    ))
 }

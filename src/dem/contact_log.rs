@@ -33,6 +33,10 @@ pub struct Onset {
     pub vn: f64,
     /// Tangential relative speed of the centres (m/s).
     pub vt: f64,
+    /// Sliding speed of the two surfaces at the contact point (m/s): the tangential part of
+    /// the relative velocity of the surface points, spins included.
+    #[serde(default)]
+    pub vs: f64,
     /// Effective mass (kg).
     pub m_eff: f64,
     /// The beads' slots (the second is [`NO_BEAD`] for a wall contact).

@@ -208,7 +208,7 @@ impl PairContacts {
             radius,
             mass,
         };
-        let (radius, vel, pos, mass) = (&*radius, &*vel, &*pos, &*mass);
+        let (radius, vel, pos, mass, omega) = (&*radius, &*vel, &*pos, &*mass, &*omega);
         // SAFETY: `touching` lists each touching pair once.
         let tp = unsafe { TouchingPairs::new(c, spheres, pairs, touching, &mut self.states) };
         // The sums in pair order, whichever way the forces were made.
@@ -230,10 +230,15 @@ impl PairContacts {
                     let dd = pos[i] - pos[j];
                     let nrm = dd / dd.norm();
                     let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
+                    // Surface points at the contact: -r_i n on i, +r_j n on j (n from j to i).
+                    let v_surf =
+                        v_rel - radius[i] * omega[i].cross(&nrm) - radius[j] * omega[j].cross(&nrm);
+                    let vs = (v_surf - v_surf.dot(&nrm) * nrm).norm();
                     log.onsets.push(Onset {
                         kind: ContactKind::Bead,
                         vn: tp.onset_vn(t),
                         vt,
+                        vs,
                         m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
                         beads: [i as u32, j as u32],
                     });

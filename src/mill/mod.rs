@@ -891,6 +891,7 @@ fn run_built(
         if let Some(_w) = win {
             for o in &sim.log.onsets {
                 let en = 0.5 * o.m_eff * o.vn * o.vn;
+                tot.h_slide[o.kind as usize].add(en, o.vs / o.vn);
                 match o.kind {
                     ContactKind::Bead => {
                         let et = 0.5 * o.m_eff * o.vt * o.vt;
@@ -1106,6 +1107,10 @@ fn run_built(
     dir.write("stress_energy.csv", se.as_bytes())?;
     dir.write("stress_energy_detail.csv", sed.as_bytes())?;
     dir.write("wall_stress_energy.csv", sw.as_bytes())?;
+    dir.write(
+        "stress_energy_sliding.csv",
+        sliding_csv(&tot.h_slide, counting_time).as_bytes(),
+    )?;
     dir.write("timeseries.csv", tot.ts.as_bytes())?;
     frames.write_index(dir, dt)?;
     let pi = std::f64::consts::PI;
@@ -1351,4 +1356,37 @@ fn run_built(
         .map_err(|e| Error::Internal(format!("summary: {e}")))?;
     dir.write("summary.json", js.as_bytes())?;
     Ok(Some(summary))
+}
+
+/// `stress_energy_sliding.csv`: onsets per second of each contact kind and normal-energy bin,
+/// split by the sliding ratio `U/v_n` of the surfaces at the contact point (spins included):
+/// columns `contact,e_lo_j,e_hi_j`, then `rate_sliding_LO_HI_per_s` per ratio bin. Rows with no
+/// onset are left out.
+fn sliding_csv(h: &[stats::SlidingHist; 3], counting_time_s: f64) -> String {
+    let mut s = String::from("contact,e_lo_j,e_hi_j");
+    let mut lo = 0.0;
+    for hi in stats::SLIDING_EDGES {
+        let _ = write!(s, ",rate_sliding_{lo}_{hi}_per_s");
+        lo = hi;
+    }
+    s.push('\n');
+    for (kind, hist) in ["bead-bead", "bead-stirrer", "bead-chamber"].iter().zip(h) {
+        for k in 0..stats::N_BINS {
+            let row = hist.row(k);
+            if row.iter().all(|&c| c == 0) {
+                continue;
+            }
+            let _ = write!(
+                s,
+                "{kind},{:.4e},{:.4e}",
+                stats::edge(k),
+                stats::edge(k + 1)
+            );
+            for &c in row {
+                let _ = write!(s, ",{:.6e}", c as f64 / counting_time_s);
+            }
+            s.push('\n');
+        }
+    }
+    s
 }

@@ -18,6 +18,45 @@ pub fn edge(k: usize) -> f64 {
     10f64.powf(-16.0 + k as f64 / BINS_PER_DECADE as f64)
 }
 
+/// Upper edges of the sliding-ratio bins (surface sliding speed at the contact point over the
+/// normal approach speed); the last bin is open.
+pub const SLIDING_EDGES: [f64; 7] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, f64::INFINITY];
+
+/// Contact onsets binned jointly by normal energy (the bins of [`LogHist`]) and sliding ratio
+/// ([`SLIDING_EDGES`]); onsets outside the energy bins are not kept.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SlidingHist {
+    /// Counts, energy bin major: `counts[k * SLIDING_EDGES.len() + j]`.
+    pub counts: Vec<u64>,
+}
+
+impl Default for SlidingHist {
+    fn default() -> Self {
+        Self {
+            counts: vec![0; N_BINS * SLIDING_EDGES.len()],
+        }
+    }
+}
+
+impl SlidingHist {
+    /// Adds an onset of normal energy `e` (J) and sliding ratio `s`.
+    pub fn add(&mut self, e: f64, s: f64) {
+        if let Ok(k) = bin_of(e) {
+            let j = SLIDING_EDGES
+                .iter()
+                .position(|&hi| s < hi)
+                .unwrap_or(SLIDING_EDGES.len() - 1);
+            self.counts[k * SLIDING_EDGES.len() + j] += 1;
+        }
+    }
+
+    /// Counts of energy bin `k` over the sliding bins.
+    pub fn row(&self, k: usize) -> &[u64] {
+        let n = SLIDING_EDGES.len();
+        &self.counts[k * n..(k + 1) * n]
+    }
+}
+
 /// A log-binned histogram with under- and overflow counts.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct LogHist {
@@ -39,26 +78,35 @@ impl Default for LogHist {
     }
 }
 
+/// The bin of energy `e` (J): `Ok(k)` inside, `Err(false)` below the first edge (and NaN),
+/// `Err(true)` at or above the last.
+pub fn bin_of(e: f64) -> std::result::Result<usize, bool> {
+    if e.is_nan() || e < E_MIN_J {
+        return Err(false);
+    }
+    let k = ((e.log10() + 16.0) * BINS_PER_DECADE as f64).floor() as usize;
+    // Guard the floating-point edge: compare with the exact edges.
+    let mut k = k.min(N_BINS);
+    while k > 0 && e < edge(k) {
+        k -= 1;
+    }
+    while k < N_BINS && e >= edge(k + 1) {
+        k += 1;
+    }
+    if k >= N_BINS {
+        Err(true)
+    } else {
+        Ok(k)
+    }
+}
+
 impl LogHist {
     /// Adds a value (J).
     pub fn add(&mut self, e: f64) {
-        if e.is_nan() || e < E_MIN_J {
-            self.under += 1;
-            return;
-        }
-        let k = ((e.log10() + 16.0) * BINS_PER_DECADE as f64).floor() as usize;
-        // Guard the floating-point edge: compare with the exact edges.
-        let mut k = k.min(N_BINS);
-        while k > 0 && e < edge(k) {
-            k -= 1;
-        }
-        while k < N_BINS && e >= edge(k + 1) {
-            k += 1;
-        }
-        if k >= N_BINS {
-            self.over += 1;
-        } else {
-            self.counts[k] += 1;
+        match bin_of(e) {
+            Ok(k) => self.counts[k] += 1,
+            Err(false) => self.under += 1,
+            Err(true) => self.over += 1,
         }
     }
 

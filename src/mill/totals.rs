@@ -3,7 +3,7 @@
 //! kinetic-energy means of the measurement and the velocity profiles. Serialisable whole, so a
 //! checkpoint holds it as it is ([`super::checkpoint`]).
 
-use super::stats::LogHist;
+use super::stats::{LogHist, SlidingHist};
 use super::Profile;
 use serde::{Deserialize, Serialize};
 
@@ -26,6 +26,9 @@ pub(super) struct RunTotals {
     pub h_tan: LogHist,
     /// Histograms of `e_wall`.
     pub h_wall: [LogHist; 2],
+    /// Onsets by normal energy and sliding ratio: bead-bead, bead-stirrer, bead-chamber.
+    #[serde(default)]
+    pub h_slide: [SlidingHist; 3],
     /// Sampled contacts whose onset the emulation could not reconstruct (elastic estimate used).
     pub fallback: u64,
     /// Bead-bead contacts that ended in the counting windows.
@@ -93,6 +96,7 @@ impl RunTotals {
             h_samp: LogHist::default(),
             h_tan: LogHist::default(),
             h_wall: [LogHist::default(), LogHist::default()],
+            h_slide: Default::default(),
             fallback: 0,
             ended_n: 0,
             ended_delta: 0.0,

@@ -66,6 +66,8 @@ pub enum CaseSpec {
         df: usize,
         /// Viscosity index.
         mu: usize,
+        /// Sliding-ratio index.
+        slide: usize,
     },
 }
 
@@ -122,13 +124,16 @@ pub fn enumerate(res: &Resolved) -> Vec<CaseSpec> {
                 for size in 0..c[2].len() {
                     for df in 0..c[3].len() {
                         for mu in 0..c[4].len() {
-                            v.push(CaseSpec::Capture {
-                                v: v_i,
-                                d,
-                                size,
-                                df,
-                                mu,
-                            });
+                            for slide in 0..c[5].len() {
+                                v.push(CaseSpec::Capture {
+                                    v: v_i,
+                                    d,
+                                    size,
+                                    df,
+                                    mu,
+                                    slide,
+                                });
+                            }
                         }
                     }
                 }
@@ -256,6 +261,9 @@ pub struct CaptureRecord {
     pub df: f64,
     /// Viscosity (Pa s).
     pub viscosity_pa_s: f64,
+    /// Sliding ratio of the surfaces over the normal speed.
+    #[serde(default)]
+    pub sliding_ratio: f64,
     /// Capture probability.
     pub p_s: f64,
     /// Its 95 % interval.
@@ -566,7 +574,14 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 dt_s: run.dt_s,
             }))
         }
-        CaseSpec::Capture { v, d, size, df, mu } => {
+        CaseSpec::Capture {
+            v,
+            d,
+            size,
+            df,
+            mu,
+            slide,
+        } => {
             let ax = res
                 .capture
                 .as_ref()
@@ -577,10 +592,15 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 .as_ref()
                 .ok_or_else(|| Error::Internal("capture case without a study".into()))?;
             let m = &res.config.material;
+            // At normal speed v_n and sliding ratio s: speed v_n sqrt(1 + s^2) with
+            // eccentricity s / sqrt(1 + s^2).
+            let s = ax[5][slide];
+            let stretch = (1.0 + s * s).sqrt();
             let case = crate::capture::CaptureCase {
                 bead_diameter_m: ax[1][d],
                 bead_density_kg_m3: c.bead_density_kg_m3,
-                velocity_m_s: ax[0][v],
+                velocity_m_s: ax[0][v] * stretch,
+                eccentricity: s / stretch,
                 size_m: ax[2][size],
                 df: ax[3][df],
                 viscosity_pa_s: ax[4][mu],
@@ -590,7 +610,7 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 primary_radius_m: m.primary_radius_m,
                 ..Default::default()
             };
-            let seed = seed_hash(&[
+            let mut key = vec![
                 res.config.seed,
                 TAG_CAPTURE,
                 v as u64,
@@ -598,10 +618,28 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 size as u64,
                 df as u64,
                 mu as u64,
-            ]);
-            let e = crate::capture::estimate(&case, c.samples, seed)?;
+            ];
+            if c.sliding_ratio.is_some() {
+                key.push(slide as u64);
+            }
+            let seed = seed_hash(&key);
+            let sampling = match c.precision {
+                None => crate::capture::Sampling::Fixed(c.samples),
+                Some(p) => crate::capture::Sampling::Precision(crate::capture::Precision {
+                    relative_half_width: p,
+                    max_samples: c.samples,
+                    ..Default::default()
+                }),
+            };
+            let e = crate::capture::estimate_by(
+                &case,
+                &sampling,
+                seed,
+                &crate::capture::Settings::default(),
+            )?;
             Ok(CaseRecord::Capture(CaptureRecord {
-                velocity_m_s: case.velocity_m_s,
+                velocity_m_s: ax[0][v],
+                sliding_ratio: s,
                 bead_diameter_m: case.bead_diameter_m,
                 size_m: case.size_m,
                 df: case.df,

@@ -241,8 +241,17 @@ pub struct CaptureSweep {
     pub df: AxisSpec,
     /// Fluid viscosities (Pa s).
     pub viscosity_pa_s: AxisSpec,
-    /// Monte Carlo samples per node.
+    /// Sliding ratios of the bead surfaces, sliding speed at the contact point over the normal
+    /// approach speed (an eccentric approach at the same normal speed); absent: head-on only,
+    /// a five-axis table.
+    #[serde(default)]
+    pub sliding_ratio: Option<AxisSpec>,
+    /// Monte Carlo samples per node (with `precision`: the most per node).
     pub samples: usize,
+    /// Sample each node until the half-width of its 95 % interval is at most this fraction of
+    /// P_S (stratified sampling); absent: `samples` plain samples.
+    #[serde(default)]
+    pub precision: Option<f64>,
     /// Bead density (kg/m^3).
     pub bead_density_kg_m3: f64,
     /// Fluid density (kg/m^3).
@@ -288,8 +297,8 @@ pub struct Resolved {
     pub fracture: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     /// Drag axes: df, N.
     pub drag: Option<(Vec<f64>, Vec<f64>)>,
-    /// Capture axes: v, d_GM, size, df, mu.
-    pub capture: Option<[Vec<f64>; 5]>,
+    /// Capture axes: v, d_GM, size, df, mu, sliding ratio (`[0]` without a sliding axis).
+    pub capture: Option<[Vec<f64>; 6]>,
     /// Compression axes: bond strength, df, N, closure speed, strain.
     pub compression: Option<[Vec<f64>; 5]>,
 }
@@ -443,6 +452,29 @@ impl Resolved {
                         "{file}: capture.samples = 0: need at least one"
                     )));
                 }
+                if let Some(p) = c.precision {
+                    crate::capture::Precision {
+                        relative_half_width: p,
+                        max_samples: c.samples,
+                        ..Default::default()
+                    }
+                    .validate()
+                    .map_err(|e| {
+                        Error::input(format!("{file}: capture.precision, capture.samples: {e}"))
+                    })?;
+                }
+                let sliding = match &c.sliding_ratio {
+                    None => vec![0.0],
+                    Some(a) => {
+                        let v = a.points(file, "capture.sliding_ratio", false)?;
+                        if let Some(x) = v.iter().find(|x| !(**x >= 0.0 && **x <= 1e3)) {
+                            return Err(Error::input(format!(
+                                "{file}: capture.sliding_ratio: {x}: must lie in [0, 1000]"
+                            )));
+                        }
+                        v
+                    }
+                };
                 Some([
                     c.velocity_m_s.points(file, "capture.velocity_m_s", true)?,
                     c.bead_diameter_m
@@ -451,6 +483,7 @@ impl Resolved {
                     df_axis(file, "capture.df", &c.df)?,
                     c.viscosity_pa_s
                         .points(file, "capture.viscosity_pa_s", true)?,
+                    sliding,
                 ])
             }
             None => None,

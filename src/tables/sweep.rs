@@ -91,16 +91,20 @@ fn open_dir(dir: &Path, inputs: &[&Path], res: &Resolved, total: usize) -> Resul
     };
     if path.exists() {
         let have = read_sweep_file(dir)?;
-        if have != want && !extends(&have, res)? {
-            return Err(Error::input(format!(
-                "{}: this directory holds a sweep of another config; use a new --out or the \
-                 same config",
-                path.display()
-            )));
-        }
         if have != want {
-            // An extended sweep: the finished compression cases take their numbers in the new
-            // sweep, then the directory belongs to the new config.
+            let Some(ext) = extends(&have, res)? else {
+                return Err(Error::input(format!(
+                    "{}: this directory holds a sweep of another config; use a new --out or \
+                     the same config",
+                    path.display()
+                )));
+            };
+            // An extended sweep: a replaced capture study's cases go (they are rerun), the
+            // finished compression cases take their numbers in the new sweep, then the
+            // directory belongs to the new config.
+            if ext.capture_replaced {
+                remove_capture_cases(dir)?;
+            }
             renumber_compression(dir, res)?;
             write_sweep_file(&path, &want)?;
         }
@@ -116,15 +120,22 @@ fn write_sweep_file(path: &Path, s: &SweepFile) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-/// True when `res` only adds to the sweep in `have`: studies absent there, or nodes on the
+/// How a new config extends the sweep of a directory.
+struct Extension {
+    /// The capture study changed: its old cases are removed and all its cases run.
+    capture_replaced: bool,
+}
+
+/// `Some` when `res` only adds to the sweep in `have`: studies absent there, nodes on the
 /// compression study's bond strength, Df, N and closure speed axes (every old node kept, the
-/// study otherwise unchanged), with every other study unchanged. The old non-compression cases
-/// are then the first cases of the new sweep with the same numbers, and every old compression
-/// case is a case of the new sweep ([`renumber_compression`] gives it its new number): the
-/// finished cases stay valid and only the added ones run.
-fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
+/// study otherwise unchanged), or a changed capture study (rerun whole), with every other study
+/// unchanged. The old fracture and drag cases are then the first cases of the new sweep with the
+/// same numbers, and every old compression case is a case of the new sweep
+/// ([`renumber_compression`] gives it its new number): the finished cases stay valid and only
+/// the added ones run.
+fn extends(have: &SweepFile, res: &Resolved) -> Result<Option<Extension>> {
     let Ok(old) = Resolved::parse(&have.config, "sweep.json") else {
-        return Ok(false);
+        return Ok(None);
     };
     let mut trimmed = res.config.clone();
     if old.config.fracture.is_none() {
@@ -135,6 +146,10 @@ fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
     }
     if old.config.capture.is_none() {
         trimmed.capture = None;
+    }
+    let capture_replaced = old.config.capture.is_some() && trimmed.capture != old.config.capture;
+    if capture_replaced {
+        trimmed.capture = old.config.capture.clone();
     }
     if old.config.compression.is_none() {
         trimmed.compression = None;
@@ -160,22 +175,48 @@ fn extends(have: &SweepFile, res: &Resolved) -> Result<bool> {
         }
     }
     if trimmed != old.config {
-        return Ok(false);
+        return Ok(None);
     }
     let (before, after) = (enumerate(&old), enumerate(res));
     if before.len() != have.cases_total {
-        return Ok(false);
+        return Ok(None);
     }
-    if compression_nodes_added || old.compression.is_some() {
-        let first = |v: &[CaseSpec]| {
-            v.iter()
-                .take_while(|c| !matches!(c, CaseSpec::Compression { .. }))
-                .count()
-        };
-        Ok(after.starts_with(&before[..first(&before)]))
+    let kept = if capture_replaced {
+        before
+            .iter()
+            .take_while(|c| !matches!(c, CaseSpec::Capture { .. }))
+            .count()
+    } else if compression_nodes_added || old.compression.is_some() {
+        before
+            .iter()
+            .take_while(|c| !matches!(c, CaseSpec::Compression { .. }))
+            .count()
     } else {
-        Ok(after.starts_with(&before))
+        before.len()
+    };
+    Ok(after
+        .starts_with(&before[..kept])
+        .then_some(Extension { capture_replaced }))
+}
+
+/// Removes the finished capture cases of `dir` (`cases/*_capture.json`); returns how many.
+fn remove_capture_cases(dir: &Path) -> Result<usize> {
+    let cases_dir = dir.join("cases");
+    let entries = std::fs::read_dir(&cases_dir).map_err(|e| Error::io(&cases_dir, e))?;
+    let mut n = 0;
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(&cases_dir, e))?;
+        if entry
+            .file_name()
+            .to_string_lossy()
+            .ends_with("_capture.json")
+        {
+            let p = entry.path();
+            std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+            n += 1;
+        }
     }
+    Ok(n)
 }
 
 /// Index of `v` on `axis` (the node within 1e-12 relative of it), if any.
@@ -243,8 +284,9 @@ fn renumber_compression(dir: &Path, res: &Resolved) -> Result<usize> {
             moves.push((k, t));
         }
     }
-    // The new numbers are never below the old ones: from the highest down, no target is taken.
-    moves.sort_unstable_by_key(|m| std::cmp::Reverse(m.0));
+    // Cases moving up go from the highest down, cases moving down (a smaller capture study
+    // before them) from the lowest up, so that no target is taken by a case not yet moved.
+    moves.sort_unstable_by_key(|&(k, t)| if t > k { (0, usize::MAX - k) } else { (1, k) });
     for &(k, t) in &moves {
         let from = case_path(dir, k, &cases[t]);
         let to = case_path(dir, t, &cases[t]);
@@ -901,26 +943,36 @@ fn capture_table(
     res: &Resolved,
     dir: &Path,
     cr: &[&CaptureRecord],
-    axes: &[Vec<f64>; 5],
+    axes: &[Vec<f64>; 6],
     git_revision: Option<String>,
 ) -> Result<()> {
+    let mut table_axes = vec![
+        Axis::new("velocity", "m/s", axes[0].clone(), true),
+        Axis::new("bead_diameter", "m", axes[1].clone(), true),
+        Axis::new("size", "m", axes[2].clone(), true),
+        Axis::new("df", "1", axes[3].clone(), false),
+        Axis::new("viscosity", "Pa s", axes[4].clone(), true),
+    ];
+    let c = res.config.capture.as_ref();
+    if c.is_some_and(|c| c.sliding_ratio.is_some()) {
+        table_axes.push(Axis::new("sliding_ratio", "1", axes[5].clone(), false));
+    }
     let mut t = Table::new(
         "capture",
-        "capture probability P_S of an aggregate between two approaching beads (lubrication \
-         flow, Monte Carlo over positions in the active volume (pi/4) d x^2); size = 2 sqrt(5/3) Rg",
-        vec![
-            Axis::new("velocity", "m/s", axes[0].clone(), true),
-            Axis::new("bead_diameter", "m", axes[1].clone(), true),
-            Axis::new("size", "m", axes[2].clone(), true),
-            Axis::new("df", "1", axes[3].clone(), false),
-            Axis::new("viscosity", "Pa s", axes[4].clone(), true),
-        ],
+        "capture probability P_S of an aggregate between two beads approaching at the normal \
+         speed `velocity`, their surfaces sliding at `sliding_ratio` times it (lubrication flow, \
+         Monte Carlo over positions in the active volume (pi/4) d x^2); size = 2 sqrt(5/3) Rg",
+        table_axes,
         vec![
             Column::new("p_s", "1", "capture probability"),
-            Column::new("p_s_lo", "1", "95 % Wilson interval, lower"),
-            Column::new("p_s_hi", "1", "95 % Wilson interval, upper"),
+            Column::new("p_s_lo", "1", "95 % interval, lower"),
+            Column::new("p_s_hi", "1", "95 % interval, upper"),
             Column::new("stokes_number", "1", "particle Stokes number"),
-            Column::new("energy_share_mean", "1", "mean share of the bead energy left at capture"),
+            Column::new(
+                "energy_share_mean",
+                "1",
+                "mean share of the bead energy left at capture",
+            ),
             Column::new("samples", "1", "Monte Carlo samples"),
         ],
         provenance(res, git_revision),
@@ -943,13 +995,13 @@ fn capture_table(
             t.set(c, &idx, v);
         }
     }
-    let c = res.config.capture.as_ref();
     t.meta.extra = serde_json::json!({
         "primary_radius_m": res.config.material.primary_radius_m,
         "particle_density_kg_m3": res.config.material.density_kg_m3,
         "kf": res.config.material.kf,
         "bead_density_kg_m3": c.map(|c| c.bead_density_kg_m3),
         "fluid_density_kg_m3": c.map(|c| c.fluid_density_kg_m3),
+        "precision": c.and_then(|c| c.precision),
     });
     t.write(dir)?;
     Ok(())

@@ -87,7 +87,7 @@ struct BeadWallOut {
     /// Torque z on each body, from this bead (N m).
     tz: [f64; 2],
     n_onsets: u8,
-    onsets: [(u8, f64, f64); MAX_WALL_CONTACTS],
+    onsets: [(u8, f64, f64, f64); MAX_WALL_CONTACTS],
     n_ended: u8,
     ended: [(u8, f64, u64, f64); MAX_WALL_CONTACTS],
     dropped: u8,
@@ -201,11 +201,12 @@ impl WallSums<'_> {
         self.torque_z[1] += o.tz[1];
         self.dropped += o.dropped as u64;
         if let Some(log) = self.log.as_deref_mut() {
-            for &(kind, vn, vt) in &o.onsets[..o.n_onsets as usize] {
+            for &(kind, vn, vt, vs) in &o.onsets[..o.n_onsets as usize] {
                 log.onsets.push(Onset {
                     kind: ContactKind::of_code(kind),
                     vn,
                     vt,
+                    vs,
                     m_eff: mass_kg,
                     beads: [bead as u32, NO_BEAD],
                 });

@@ -196,8 +196,11 @@ impl MeshWalls {
                             st.onset_step = step;
                             st.max_delta = 0.0;
                             let vt = (g.v_rel - g.v_rel.dot(&nrm) * nrm).norm();
+                            // The bead's surface point at the contact is -r n from its centre.
+                            let v_surf = g.v_rel - r * om[k].cross(&nrm);
+                            let vs = (v_surf - v_surf.dot(&nrm) * nrm).norm();
                             let i = out.n_onsets as usize;
-                            out.onsets[i] = (body.kind as u8, vn, vt);
+                            out.onsets[i] = (body.kind as u8, vn, vt, vs);
                             out.n_onsets += 1;
                         }
                         st.max_delta = st.max_delta.max(fc.delta_m);
