@@ -244,16 +244,19 @@ fn mill(v_susp: f64) -> MillContacts {
     MillContacts {
         classes: vec![
             ContactClass {
+                sliding: Vec::new(),
                 kind: "bead-bead",
                 geometry: bb,
                 bins: bins(1e4),
             },
             ContactClass {
+                sliding: Vec::new(),
                 kind: "bead-chamber",
                 geometry: bw,
                 bins: bins(3e3),
             },
             ContactClass {
+                sliding: Vec::new(),
                 kind: "bead-stirrer",
                 geometry: bw,
                 bins: bins(1e3),
@@ -474,4 +477,101 @@ fn energy_limited_branch_predicts_the_light_bead_runs() {
             "N {n}: predicted {predicted:e} J, bead runs {observed:e} J"
         );
     }
+}
+
+/// The capture table above with a sliding axis [0, 4]: P_S rises by 0.04 from no sliding to a
+/// sliding ratio of 4, linearly.
+fn capture_sliding() -> CaptureProbability {
+    let head_on = capture().table;
+    let mut axes = head_on.meta.axes.clone();
+    axes.push(Axis::new("sliding_ratio", "1", vec![0.0, 4.0], false));
+    let mut t = Table::new(
+        "capture",
+        "test",
+        axes,
+        head_on.meta.columns.clone(),
+        prov(),
+    )
+    .unwrap();
+    for flat in 0..t.nodes() {
+        let idx = t.unflat(flat);
+        let p = 0.1 + 0.05 * idx[0] as f64 + 0.04 * idx[5] as f64;
+        for c in 0..4 {
+            t.set(c, &idx, p);
+        }
+    }
+    CaptureProbability { table: t }
+}
+
+#[test]
+fn sliding_contacts_take_their_capture_probability_and_their_share_is_counted() {
+    let (comp, g) = (compression(0.0), grid());
+    let v_susp = 2.5e-5;
+    let shares = vec![(0.5, 0.3), (2.0, 0.5), (3.0, 0.2)];
+    let mut m = mill(v_susp);
+    for cc in &mut m.classes {
+        cc.sliding = vec![shares.clone(); cc.bins.len()];
+    }
+    let c = conditions(1e7);
+    let (head, slide) = (capture(), capture_sliding());
+    assert!(!head.has_sliding() && slide.has_sliding());
+    let sr = stressing_rates(&comp, &slide, &m, &c, &g).unwrap();
+    let i = g.len() - 1;
+    let x = g.pivots()[i];
+    let n = comp.n_of_volume(x);
+    let size = capture_size_m(n, 2.5e-7, 2.2, 1.3);
+    let (mut sum, mut oblique) = (0.0, 0.0);
+    for cc in &m.classes {
+        for &(se, f) in &cc.bins {
+            let v = cc.geometry.velocity_m_s(se);
+            let curves = comp.curves(1e7, 2.2, n, v, OutOfRange::Clamp).unwrap();
+            let p_b = receive(&cc.geometry, se, size, &curves).p_b;
+            let base = f * cc.geometry.active_volume_m3(size) * p_b;
+            for &(s, share) in &shares {
+                let p_s = slide
+                    .p_s_sliding(
+                        v,
+                        cc.geometry.capture_diameter_m,
+                        size,
+                        2.2,
+                        5e-3,
+                        s,
+                        OutOfRange::Clamp,
+                    )
+                    .unwrap();
+                // Linear on the sliding axis: 0.01 per unit of the ratio above head-on.
+                let p0 = head
+                    .p_s(
+                        v,
+                        cc.geometry.capture_diameter_m,
+                        size,
+                        2.2,
+                        5e-3,
+                        OutOfRange::Clamp,
+                    )
+                    .unwrap();
+                assert!((p_s - p0 - 0.01 * s).abs() < 1e-14);
+                sum += base * share * p_s;
+                if s > 1.0 {
+                    oblique += base * share * p_s;
+                }
+            }
+        }
+    }
+    assert!((sr.rate_per_s[i] * v_susp / sum - 1.0).abs() < 1e-12);
+    assert!((sr.oblique_per_s[i] * v_susp / oblique - 1.0).abs() < 1e-12);
+    assert!(sr.outside_per_s.iter().all(|&o| o == 0.0));
+    // A head-on table takes every ratio head-on: the rate of the split equals the rate without
+    // it, and the oblique share is the share of the contacts above 1 (0.7).
+    let plain = stressing_rates(&comp, &head, &mill(v_susp), &c, &g).unwrap();
+    let split = stressing_rates(&comp, &head, &m, &c, &g).unwrap();
+    assert!((split.rate_per_s[i] / plain.rate_per_s[i] - 1.0).abs() < 1e-12);
+    assert!((split.oblique_per_s[i] / split.rate_per_s[i] - 0.7).abs() < 1e-12);
+    assert!(plain.oblique_per_s.iter().all(|&o| o == 0.0));
+    // A sliding ratio beyond the axis is outside the tables (then clamped to the edge).
+    for cc in &mut m.classes {
+        cc.sliding = vec![vec![(0.5, 0.5), (6.0, 0.5)]; cc.bins.len()];
+    }
+    let beyond = stressing_rates(&comp, &slide, &m, &c, &g).unwrap();
+    assert!((beyond.outside_per_s[i] / beyond.rate_per_s[i] - 1.0).abs() < 1e-12);
 }

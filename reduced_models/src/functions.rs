@@ -138,6 +138,22 @@ fn check_probabilities(table: &Table, file: &str, column: &str) -> Result<(), Ta
     })
 }
 
+fn check_non_negative(table: &Table, file: &str, column: &str) -> Result<(), TableError> {
+    let c = table.column(column)?;
+    for_each_node(&table.shape(), |idx| {
+        let v = table.get(c, idx);
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(TableError::Format {
+                file: file.into(),
+                field: column.into(),
+                message: format!("node {idx:?}: {v} is not a finite number >= 0"),
+            })
+        }
+    })
+}
+
 /// Fracture probability `P_B(SE; N, Df, bond strength)` from the fitted curves: at each node of
 /// (bond strength, Df, N) the fitted CDF in stress energy, blended multilinearly between nodes.
 #[derive(Debug, Clone)]
@@ -421,7 +437,9 @@ pub struct CaptureProbability {
 }
 
 impl CaptureProbability {
-    /// Reads `DIR/capture.{csv,json}` (every `p_s` finite in [0, 1]): a head-on table
+    /// Reads `DIR/capture.{csv,json}` (every `p_s` finite and >= 0: a count of stressed
+    /// aggregates over those in the active volume, which sliding surfaces or inertia can take
+    /// above 1): a head-on table
     /// ([`CAPTURE`]) or one with the sliding axis ([`CAPTURE_SLIDING`]).
     pub fn read(dir: &Path) -> Result<Self, TableError> {
         let (_, json_path) = Table::paths(dir, "capture");
@@ -432,7 +450,7 @@ impl CaptureProbability {
             &CAPTURE
         };
         let table = Table::read(dir, "capture", expect)?;
-        check_probabilities(&table, "capture.csv", "p_s")?;
+        check_non_negative(&table, "capture.csv", "p_s")?;
         Ok(Self { table })
     }
 
@@ -442,7 +460,7 @@ impl CaptureProbability {
     }
 
     /// `P_S` for relative bead velocity `velocity_m_s`, bead diameter `bead_diameter_m`,
-    /// aggregate size `size_m`, fractal dimension `df` and viscosity `viscosity_pa_s`, in [0, 1]:
+    /// aggregate size `size_m`, fractal dimension `df` and viscosity `viscosity_pa_s` (>= 0):
     /// a head-on approach (sliding ratio 0).
     pub fn p_s(
         &self,
@@ -488,7 +506,7 @@ impl CaptureProbability {
         ];
         let n = self.table.meta.axes.len();
         let p = self.table.interpolate(c, &q[..n], policy)?;
-        Ok(p.clamp(0.0, 1.0))
+        Ok(p.max(0.0))
     }
 }
 

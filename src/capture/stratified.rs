@@ -3,7 +3,11 @@
 //! The captured starts fill a core of the sampled volume (small radii, for aggregates that follow
 //! the fluid also a band of heights), so plain Monte Carlo spends most samples where the outcome
 //! is certain. Here the two uniforms that set the start radius and height are split into
-//! `radial_strata x height_strata` equal-probability strata (weight `w = 1/K` each). A pilot of
+//! strata: the radial one (the cumulative volume fraction `u` of the start radius) into
+//! `radial_strata` equal intervals, the first of which is split again into `axis_strata`
+//! intervals halving toward the axis (so that a core of captures far smaller than `1/K` is
+//! resolved), the height into `height_strata` equal intervals; a stratum's weight `w_s` is its
+//! share of the volume. A pilot of
 //! `pilot_per_stratum` samples in each stratum estimates its capture fraction; then rounds of
 //! allocation add samples until the half-width of the 95 % interval of `p = sum_s w k_s/n_s` is
 //! at most the relative precision asked for, or the sample budget is spent. Strata wholly inside
@@ -40,18 +44,26 @@ pub struct Precision {
     pub radial_strata: usize,
     /// Strata of the start height in the gap.
     pub height_strata: usize,
+    /// Strata halving toward the axis inside the first radial stratum (0: none).
+    pub axis_strata: usize,
     /// Samples of each stratum in the pilot round.
     pub pilot_per_stratum: usize,
 }
 
 impl Default for Precision {
-    /// +-5 % at 95 %, at most 4e5 samples, 32 x 2 strata, a pilot of 32 per stratum (2048).
+    /// +-5 % at 95 %, at most 4e5 samples, 8 radial strata with 14 more halving toward the axis,
+    /// one height stratum, a pilot of 32 per stratum (704). Fewer, wider outer strata cost less
+    /// where captures are rare (an empty stratum's variance bound falls only as its samples
+    /// grow), the strata at the axis resolve a small core of captures (measured on the default
+    /// case and a case with P_S = 0.003: 3 600 and 88 000 samples, against 8 800 and 223 000
+    /// with 32 + 10 radial and 2 height strata).
     fn default() -> Self {
         Self {
             relative_half_width: 0.05,
             max_samples: 400_000,
-            radial_strata: 32,
-            height_strata: 2,
+            radial_strata: 8,
+            height_strata: 1,
+            axis_strata: 14,
             pilot_per_stratum: 32,
         }
     }
@@ -66,11 +78,11 @@ impl Precision {
                 self.relative_half_width
             )));
         }
-        let strata = self.radial_strata * self.height_strata;
+        let strata = (self.radial_strata + self.axis_strata) * self.height_strata;
         if self.radial_strata == 0 || self.height_strata == 0 || strata > 1 << 16 {
             return Err(Error::input(format!(
-                "strata {} x {}: need 1 to 65536 strata",
-                self.radial_strata, self.height_strata
+                "strata ({} + {}) x {}: need 1 to 65536 strata",
+                self.radial_strata, self.axis_strata, self.height_strata
             )));
         }
         if self.pilot_per_stratum < 2 {
@@ -89,14 +101,26 @@ impl Precision {
     }
 }
 
+/// Edges of the radial strata in the cumulative volume fraction, ascending from 0 to 1.
+fn radial_edges(pr: &Precision) -> Vec<f64> {
+    let first = 1.0 / pr.radial_strata as f64;
+    let mut e = vec![0.0];
+    e.extend(
+        (0..pr.axis_strata)
+            .rev()
+            .map(|k| first * 0.5f64.powi(k as i32 + 1)),
+    );
+    e.extend((1..=pr.radial_strata).map(|k| k as f64 / pr.radial_strata as f64));
+    e
+}
+
 /// Which sample to draw: its random stream and its stratum.
 #[derive(Debug, Clone, Copy)]
 pub struct Stream {
     /// Random stream of the sample (stratum and index in it).
     pub index: u64,
-    radial: usize,
+    radial: [f64; 2],
     height: usize,
-    radial_strata: usize,
     height_strata: usize,
 }
 
@@ -105,7 +129,7 @@ impl Stream {
     /// (height) into their stratum's interval, `u[1]` (azimuth) unchanged.
     pub fn uniforms(&self, u: [f64; 3]) -> [f64; 3] {
         [
-            (self.radial as f64 + u[0]) / self.radial_strata as f64,
+            self.radial[0] + u[0] * (self.radial[1] - self.radial[0]),
             u[1],
             (self.height as f64 + u[2]) / self.height_strata as f64,
         ]
@@ -195,23 +219,30 @@ impl Tally {
 
 /// Samples `draw` in strata until the precision of `pr` is met (see the module doc).
 pub fn run(pr: &Precision, draw: impl Fn(Stream) -> Sample + Sync) -> Summary {
-    let (kr, kz) = (pr.radial_strata, pr.height_strata);
+    let edges = radial_edges(pr);
+    let (kr, kz) = (edges.len() - 1, pr.height_strata);
     let strata = kr * kz;
-    let w = 1.0 / strata as f64;
+    let weights: Vec<f64> = (0..strata)
+        .map(|s| (edges[s / kz + 1] - edges[s / kz]) / kz as f64)
+        .collect();
     let mut t = vec![Tally::default(); strata];
     let mut want: Vec<usize> = vec![pr.pilot_per_stratum; strata];
     let stream = |s: usize, i: usize| Stream {
         index: ((s as u64) << 40) | i as u64,
-        radial: s / kz,
+        radial: [edges[s / kz], edges[s / kz + 1]],
         height: s % kz,
-        radial_strata: kr,
         height_strata: kz,
     };
     let stats = |t: &[Tally]| {
-        let mean: f64 = t.iter().map(|x| w * x.k as f64 / x.n as f64).sum();
+        let mean: f64 = t
+            .iter()
+            .zip(&weights)
+            .map(|(x, w)| w * x.k as f64 / x.n as f64)
+            .sum();
         let var: f64 = t
             .iter()
-            .map(|x| w * w * x.projected_variance(x.n as f64))
+            .zip(&weights)
+            .map(|(x, w)| w * w * x.projected_variance(x.n as f64))
             .sum();
         (mean, Z95 * var.sqrt())
     };
@@ -250,7 +281,7 @@ pub fn run(pr: &Precision, draw: impl Fn(Stream) -> Sample + Sync) -> Summary {
             let target = (pr.relative_half_width * mean / Z95).powi(2);
             let at = |lambda: f64| -> (f64, f64) {
                 let (mut var, mut n_sum) = (0.0, 0.0);
-                for x in &t {
+                for (x, &w) in t.iter().zip(&weights) {
                     let n = x.allocation(w, lambda);
                     var += w * w * x.projected_variance(n);
                     n_sum += n;
@@ -272,7 +303,7 @@ pub fn run(pr: &Precision, draw: impl Fn(Stream) -> Sample + Sync) -> Summary {
             let grow = (1.1 * total as f64).min(pr.max_samples as f64);
             let n_sum = at(lambda).1.max(grow);
             let scale = n_sum / at(lambda).1;
-            for (m, x) in want.iter_mut().zip(&t) {
+            for ((m, x), &w) in want.iter_mut().zip(&t).zip(&weights) {
                 *m = ((x.allocation(w, lambda) * scale).ceil() as usize).max(x.n);
             }
         }
@@ -299,8 +330,12 @@ pub fn run(pr: &Precision, draw: impl Fn(Stream) -> Sample + Sync) -> Summary {
     } else {
         [(mean - half).max(0.0), (mean + half).min(1.0)]
     };
-    let by_weight =
-        |f: &dyn Fn(&Tally) -> f64| -> f64 { t.iter().map(|x| w * f(x) / x.n as f64).sum::<f64>() };
+    let by_weight = |f: &dyn Fn(&Tally) -> f64| -> f64 {
+        t.iter()
+            .zip(&weights)
+            .map(|(x, w)| w * f(x) / x.n as f64)
+            .sum::<f64>()
+    };
     let (share, near) = if mean > 0.0 {
         (
             by_weight(&|x| x.share) / mean,

@@ -32,6 +32,7 @@ struct JsonSummary<'a> {
     stages: &'a [pipeline::StageLine],
     x50_um: &'a [pipeline::X50Line],
     rate_share_outside_tables: f64,
+    rate_share_oblique: [f64; 2],
     mass_below_primary: Option<f64>,
     warnings: &'a [String],
 }
@@ -71,6 +72,12 @@ pub fn run(args: RunArgs, out: Output) -> Result<()> {
         100.0 * s.rate_share_outside_tables
     ));
     out.say(format!(
+        "breakage rate from oblique contacts (surfaces sliding faster than they approach): \
+         {:.1} - {:.1} %",
+        100.0 * s.rate_share_oblique[0],
+        100.0 * s.rate_share_oblique[1]
+    ));
+    out.say(format!(
         "report: {} ({:.1} s)",
         s.report.display(),
         t0.elapsed().as_secs_f64()
@@ -81,6 +88,7 @@ pub fn run(args: RunArgs, out: Output) -> Result<()> {
         stages: &s.stages,
         x50_um: &s.x50_um,
         rate_share_outside_tables: s.rate_share_outside_tables,
+        rate_share_oblique: s.rate_share_oblique,
         mass_below_primary: s.mass_below_primary,
         warnings: &s.warnings,
     })

@@ -204,6 +204,98 @@ pub struct ContactClass {
     /// `(SE_j, contacts per second in the whole mill)` of the non-empty bins; SE the geometric
     /// bin centre of the normal onset energy `1/2 m* v_n^2` (J).
     pub bins: Vec<(f64, f64)>,
+    /// Per bin of `bins` (empty: not logged, taken head-on): `(sliding ratio, share of the
+    /// bin's contacts)`, the ratio the centre of its bin of surface sliding speed over normal
+    /// speed (`stress_energy_sliding.csv`).
+    pub sliding: Vec<Vec<(f64, f64)>>,
+}
+
+/// Reads `stress_energy_sliding.csv` of a mill run: per contact kind, `(e_lo_j, [(ratio,
+/// rate)])` rows. The ratio of a bin `[lo, hi)` from its column name is `(lo + hi)/2`, and
+/// `sqrt(2) lo` for the open last bin.
+fn read_sliding(path: &Path) -> Result<Vec<(String, f64, Vec<(f64, f64)>)>> {
+    let bad = |m: String| Error::input(format!("{}: {m}", path.display()));
+    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let header = r.headers().map_err(|e| bad(e.to_string()))?.clone();
+    let kind = csv_column(path, &header, "contact")?;
+    let lo = csv_column(path, &header, "e_lo_j")?;
+    let mut cols = Vec::new();
+    for (c, h) in header.iter().enumerate() {
+        let Some(mid) = h
+            .strip_prefix("rate_sliding_")
+            .and_then(|x| x.strip_suffix("_per_s"))
+        else {
+            continue;
+        };
+        let (a, b) = mid
+            .split_once('_')
+            .ok_or_else(|| bad(format!("column '{h}': expected rate_sliding_LO_HI_per_s")))?;
+        let (a, b): (f64, f64) = match (a.parse(), b.parse()) {
+            (Ok(a), Ok(b)) if a >= 0.0 && b > a => (a, b),
+            _ => return Err(bad(format!("column '{h}': bad bin edges"))),
+        };
+        let ratio = if b.is_finite() {
+            0.5 * (a + b)
+        } else {
+            std::f64::consts::SQRT_2 * a
+        };
+        cols.push((c, ratio));
+    }
+    let mut out = Vec::new();
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let num = |c: usize| -> Result<f64> {
+            rec.get(c)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "row {}: column '{}' = {:?}: not a finite number >= 0",
+                        line + 2,
+                        &header[c],
+                        rec.get(c).unwrap_or("")
+                    ))
+                })
+        };
+        let row = cols
+            .iter()
+            .map(|&(c, ratio)| Ok((ratio, num(c)?)))
+            .collect::<Result<Vec<_>>>()?;
+        out.push((rec.get(kind).unwrap_or("").to_string(), num(lo)?, row));
+    }
+    Ok(out)
+}
+
+/// The sliding shares of each bin of `bins` (bin centre `sqrt(lo hi)`) from the rows of
+/// `kind`; a bin with no row gets none.
+fn sliding_shares(
+    rows: &[(String, f64, Vec<(f64, f64)>)],
+    kind: &str,
+    bins: &[(f64, f64)],
+) -> Vec<Vec<(f64, f64)>> {
+    bins.iter()
+        .map(|&(e, _)| {
+            rows.iter()
+                .filter(|(k, _, _)| k == kind)
+                .find(|(_, lo, _)| {
+                    // The bins are a tenth of a decade: the centre lies within 0.06 decades
+                    // of its lower edge.
+                    *lo > 0.0 && (e / lo).log10() > 0.0 && (e / lo).log10() < 0.1
+                })
+                .map(|(_, _, row)| {
+                    let total: f64 = row.iter().map(|r| r.1).sum();
+                    if total > 0.0 {
+                        row.iter()
+                            .filter(|r| r.1 > 0.0)
+                            .map(|&(s, f)| (s, f / total))
+                            .collect()
+                    } else {
+                        Vec::new()
+                    }
+                })
+                .unwrap_or_default()
+        })
+        .collect()
 }
 
 /// The mill run as the rates need it: every contact kind and the suspension volume.
@@ -323,21 +415,31 @@ impl MillContacts {
         let [chamber, stirrer]: [Vec<(f64, f64)>; 2] = wall
             .try_into()
             .map_err(|_| Error::Internal("two wall columns".into()))?;
+        let bb = bb.into_iter().next().unwrap_or_default();
+        let sp = mill_dir.join("stress_energy_sliding.csv");
+        let rows = if sp.exists() {
+            read_sliding(&sp)?
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             classes: vec![
                 ContactClass {
                     kind: "bead-bead",
                     geometry: ContactGeometry::bead_bead(d, rho, media_youngs_pa, media_poisson),
-                    bins: bb.into_iter().next().unwrap_or_default(),
+                    sliding: sliding_shares(&rows, "bead-bead", &bb),
+                    bins: bb,
                 },
                 ContactClass {
                     kind: "bead-chamber",
                     geometry: bw,
+                    sliding: sliding_shares(&rows, "bead-chamber", &chamber),
                     bins: chamber,
                 },
                 ContactClass {
                     kind: "bead-stirrer",
                     geometry: bw,
+                    sliding: sliding_shares(&rows, "bead-stirrer", &stirrer),
                     bins: stirrer,
                 },
             ],
@@ -374,6 +476,9 @@ pub struct RateTerm {
     pub rate_per_s: f64,
     /// The part of it from outside the tables (1/s).
     pub outside_per_s: f64,
+    /// The part of it from contacts whose surfaces slide faster than they approach (sliding
+    /// ratio above 1; 1/s).
+    pub oblique_per_s: f64,
 }
 
 /// The breakage functions of the classes: class i's fragments, the mix over its contacts of
@@ -502,6 +607,8 @@ pub struct StressingRates {
     pub rate_per_s: Vec<f64>,
     /// The part of `S_i` from outside the tables (1/s).
     pub outside_per_s: Vec<f64>,
+    /// The part of `S_i` from contacts whose surfaces slide faster than they approach (1/s).
+    pub oblique_per_s: Vec<f64>,
     /// Every non-zero term.
     pub terms: Vec<RateTerm>,
     /// The breakage functions.
@@ -540,7 +647,13 @@ pub fn stressing_rates(
             .zip(q)
             .all(|(ax, v)| v >= ax.points[0] && v <= ax.points[ax.points.len() - 1])
     };
-    type ClassResult = Result<(f64, f64, Vec<RateTerm>, Vec<f64>)>;
+    // A sliding ratio beyond the sliding axis (when the table has one) is outside.
+    let cap_slide_inside = |ratio: f64| {
+        cap_axes
+            .get(5)
+            .is_none_or(|ax| ratio >= ax.points[0] && ratio <= ax.points[ax.points.len() - 1])
+    };
+    type ClassResult = Result<(f64, f64, f64, Vec<RateTerm>, Vec<f64>)>;
     let per_class: Vec<ClassResult> = {
         use rayon::prelude::*;
         pivots
@@ -553,14 +666,14 @@ pub fn stressing_rates(
                 if n < 2.0 - 1e-9 {
                     // One primary: does not break (the parent whole, weight 0).
                     cum[ng - 1] = 1.0;
-                    return Ok((0.0, 0.0, terms, cum));
+                    return Ok((0.0, 0.0, 0.0, terms, cum));
                 }
                 let size = capture_size_m(n, a, c.df, compression.kf);
-                let (mut s, mut out, mut wsum) = (0.0, 0.0, 0.0);
+                let (mut s, mut out, mut obl, mut wsum) = (0.0, 0.0, 0.0, 0.0);
                 for (ci, cc) in mill.classes.iter().enumerate() {
                     let g = &cc.geometry;
                     let v_act = g.active_volume_m3(size);
-                    for &(se, f) in &cc.bins {
+                    for (b, &(se, f)) in cc.bins.iter().enumerate() {
                         let v = g.velocity_m_s(se);
                         let curves = compression.curves(
                             c.bond_strength_pa,
@@ -570,20 +683,48 @@ pub fn stressing_rates(
                             OutOfRange::Clamp,
                         )?;
                         let q = [v, g.capture_diameter_m, size, c.df, c.viscosity_pa_s];
-                        let p_s = capture.p_s(q[0], q[1], q[2], q[3], q[4], OutOfRange::Clamp)?;
+                        // P_S over the bin's sliding distribution (head-on without one; a
+                        // head-on table gives every ratio its head-on P_S), and the part from
+                        // sliding ratios above 1.
+                        let head_on = [(0.0, 1.0)];
+                        let shares = match cc.sliding.get(b) {
+                            Some(v) if !v.is_empty() => v.as_slice(),
+                            _ => &head_on,
+                        };
+                        let (mut p_s, mut p_oblique, mut slide_inside) = (0.0, 0.0, true);
+                        for &(ratio, share) in shares {
+                            let p = capture.p_s_sliding(
+                                q[0],
+                                q[1],
+                                q[2],
+                                q[3],
+                                q[4],
+                                ratio,
+                                OutOfRange::Clamp,
+                            )?;
+                            p_s += share * p;
+                            if ratio > 1.0 {
+                                p_oblique += share * p;
+                            }
+                            slide_inside &= cap_slide_inside(ratio);
+                        }
                         if p_s <= 0.0 {
                             continue;
                         }
+                        // Without a sliding split, the share of the bin's contacts above 1 is
+                        // not known: none is counted oblique.
+                        let oblique_share = p_oblique / p_s;
                         let rec = receive(g, se, size, &curves);
                         let base = f * v_act * p_s / mill.suspension_volume_m3;
                         let term = base * rec.p_b;
                         if term <= 0.0 {
                             continue;
                         }
-                        let inside = !curves.outside && cap_inside(q);
+                        let inside = !curves.outside && cap_inside(q) && slide_inside;
                         let o = if inside { base * rec.p_b_outside } else { term };
                         s += term;
                         out += o;
+                        obl += term * oblique_share;
                         for (qn, &wq) in rec.strain_node_weights.iter().enumerate() {
                             let w = base * wq;
                             if w > 0.0 {
@@ -606,6 +747,7 @@ pub fn stressing_rates(
                             energy_limited_share: rec.energy_limited_share,
                             rate_per_s: term,
                             outside_per_s: o,
+                            oblique_per_s: term * oblique_share,
                         });
                     }
                 }
@@ -621,18 +763,20 @@ pub fn stressing_rates(
                     cum[g2] = cum[g2].max(cum[g2 - 1]).min(1.0);
                 }
                 cum[ng - 1] = 1.0;
-                Ok((s, out, terms, cum))
+                Ok((s, out, obl, terms, cum))
             })
             .collect()
     };
     let mut rate = Vec::with_capacity(pivots.len());
     let mut outside = Vec::with_capacity(pivots.len());
+    let mut oblique = Vec::with_capacity(pivots.len());
     let mut terms = Vec::new();
     let mut curves = Vec::with_capacity(pivots.len());
     for r in per_class {
-        let (s, o, t, cum) = r?;
+        let (s, o, ob, t, cum) = r?;
         rate.push(s);
         outside.push(o);
+        oblique.push(ob);
         terms.extend(t);
         curves.push((xi.clone(), cum));
     }
@@ -640,6 +784,7 @@ pub fn stressing_rates(
     Ok(StressingRates {
         rate_per_s: rate,
         outside_per_s: outside,
+        oblique_per_s: oblique,
         terms,
         breakage,
         primary_volume_m3: v_p,

@@ -53,6 +53,9 @@ pub struct RunSummary {
     /// Share of the mass-weighted breakage rate from outside the tables, the largest over the
     /// output times (1); 0 for analytic rates.
     pub rate_share_outside_tables: f64,
+    /// Smallest and largest over the output times of the share of the mass-weighted breakage
+    /// rate from contacts whose surfaces slide faster than they approach (1).
+    pub rate_share_oblique: [f64; 2],
     /// Largest mass fraction below one primary over the output times (1), when the rates know
     /// the primary.
     pub mass_below_primary: Option<f64>,
@@ -135,6 +138,17 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
         .iter()
         .map(|r| r.rate_share_outside_tables)
         .fold(0.0, f64::max);
+    let oblique = records
+        .iter()
+        .map(|r| r.rate_share_oblique)
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], v| {
+            [lo.min(v), hi.max(v)]
+        });
+    let oblique = if records.is_empty() {
+        [0.0, 0.0]
+    } else {
+        oblique
+    };
     let below = records
         .iter()
         .filter_map(|r| r.mass_below_primary)
@@ -190,6 +204,7 @@ pub fn run(scene: &Scene, opts: &RunOptions, out: Output) -> Result<RunSummary> 
         stages: lines,
         x50_um,
         rate_share_outside_tables: share,
+        rate_share_oblique: oblique,
         mass_below_primary: below,
         warnings,
     })

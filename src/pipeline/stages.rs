@@ -133,6 +133,7 @@ pub fn rates(
     let dir = ctx.stage_dir("rates");
     cache::run_stage(&dir, "rates", &key.finish(), ctx.force, |work| {
         let mut outside: Option<Vec<f64>> = None;
+        let mut oblique: Option<Vec<f64>> = None;
         let (values, source): (Vec<f64>, String) = match &scene.file.rates.analytic_rate {
             Some(spec) => {
                 let rate = pbe::kernels::parse_rate(spec.get_ref())?;
@@ -153,6 +154,7 @@ pub fn rates(
                     let (sr, source) = super::wiring::strain_rates(scene, &grid, &t.dir, &m.dir)?;
                     super::wiring::write_strain_outputs(work, &grid, &sr)?;
                     outside = Some(sr.outside_per_s.clone());
+                    oblique = Some(sr.oblique_per_s.clone());
                     (sr.rate_per_s, source)
                 } else {
                     super::wiring::table_rates(scene, &grid, &t.dir, &m.dir)?
@@ -169,13 +171,16 @@ pub fn rates(
                 psd::diameter_um_of_volume(grid.x(i))
             )));
         }
-        let mut csv = String::from("class,x_m3,d_um,rate_per_s,rate_outside_tables_per_s\n");
+        let mut csv = String::from(
+            "class,x_m3,d_um,rate_per_s,rate_outside_tables_per_s,rate_oblique_per_s\n",
+        );
         for (i, s) in values.iter().enumerate() {
             let x = grid.x(i);
             let o = outside.as_ref().map(|o| o[i]).unwrap_or(0.0);
+            let ob = oblique.as_ref().map(|o| o[i]).unwrap_or(0.0);
             let _ = writeln!(
                 csv,
-                "{i},{x:e},{:e},{s:e},{o:e}",
+                "{i},{x:e},{:e},{s:e},{o:e},{ob:e}",
                 psd::diameter_um_of_volume(x)
             );
         }
@@ -189,6 +194,21 @@ pub fn rates(
     })
 }
 
+/// `sum_i x_i n_i part_i / sum_i x_i n_i rate_i` (0 when nothing breaks).
+fn mass_weighted_share(grid: &pbe::Grid, n: &[f64], part: &[f64], rate: &[f64]) -> f64 {
+    let (mut a, mut b) = (0.0, 0.0);
+    for i in 0..grid.len() {
+        let m = grid.x(i) * n[i];
+        a += m * part[i];
+        b += m * rate[i];
+    }
+    if b > 0.0 {
+        a / b
+    } else {
+        0.0
+    }
+}
+
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
     let p = dir.join(name);
     fs::write(&p, bytes).map_err(|e| Error::io(&p, e))
@@ -196,15 +216,25 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
 
 /// Reads the `rate_outside_tables_per_s` column of a rates stage (one value per class).
 pub fn read_outside_rates(dir: &Path) -> Result<Vec<f64>> {
+    read_rates_column(dir, 4, "rate_outside_tables_per_s")
+}
+
+/// Reads the `rate_oblique_per_s` column of a rates stage (one value per class).
+pub fn read_oblique_rates(dir: &Path) -> Result<Vec<f64>> {
+    read_rates_column(dir, 5, "rate_oblique_per_s")
+}
+
+fn read_rates_column(dir: &Path, col: usize, name: &str) -> Result<Vec<f64>> {
     let p = dir.join("rates.csv");
     let mut r =
         csv::Reader::from_path(&p).map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
     let mut out = Vec::new();
     for rec in r.records() {
         let rec = rec.map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
-        let v: f64 = rec.get(4).and_then(|s| s.parse().ok()).ok_or_else(|| {
-            Error::input(format!("{}: bad rate_outside_tables_per_s", p.display()))
-        })?;
+        let v: f64 = rec
+            .get(col)
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| Error::input(format!("{}: bad {name}", p.display())))?;
         out.push(v);
     }
     Ok(out)
@@ -244,6 +274,10 @@ pub struct PsdRecord {
     /// tables (1).
     #[serde(default)]
     pub rate_share_outside_tables: f64,
+    /// Share of the mass-weighted breakage rate from contacts whose surfaces slide faster than
+    /// they approach (1).
+    #[serde(default)]
+    pub rate_share_oblique: f64,
     /// Mass fraction in classes below one primary (1; absent when the rates know no primary).
     #[serde(default)]
     pub mass_below_primary: Option<f64>,
@@ -310,6 +344,7 @@ pub fn pbe_stage(
         )?;
         let mass0 = grid.moments01(&n0).1;
         let outside = read_outside_rates(&rates.dir)?;
+        let oblique = read_oblique_rates(&rates.dir)?;
         let s_in = read_rates(&rates.dir)?;
         let primary = super::wiring::primary_volume_m3_of_rates(&rates.dir)?;
         let times: Vec<f64> = std::iter::once(0.0)
@@ -327,19 +362,8 @@ pub fn pbe_stage(
                     d50_um: d(0.5),
                     d90_um: d(0.9),
                     mass_rel_change: grid.moments01(n).1 / mass0 - 1.0,
-                    rate_share_outside_tables: {
-                        let (mut a, mut b) = (0.0, 0.0);
-                        for i in 0..grid.len() {
-                            let m = grid.x(i) * n[i];
-                            a += m * outside[i];
-                            b += m * s_in[i];
-                        }
-                        if b > 0.0 {
-                            a / b
-                        } else {
-                            0.0
-                        }
-                    },
+                    rate_share_outside_tables: mass_weighted_share(&grid, n, &outside, &s_in),
+                    rate_share_oblique: mass_weighted_share(&grid, n, &oblique, &s_in),
                     mass_below_primary: primary.map(|v_p| {
                         let total = grid.moments01(n).1;
                         (0..grid.len())
