@@ -210,10 +210,14 @@ pub struct ContactClass {
     pub sliding: Vec<Vec<(f64, f64)>>,
 }
 
+/// One row of `stress_energy_sliding.csv`: contact kind, lower energy edge (J), and
+/// `(sliding ratio, onsets per second)` of each sliding bin.
+type SlidingRow = (String, f64, Vec<(f64, f64)>);
+
 /// Reads `stress_energy_sliding.csv` of a mill run: per contact kind, `(e_lo_j, [(ratio,
 /// rate)])` rows. The ratio of a bin `[lo, hi)` from its column name is `(lo + hi)/2`, and
 /// `sqrt(2) lo` for the open last bin.
-fn read_sliding(path: &Path) -> Result<Vec<(String, f64, Vec<(f64, f64)>)>> {
+fn read_sliding(path: &Path) -> Result<Vec<SlidingRow>> {
     let bad = |m: String| Error::input(format!("{}: {m}", path.display()));
     let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
     let header = r.headers().map_err(|e| bad(e.to_string()))?.clone();
@@ -268,11 +272,7 @@ fn read_sliding(path: &Path) -> Result<Vec<(String, f64, Vec<(f64, f64)>)>> {
 
 /// The sliding shares of each bin of `bins` (bin centre `sqrt(lo hi)`) from the rows of
 /// `kind`; a bin with no row gets none.
-fn sliding_shares(
-    rows: &[(String, f64, Vec<(f64, f64)>)],
-    kind: &str,
-    bins: &[(f64, f64)],
-) -> Vec<Vec<(f64, f64)>> {
+fn sliding_shares(rows: &[SlidingRow], kind: &str, bins: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     bins.iter()
         .map(|&(e, _)| {
             rows.iter()
