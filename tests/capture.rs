@@ -471,6 +471,12 @@ fn cli_prints_p_s_and_rejects_bad_input() {
         (vec!["--samples", "0"], "--samples 0"),
         (vec!["--bead-diameter=-1"], "--bead-diameter -1"),
         (vec!["--primary-radius", "3e-6"], "at least 2"),
+        (vec!["--precision", "0"], "--precision 0"),
+        (vec!["--precision", "NaN"], "--precision NaN"),
+        (
+            vec!["--precision", "0.05", "--max-samples", "100"],
+            "--max-samples 100",
+        ),
     ] {
         let mut a = vec!["capture", "--rh-over-rg", "1.2"];
         a.extend(&args);

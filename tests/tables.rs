@@ -363,6 +363,16 @@ fn bad_configs_exit_2_naming_file_and_field() {
         CONFIG.replace("realisations = 2\nbead", "realizations = 2\nbead"),
     );
     expect_exit_2(&o, &["typo.toml", "realizations"]);
+    let o = run(
+        "precision.toml",
+        CONFIG.replace("samples = 32\n", "samples = 32\nprecision = 1.5\n"),
+    );
+    expect_exit_2(&o, &["precision.toml", "capture.precision", "1.5"]);
+    let o = run(
+        "sliding.toml",
+        CONFIG.replace("samples = 32\n", "sliding_ratio = [-1.0]\nsamples = 32\n"),
+    );
+    expect_exit_2(&o, &["sliding.toml", "capture.sliding_ratio", "-1"]);
     assert!(!out.exists(), "no output for bad input");
     let cfg = tmp.path().join("ok.toml");
     std::fs::write(&cfg, CONFIG).unwrap();

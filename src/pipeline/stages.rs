@@ -134,6 +134,7 @@ pub fn rates(
     cache::run_stage(&dir, "rates", &key.finish(), ctx.force, |work| {
         let mut outside: Option<Vec<f64>> = None;
         let mut oblique: Option<Vec<f64>> = None;
+        let mut sliding_change: Option<[f64; 2]> = None;
         let (values, source): (Vec<f64>, String) = match &scene.file.rates.analytic_rate {
             Some(spec) => {
                 let rate = pbe::kernels::parse_rate(spec.get_ref())?;
@@ -151,7 +152,18 @@ pub fn rates(
                     ));
                 };
                 if reduced_models::Compression::present(&t.dir) {
-                    let (sr, source) = super::wiring::strain_rates(scene, &grid, &t.dir, &m.dir)?;
+                    let (sr, source, head_on) =
+                        super::wiring::strain_rates(scene, &grid, &t.dir, &m.dir)?;
+                    sliding_change = head_on.map(|h| {
+                        sr.rate_per_s
+                            .iter()
+                            .zip(&h)
+                            .filter(|(_, h)| **h > 0.0)
+                            .map(|(s, h)| s / h - 1.0)
+                            .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], v| {
+                                [lo.min(v), hi.max(v)]
+                            })
+                    });
                     super::wiring::write_strain_outputs(work, &grid, &sr)?;
                     outside = Some(sr.outside_per_s.clone());
                     oblique = Some(sr.oblique_per_s.clone());
@@ -189,6 +201,7 @@ pub fn rates(
             "source": source,
             "classes": grid.len(),
             "grid_ratio": grid.ratio(),
+            "sliding_rate_change": sliding_change,
         });
         write(work, "rates.json", meta.to_string().as_bytes())
     })

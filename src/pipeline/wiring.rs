@@ -313,7 +313,11 @@ pub fn strain_rates(
     grid: &Grid,
     tables_dir: &Path,
     mill_dir: &Path,
-) -> Result<(crate::pbe::from_tables::StressingRates, String)> {
+) -> Result<(
+    crate::pbe::from_tables::StressingRates,
+    String,
+    Option<Vec<f64>>,
+)> {
     let e = |e: reduced_models::TableError| Error::input(e.to_string());
     let c = conditions(scene)?;
     let comp = reduced_models::Compression::read(tables_dir).map_err(e)?;
@@ -326,6 +330,21 @@ pub fn strain_rates(
         ms.material.poisson,
     )?;
     let sr = crate::pbe::from_tables::stressing_rates(&comp, &cap, &mill, &c, grid)?;
+    // With a sliding capture table and the mill's sliding split: the same rates head-on, to
+    // say what the sliding changes.
+    let sliding_logged = mill
+        .classes
+        .iter()
+        .any(|cc| cc.sliding.iter().any(|v| !v.is_empty()));
+    let head_on = if cap.has_sliding() && sliding_logged {
+        let mut m = mill.clone();
+        for cc in &mut m.classes {
+            cc.sliding.clear();
+        }
+        Some(crate::pbe::from_tables::stressing_rates(&comp, &cap, &m, &c, grid)?.rate_per_s)
+    } else {
+        None
+    };
     Ok((
         sr,
         format!(
@@ -334,6 +353,7 @@ pub fn strain_rates(
              viscosity {} Pa s, media modulus {} Pa",
             mill.suspension_volume_m3, c.df, c.bond_strength_pa, c.viscosity_pa_s, c.young_media_pa
         ),
+        head_on,
     ))
 }
 
