@@ -40,6 +40,12 @@ pub struct CaptureBenchArgs {
     /// Samples per case of the table timing.
     #[arg(long, default_value_t = 2000)]
     pub table_samples: usize,
+    /// Capture table of the interpolation part (a tables directory).
+    #[arg(long, default_value = "data/tables/default")]
+    pub table: PathBuf,
+    /// Cell centres of the table sampled by the interpolation part.
+    #[arg(long, default_value_t = 48)]
+    pub cells: usize,
     /// P_S vs the sliding ratio plot of the oblique study (SVG); the impact-angle plot goes
     /// beside it (`_angle` added to the name).
     #[arg(long, default_value = "out/bench/capture_sliding.svg")]
@@ -213,6 +219,11 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
                 t += &t2;
                 doc.insert("collapse".into(), js);
             }
+            "interpolation" => {
+                let (t2, js) = interpolation(&set, args)?;
+                t += &t2;
+                doc.insert("interpolation".into(), js);
+            }
             "oblique" => {
                 let (t2, js) = oblique(&base, &set, args)?;
                 t += &t2;
@@ -248,7 +259,7 @@ pub fn run(args: &CaptureBenchArgs, out: &crate::output::Output) -> Result<serde
             }
             other => {
                 return Err(Error::input(format!(
-                    "--parts {other}: unknown part (samples, step, table, collapse, oblique, start)"
+                    "--parts {other}: unknown part (samples, step, table, collapse, oblique, interpolation, start)"
                 )))
             }
         }
@@ -592,5 +603,138 @@ fn oblique(
         t,
         json!({ "rows": js, "precision": args.precision, "wall_s": wall,
             "plots": [ratio_plot.display().to_string(), angle_plot.display().to_string()] }),
+    ))
+}
+
+/// Interpolation error against sampling error of a capture table: at the centres of `--cells`
+/// cells drawn at random (seed 1; centres in log for the log axes), `P_S` sampled to the
+/// table's precision (or 5 %) against the table's multilinear value. A cell whose difference
+/// exceeds the combined half-widths (the table's interpolated from its nodes' intervals) has
+/// an interpolation error above the sampling error: its axes want more nodes there.
+fn interpolation(set: &Settings, args: &CaptureBenchArgs) -> Result<(String, serde_json::Value)> {
+    use rand::{Rng, SeedableRng};
+    let tab = reduced_models::CaptureProbability::read(&args.table)
+        .map_err(|e| Error::input(e.to_string()))?;
+    let meta = &tab.table.meta;
+    let num = |k: &str| {
+        meta.extra[k].as_f64().ok_or_else(|| {
+            Error::input(format!(
+                "{}: capture.json: extra.{k} missing (a table built by `comminute tables build`)",
+                args.table.display()
+            ))
+        })
+    };
+    let rel = meta.extra["precision"].as_f64().unwrap_or(0.05);
+    let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
+        relative_half_width: rel,
+        max_samples: 100_000,
+        ..Default::default()
+    });
+    let base = CaptureCase {
+        bead_density_kg_m3: num("bead_density_kg_m3")?,
+        fluid_density_kg_m3: num("fluid_density_kg_m3")?,
+        particle_density_kg_m3: num("particle_density_kg_m3")?,
+        kf: num("kf")?,
+        primary_radius_m: num("primary_radius_m")?,
+        ..CaptureCase::default()
+    };
+    let (lo, hi) = (tab.table.column("p_s_lo"), tab.table.column("p_s_hi"));
+    let (lo, hi) = (
+        lo.map_err(|e| Error::input(e.to_string()))?,
+        hi.map_err(|e| Error::input(e.to_string()))?,
+    );
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let t0 = Instant::now();
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "interpolation against sampling error, {} cell centres of {} (each to +-{:.0} %):\n  \
+         v_n m/s    d m        x m        mu Pa s    s      table    sampled  [95 %]            over",
+        args.cells,
+        args.table.display(),
+        100.0 * rel
+    );
+    let (mut over, mut js, mut compared) = (0usize, Vec::new(), 0usize);
+    for _ in 0..args.cells {
+        let q: Vec<f64> = meta
+            .axes
+            .iter()
+            .map(|a| {
+                let p = &a.points;
+                if p.len() == 1 {
+                    return p[0];
+                }
+                let k = rng.gen_range(0..p.len() - 1);
+                if a.log {
+                    (p[k] * p[k + 1]).sqrt()
+                } else {
+                    0.5 * (p[k] + p[k + 1])
+                }
+            })
+            .collect();
+        let s = q.get(5).copied().unwrap_or(0.0);
+        let stretch = (1.0 + s * s).sqrt();
+        let case = CaptureCase {
+            velocity_m_s: q[0] * stretch,
+            eccentricity: s / stretch,
+            bead_diameter_m: q[1],
+            size_m: q[2],
+            df: q[3],
+            viscosity_pa_s: q[4],
+            ..base.clone()
+        };
+        let e = crate::capture::estimate_by(&case, &sampling, 1, set)?;
+        let n = q.len();
+        let interp = |c: usize| {
+            tab.table
+                .interpolate(c, &q[..n], reduced_models::OutOfRange::Error)
+                .map_err(|e| Error::input(e.to_string()))
+        };
+        let p_tab = tab
+            .p_s_sliding(
+                q[0],
+                q[1],
+                q[2],
+                q[3],
+                q[4],
+                s,
+                reduced_models::OutOfRange::Error,
+            )
+            .map_err(|e| Error::input(e.to_string()))?;
+        let h_tab = 0.5 * (interp(hi)? - interp(lo)?);
+        let diff = e.p_s - p_tab;
+        let exceeds = diff.abs() > half(&e).hypot(h_tab) && (e.p_s > 0.0 || p_tab > 0.0);
+        if e.p_s > 0.0 || p_tab > 0.0 {
+            compared += 1;
+            over += usize::from(exceeds);
+        }
+        let _ = writeln!(
+            t,
+            "  {:<10.3e} {:<10.3e} {:<10.3e} {:<10.3e} {s:<6} {p_tab:<8.4} {:<8.4} [{:.4}, {:.4}]  {}",
+            q[0],
+            q[1],
+            q[2],
+            q[4],
+            e.p_s,
+            e.p_s_ci95[0],
+            e.p_s_ci95[1],
+            if exceeds { "yes" } else { "" }
+        );
+        js.push(
+            json!({ "query": q, "p_s_table": p_tab, "p_s_sampled": e.p_s,
+            "p_s_ci95": e.p_s_ci95, "table_half_width": h_tab, "exceeds": exceeds,
+            "samples": e.samples }),
+        );
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let _ = writeln!(
+        t,
+        "  {over} of {compared} cells with captures: interpolation error above the sampling \
+         error ({wall:.1} s)"
+    );
+    Ok((
+        t,
+        json!({ "rows": js, "cells": args.cells, "compared": compared, "exceeding": over,
+            "wall_s": wall, "table": args.table.display().to_string() }),
     ))
 }
