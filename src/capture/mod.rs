@@ -73,9 +73,11 @@ pub struct CaptureCase {
     /// Fluid density (kg/m^3).
     pub fluid_density_kg_m3: f64,
     /// Offset of the line of centres from the relative velocity over the bead diameter
-    /// (0 = head-on, < 1): normal speed `v sqrt(1 - e^2)`, sliding speed `v e`.
+    /// (0 = head-on, < 1): normal speed `v sqrt(1 - e^2)`, sliding speed `v e` at the start of
+    /// the approach; the sliding keeps its ratio to the normal speed along the approach.
     pub eccentricity: f64,
-    /// Spin of each bead (rad/s), both in the same sense about [`CaptureCase::spin_axis`].
+    /// Spin of each bead (rad/s) at the start of the approach, both in the same sense about
+    /// [`CaptureCase::spin_axis`]; it keeps its ratio to the normal speed along the approach.
     pub bead_spin_rad_s: f64,
     /// Axis of the spin.
     pub spin_axis: SpinAxis,

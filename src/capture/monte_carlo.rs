@@ -181,7 +181,10 @@ const LAGUERRE: [(f64, f64); 6] = [
 
 struct Ctx<'a> {
     path: &'a BeadPath,
+    /// The gap flow at the normal speed `v_n0` of the start of the approach; its tangential
+    /// motions scale with the normal speed ([`Ctx::flow_at`]).
     flow: GapFlow,
+    v_n0: f64,
     x: f64,
     tau: f64,
     r_s: f64,
@@ -197,6 +200,20 @@ struct Outcome {
     near_margin: bool,
 }
 
+impl Ctx<'_> {
+    /// The gap flow when the gap changes at `hdot` (m/s): sliding and spins in proportion to
+    /// the normal speed `-hdot`.
+    fn flow_at(&self, hdot: f64) -> GapFlow {
+        let f = (-hdot / self.v_n0).max(0.0);
+        GapFlow {
+            sliding_m_s: self.flow.sliding_m_s * f,
+            spin_y_rad_s: self.flow.spin_y_rad_s * f,
+            spin_z_rad_s: self.flow.spin_z_rad_s * f,
+            ..self.flow
+        }
+    }
+}
+
 fn simulate(c: &Ctx, mut p: [f64; 3]) -> Outcome {
     let path = c.path;
     let r0 = (p[0] * p[0] + p[1] * p[1]).sqrt();
@@ -206,7 +223,7 @@ fn simulate(c: &Ctx, mut p: [f64; 3]) -> Outcome {
     let h_start = path.h_m[0];
     let mut v = [0.0; 3];
     for (s, w) in LAGUERRE {
-        let u = c.flow.velocity(p, h_start + vx * c.tau * s, -vx);
+        let u = c.flow_at(-vx).velocity(p, h_start + vx * c.tau * s, -vx);
         for k in 0..3 {
             v[k] += w * u[k];
         }
@@ -229,10 +246,11 @@ fn simulate(c: &Ctx, mut p: [f64; 3]) -> Outcome {
         }
         // Midpoint rule: half step with the fluid at the start, full step with the fluid at
         // the predicted midpoint and the bead state at mid-step.
-        let u0 = c.flow.velocity(p, h_a, hd_a);
+        let u0 = c.flow_at(hd_a).velocity(p, h_a, hd_a);
         let (mut pm, mut vm) = (p, v);
         drag_step(&mut pm, &mut vm, u0, 0.5 * dt, c.tau);
-        let um = c.flow.velocity(pm, 0.5 * (h_a + h_b), 0.5 * (hd_a + hd_b));
+        let hd_m = 0.5 * (hd_a + hd_b);
+        let um = c.flow_at(hd_m).velocity(pm, 0.5 * (h_a + h_b), hd_m);
         drag_step(&mut p, &mut v, um, dt, c.tau);
         let g = gap_minus_x(&p, h_b);
         if g <= 0.0 {
@@ -250,7 +268,7 @@ fn simulate(c: &Ctx, mut p: [f64; 3]) -> Outcome {
         let zmax = 0.5 * g;
         if p[2].abs() > zmax {
             p[2] = zmax.copysign(p[2]);
-            v[2] = c.flow.velocity(p, h_b, hd_b)[2];
+            v[2] = c.flow_at(hd_b).velocity(p, h_b, hd_b)[2];
         }
         g_old = g;
         g_min = g_min.min(g);
@@ -382,22 +400,27 @@ fn run(
     let path = BeadPath::starting_at(case, settings.time_step, h_s);
     let big_r = 0.5 * case.bead_diameter_m;
     let x = case.size_m;
-    // Sliding surfaces (eccentric approach, spin about y) carry aggregates along x at less
-    // than half the sliding speed (|u_x| = |U z|/h, |z| < h/2) while the beads approach: the
-    // sampled disc grows by that distance, so that every start that can be captured is sampled
-    // (for omega R ~ v it grows by about sqrt(x/R) of the active radius).
+    // The tangential motions (sliding of an eccentric approach, both spins) keep their ratio to
+    // the normal approach speed along the path: where lubrication slows the approach, it slows
+    // the sliding with it, and the ratio is what the mill logs at contact. Sliding surfaces
+    // carry aggregates along x at less than half the sliding speed (|u_x| = |U z|/h,
+    // |z| < h/2) while the beads approach: the sampled disc grows by half the sliding distance,
+    // `s (h_s - h_end)/2` (s the sliding over the normal speed), so that every start that can
+    // be captured is sampled.
     let (spin_y, spin_z) = match case.spin_axis {
         SpinAxis::Tangential => (case.bead_spin_rad_s, 0.0),
         SpinAxis::Normal => (0.0, case.bead_spin_rad_s),
     };
+    let v_n0 = case.normal_velocity_m_s();
     let sliding = case.eccentricity * case.velocity_m_s - 2.0 * spin_y * big_r;
     let approach_end = path
         .hdot_m_s
         .iter()
         .position(|&hd| hd > 0.0)
         .unwrap_or(path.t_s.len());
-    let duration = path.t_s[..approach_end].last().copied().unwrap_or(0.0);
-    let r_s = (1.0 + settings.margin) * (big_r * x).sqrt() + 0.5 * sliding.abs() * duration;
+    let closed = path.h_m.first().copied().unwrap_or(h_s)
+        - path.h_m[..approach_end].last().copied().unwrap_or(h_s);
+    let r_s = (1.0 + settings.margin) * (big_r * x).sqrt() + 0.5 * (sliding / v_n0).abs() * closed;
     // Volume the centres can occupy at the start, |z| <= (h - x)/2 within r_s, over V_act.
     let delta = h_s - x;
     let v_samp = std::f64::consts::PI * (delta * r_s * r_s + r_s.powi(4) / (2.0 * big_r));
@@ -449,6 +472,7 @@ fn run(
     let ctx = Ctx {
         path: &path,
         flow,
+        v_n0,
         x,
         tau: props.relaxation_time_s,
         r_s,
