@@ -22,6 +22,7 @@
 pub mod lubrication;
 pub mod monte_carlo;
 pub mod particle;
+pub mod resolved;
 pub use crate::dem::contact::wet as restitution;
 pub mod squeeze;
 pub mod table;
