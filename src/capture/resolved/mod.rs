@@ -10,7 +10,7 @@
 //! Flow: D3Q19, two-relaxation-time collision with the full (quadratic) equilibrium, so the
 //! fluid inertia of the approach Reynolds number `Re = v_n R / nu` is in; the magic parameter
 //! `(tau+ - 1/2)(tau- - 1/2) = 3/16` puts the walls where they are whatever the viscosity
-//! (Ginzburg et al. 2008), which matters because the cases span tau from 0.6 to 2. The bead
+//! (Ginzburg et al. 2008), which matters because the cases span tau from 0.58 to 1.64. The bead
 //! surfaces are the exact spheres: each link from a fluid node into a sphere carries the wall's
 //! fraction `q` along it, and the incoming population comes from the linear interpolated
 //! bounce-back of Bouzidi, Firdaouss & Lallemand (2001) with Ladd's moving-wall term
@@ -99,7 +99,7 @@ struct Link {
     far_dir: u8,
     /// `c_i . u_wall` (lattice units).
     cu: f64,
-    /// +1 for a link into the upper sphere (the one in the box), 0 for its mirror image.
+    /// The link goes into the upper sphere (the one in the box), not its mirror image.
     upper: bool,
 }
 
@@ -793,7 +793,7 @@ pub struct ResolvedRun {
     pub cells: usize,
     /// Box (nodes along x, y, z).
     pub box_nodes: [usize; 3],
-    /// Lattice steps (whole run) and the step at which the tracers were released.
+    /// Lattice steps of the whole run.
     pub steps: usize,
     /// Step of the release (centre gap x).
     pub release_step: usize,
@@ -811,6 +811,12 @@ pub struct ResolvedRun {
     pub mass_drift: f64,
     /// Radial flux through `r = sqrt(R x)/2` over `-pi r^2 dh0/dt` at the release.
     pub flux_ratio_at_release: f64,
+    /// The same ratio over the capture phase (every 8 steps from the release to the end):
+    /// mean, smallest, largest (the spread is the sound waves of the lattice fluid).
+    pub flux_ratio_inner: [f64; 3],
+    /// The ratio at `r = sqrt(R (x - h_f))`, the edge of the region where immobile tracers
+    /// are captured in the paraboloid gap (mean, smallest, largest over the capture phase).
+    pub flux_ratio_outer: [f64; 3],
     /// z force on a bead over the leading lubrication force `6 pi mu R_eff^2 v / h0` at the
     /// release.
     pub force_ratio_at_release: f64,
@@ -964,6 +970,9 @@ pub fn run(
     let mut max_drho: f64 = 0.0;
     let (mut flux_ratio, mut force_ratio) = (f64::NAN, f64::NAN);
     let r_flux = 0.5 * (big_r * x).sqrt();
+    let r_edge = (big_r * (x - h_f / dx)).max(0.0).sqrt();
+    let mut flux_inner = (0.0, f64::INFINITY, f64::NEG_INFINITY, 0usize);
+    let mut flux_outer = flux_inner;
     for n in 1..=n_end {
         let (h, hd) = path_at(&path, end, time(n));
         flow.set_spheres(h / dx, hd * dt / dx);
@@ -1000,6 +1009,15 @@ pub fn run(
                 }
             }
             continue;
+        }
+        if (n - n_pre).is_multiple_of(8) {
+            for (acc, r) in [(&mut flux_inner, r_flux), (&mut flux_outer, r_edge)] {
+                let q = flow.radial_flux(r, 8) / (-PI * r * r * hdot);
+                acc.0 += q;
+                acc.1 = acc.1.min(q);
+                acc.2 = acc.2.max(q);
+                acc.3 += 1;
+            }
         }
         for (set, tr) in tracers.iter_mut().enumerate() {
             let tau_p = taus[set];
@@ -1070,6 +1088,16 @@ pub fn run(
         max_density_deviation: max_drho,
         mass_drift: flow.mass() / mass0 - 1.0,
         flux_ratio_at_release: flux_ratio,
+        flux_ratio_inner: [
+            flux_inner.0 / flux_inner.3.max(1) as f64,
+            flux_inner.1,
+            flux_inner.2,
+        ],
+        flux_ratio_outer: [
+            flux_outer.0 / flux_outer.3.max(1) as f64,
+            flux_outer.1,
+            flux_outer.2,
+        ],
         force_ratio_at_release: force_ratio,
     })
 }
