@@ -147,3 +147,30 @@ fn a_resolved_run_is_deterministic_and_fluid_following_tracers_escape() {
     );
     assert!(a.sets[0].p_s_ci95[1] < 0.6 * a.p_s_geometric_sphere);
 }
+
+#[test]
+fn the_start_driver_reproduces_the_model_with_its_own_start() {
+    use comminute::capture::resolved::model::{self, ModelStart};
+    use comminute::capture::{estimate_with, Settings};
+    let case = with_stokes_number(&scaled_case(0.18, 1.0, 4.0, 0.4, 5.5), 1.0).expect("case");
+    let d = Settings::default();
+    let n = 20_000;
+    let m = estimate_with(&case, n, 7, &d).expect("model");
+    let k = model::estimate(
+        &case,
+        ModelStart::Laguerre,
+        5.5,
+        d.time_step,
+        d.margin,
+        n,
+        7,
+    )
+    .expect("driver");
+    eprintln!(
+        "model {} captured, driver {} (P_S {:.4} / {:.4})",
+        m.captured, k.captured, m.p_s, k.p_s
+    );
+    // Same start positions (same seed and streams), path, flow, steps and capture rule: the
+    // counts agree but for starts that the rounding of r moves across the capture boundary.
+    assert!(m.captured.abs_diff(k.captured) <= 2);
+}
