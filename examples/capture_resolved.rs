@@ -146,7 +146,7 @@ fn main() {
             let diff2 = e.p_s / m2.p_s - 1.0;
             let start = format!("{:?}", e.set.start).to_lowercase();
             println!(
-                "{:>5} {:>6} {:>8} {:>3} {:>5.2} {:>5.2} {:>6.3} {:>7.4} [{:.4},{:.4}] {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>6.4} {:>6.4} {:>6} {:>7.1} {:>6.4}",
+                "{:>5} {:>6.3} {:>8} {:>3} {:>5.2} {:>5.2} {:>6.3} {:>7.4} [{:.4},{:.4}] {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>6.4} {:>6.4} {:>6} {:>7.1} {:>6.4}",
                 re,
                 e.stokes_number,
                 start,
@@ -173,7 +173,7 @@ fn main() {
             );
             let _ = writeln!(
                 csv,
-                "{re},{},{start},{},{:.4},{:.4},{:.5},{speed},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{},{},{:.1},{:.5},{:.3e},{:.4},{:.4}",
+                "{re},{:.4},{start},{},{:.4},{:.4},{:.5},{speed},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{},{},{:.1},{:.5},{:.3e},{:.4},{:.4}",
                 e.stokes_number,
                 r.radius_cells,
                 r.size_cells,
@@ -218,8 +218,22 @@ fn main() {
             r.flux_ratio_at_release,
             r.force_ratio_at_release
         );
-        curves.push((format!("model, Re {re}"), mod_curve));
-        curves.push((format!("model, pre-run start, Re {re}"), same_curve));
+        println!(
+            "  Re {re}: flux/(-pi r^2 hdot) over the capture phase (mean [min, max]): \
+             r = sqrt(R x)/2 {:.4} [{:.4}, {:.4}], r = sqrt(R (x - h_f)) {:.4} [{:.4}, {:.4}]",
+            r.flux_ratio_inner[0],
+            r.flux_ratio_inner[1],
+            r.flux_ratio_inner[2],
+            r.flux_ratio_outer[0],
+            r.flux_ratio_outer[1],
+            r.flux_ratio_outer[2]
+        );
+        // The model depends on Re only through the bead path, the same in units of x and
+        // x / v_n for every Re here (fixed bead Stokes number): one curve each.
+        if curves.is_empty() {
+            curves.push(("model (every Re)".to_string(), mod_curve));
+            curves.push(("model, pre-run start (every Re)".to_string(), same_curve));
+        }
         points.push((format!("resolved, Re {re}"), res_curve));
     }
     if let Some(dir) = out {
