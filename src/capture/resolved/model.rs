@@ -19,6 +19,8 @@
 //! The rest is the model's: start uniform in the paraboloid volume `|z| <= r^2/(2R)` within
 //! `r_s`, midpoint drag steps along the path samples, centre kept in `|z| <= (h - x)/2`,
 //! captured when `h0 + r^2/R <= x` while the beads approach. Head-on approach without spin only.
+//! [`estimate_in`] with [`ModelGap::Sphere`] puts the same lubrication flow, start volume and
+//! capture rule in the true sphere gap, to measure what the paraboloid costs.
 
 use super::super::particle::drag_step;
 use super::super::squeeze::GapFlow;
@@ -65,12 +67,64 @@ const LAGUERRE: [(f64, f64); 6] = [
     (15.982_873_980_601_7, 8.985_479_064_296_212e-7),
 ];
 
+/// Shape of the gap the lubrication flow, the start volume and the capture rule use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelGap {
+    /// The model's paraboloid, `h = h0 + r^2/R`.
+    Paraboloid,
+    /// The true spheres, `h = h0 + 2 (R - sqrt(R^2 - r^2))`: the same lubrication flow
+    /// (parabolic profile, continuity with `dh/dr` of this gap), start volume and capture rule
+    /// as the resolved run's.
+    Sphere,
+}
+
+/// The lubrication velocity in a gap `h(r)` whose walls translate at `+-hdot/2`: the model's
+/// [`GapFlow::velocity`] with `dh/dr` of that gap (`r dh/dr` given as `r_hr`).
+fn lubrication_velocity(p: [f64; 3], h: f64, r_hr: f64, hdot: f64) -> [f64; 3] {
+    let zeta = (2.0 * p[2] / h).clamp(-1.0, 1.0);
+    let f = 1.5 * (1.0 - zeta * zeta);
+    let big_f = 1.5 * (zeta - zeta * zeta * zeta / 3.0);
+    let ur_over_r = -hdot / (2.0 * h) * f;
+    [
+        ur_over_r * p[0],
+        ur_over_r * p[1],
+        0.5 * hdot * big_f - r_hr * hdot / (4.0 * h) * zeta * f,
+    ]
+}
+
 /// The model's `P_S` of a head-on `case` with the start velocity `start`; the bead path is
 /// [`BeadPath::starting_at`] from the centre gap `pre_gap_over_size x` with step `time_step`
 /// (the path of the resolved run), `margin` as [`super::super::Settings::margin`].
 pub fn estimate(
     case: &CaptureCase,
     start: ModelStart,
+    pre_gap_over_size: f64,
+    time_step: f64,
+    margin: f64,
+    samples: usize,
+    seed: u64,
+) -> Result<ModelEstimate> {
+    estimate_in(
+        case,
+        start,
+        ModelGap::Paraboloid,
+        pre_gap_over_size,
+        time_step,
+        margin,
+        samples,
+        seed,
+    )
+}
+
+/// [`estimate`] in the gap `gap`: with [`ModelGap::Sphere`] the start positions are uniform
+/// between the true spheres (rejection from the paraboloid density, as the resolved run's),
+/// normalised by that volume.
+#[allow(clippy::too_many_arguments)]
+pub fn estimate_in(
+    case: &CaptureCase,
+    start: ModelStart,
+    gap: ModelGap,
     pre_gap_over_size: f64,
     time_step: f64,
     margin: f64,
@@ -101,28 +155,60 @@ pub fn estimate(
         .iter()
         .position(|&hd| hd > 0.0)
         .unwrap_or(path.t_s.len());
-    let flow = GapFlow {
+    let paraboloid = GapFlow {
         bead_radius_m: big_r,
         sliding_m_s: 0.0,
         spin_y_rad_s: 0.0,
         spin_z_rad_s: 0.0,
     };
+    // Local gap at radius r and the fluid velocity of the chosen gap shape.
+    let gap_at = |r: f64, h0: f64| match gap {
+        ModelGap::Paraboloid => paraboloid.gap_m(r, h0),
+        ModelGap::Sphere => super::sphere_gap(big_r, h0, r),
+    };
+    let flow_velocity = |p: [f64; 3], h0: f64, hdot: f64| match gap {
+        ModelGap::Paraboloid => paraboloid.velocity(p, h0, hdot),
+        ModelGap::Sphere => {
+            let r2 = p[0] * p[0] + p[1] * p[1];
+            let h = super::sphere_gap(big_r, h0, r2.sqrt());
+            let r_hr = 2.0 * r2 / (big_r * big_r - r2).max(0.0).sqrt();
+            lubrication_velocity(p, h, r_hr, hdot)
+        }
+    };
     let r_s = (1.0 + margin) * (big_r * x).sqrt();
-    let scale = (PI * r_s.powi(4) / (2.0 * big_r)) / (PI / 4.0 * case.bead_diameter_m * x * x);
+    let v_act = PI / 4.0 * case.bead_diameter_m * x * x;
+    let scale = match gap {
+        ModelGap::Paraboloid => (PI * r_s.powi(4) / (2.0 * big_r)) / v_act,
+        ModelGap::Sphere => super::sphere_start_volume(big_r, r_s) / v_act,
+    };
+    let excess = |r: f64| super::sphere_gap(big_r, 0.0, r);
+    let ratio_max = excess(r_s) / (r_s * r_s / big_r);
     let vx = path.speed_at_size_m_s;
     let mut k = 0usize;
     for i in 0..samples {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(i as u64);
-        let r = r_s * rng.gen::<f64>().powf(0.25);
-        let phi = std::f64::consts::TAU * rng.gen::<f64>();
-        let z = (2.0 * rng.gen::<f64>() - 1.0) * 0.5 * r * r / big_r;
-        let mut p = [r * phi.cos(), r * phi.sin(), z];
+        let mut p = loop {
+            let r = r_s * rng.gen::<f64>().powf(0.25);
+            let phi = std::f64::consts::TAU * rng.gen::<f64>();
+            let zu = 2.0 * rng.gen::<f64>() - 1.0;
+            match gap {
+                ModelGap::Paraboloid => {
+                    break [r * phi.cos(), r * phi.sin(), zu * 0.5 * r * r / big_r];
+                }
+                ModelGap::Sphere => {
+                    let accept = rng.gen::<f64>();
+                    if r > 0.0 && accept * ratio_max <= excess(r) / (r * r / big_r) {
+                        break [r * phi.cos(), r * phi.sin(), zu * 0.5 * excess(r)];
+                    }
+                }
+            }
+        };
         let mut v = [0.0; 3];
         match start {
             ModelStart::Laguerre => {
                 for (s, w) in LAGUERRE {
-                    let u = flow.velocity(p, x + vx * tau * s, -vx);
+                    let u = flow_velocity(p, x + vx * tau * s, -vx);
                     for a in 0..3 {
                         v[a] += w * u[a];
                     }
@@ -136,7 +222,7 @@ pub fn estimate(
                     }
                     let hm = 0.5 * (path.h_m[j] + path.h_m[j + 1]);
                     let hdm = 0.5 * (path.hdot_m_s[j] + path.hdot_m_s[j + 1]);
-                    let u = flow.velocity(p, hm, hdm);
+                    let u = flow_velocity(p, hm, hdm);
                     let e = (-dt / tau).exp();
                     for a in 0..3 {
                         v[a] = u[a] + (v[a] - u[a]) * e;
@@ -144,10 +230,10 @@ pub fn estimate(
                 }
             }
             ModelStart::Rest => {}
-            ModelStart::Fluid => v = flow.velocity(p, path.h_m[k_x], path.hdot_m_s[k_x]),
+            ModelStart::Fluid => v = flow_velocity(p, path.h_m[k_x], path.hdot_m_s[k_x]),
         }
         let gap_minus_x =
-            |p: &[f64; 3], h0: f64| flow.gap_m((p[0] * p[0] + p[1] * p[1]).sqrt(), h0) - x;
+            |p: &[f64; 3], h0: f64| gap_at((p[0] * p[0] + p[1] * p[1]).sqrt(), h0) - x;
         for j in k_x..end.saturating_sub(1) {
             let dt = path.t_s[j + 1] - path.t_s[j];
             if dt <= 0.0 {
@@ -155,10 +241,10 @@ pub fn estimate(
             }
             let (h_a, h_b) = (path.h_m[j], path.h_m[j + 1]);
             let (hd_a, hd_b) = (path.hdot_m_s[j], path.hdot_m_s[j + 1]);
-            let u0 = flow.velocity(p, h_a, hd_a);
+            let u0 = flow_velocity(p, h_a, hd_a);
             let (mut pm, mut vm) = (p, v);
             drag_step(&mut pm, &mut vm, u0, 0.5 * dt, tau);
-            let um = flow.velocity(pm, 0.5 * (h_a + h_b), 0.5 * (hd_a + hd_b));
+            let um = flow_velocity(pm, 0.5 * (h_a + h_b), 0.5 * (hd_a + hd_b));
             drag_step(&mut p, &mut v, um, dt, tau);
             let g = gap_minus_x(&p, h_b);
             if g <= 0.0 {
@@ -168,7 +254,7 @@ pub fn estimate(
             let zmax = 0.5 * g;
             if p[2].abs() > zmax {
                 p[2] = zmax.copysign(p[2]);
-                v[2] = flow.velocity(p, h_b, hd_b)[2];
+                v[2] = flow_velocity(p, h_b, hd_b)[2];
             }
         }
     }
