@@ -174,3 +174,29 @@ fn the_start_driver_reproduces_the_model_with_its_own_start() {
     // counts agree but for starts that the rounding of r moves across the capture boundary.
     assert!(m.captured.abs_diff(k.captured) <= 2);
 }
+
+#[test]
+fn the_model_in_the_sphere_gap_has_the_sphere_geometric_limit() {
+    use comminute::capture::resolved::model::{estimate_in, ModelGap, ModelStart};
+    // St 1e6: the aggregates do not move over the approach.
+    let case = with_stokes_number(&scaled_case(0.18, 1.0, 4.0, 0.4, 5.5), 1e6).expect("case");
+    let x = case.size_m;
+    let big_r = 0.5 * case.bead_diameter_m;
+    for (gap, want) in [
+        (ModelGap::Paraboloid, (1.0f64 - 0.4).powi(2)),
+        (ModelGap::Sphere, sphere_geometric_limit(big_r, x, 0.4 * x)),
+    ] {
+        let m =
+            estimate_in(&case, ModelStart::Rest, gap, 5.5, 0.05, 0.25, 20_000, 3).expect("model");
+        eprintln!(
+            "{gap:?}: P_S {:.4} [{:.4}, {:.4}], limit {want:.4}",
+            m.p_s, m.p_s_ci95[0], m.p_s_ci95[1]
+        );
+        // Sampling only: the limit lies in the 95 % interval (seed fixed).
+        assert!(
+            m.p_s_ci95[0] <= want && want <= m.p_s_ci95[1],
+            "{gap:?}: {} vs {want}",
+            m.p_s
+        );
+    }
+}
