@@ -11,12 +11,14 @@
 //! One flow per Reynolds number carries every Stokes number's tracers; the flow starts from rest
 //! at the centre gap `--pre-gap` times x (the bead path of both sides starts there). `--starts` adds, for
 //! each Stokes number, tracers released at rest and at the fluid velocity (the default start is
-//! the model's drag-filtered fluid history). With `--out` the table is written as
+//! the model's drag-filtered fluid history). Beside the model as it is (`estimate_with`), the
+//! table has the model with the resolved run's start (`resolved::model::estimate`) and the same
+//! in the true sphere gap (`resolved::model::estimate_in` with `ModelGap::Sphere`). With `--out` the table is written as
 //! `DIR/capture_resolved_R<radius>.csv` and a plot of both `P_S` over St as
 //! `DIR/capture_resolved_R<radius>.svg`. The run is single-threaded (the model's Monte Carlo
 //! too, when `RAYON_NUM_THREADS=1`).
 
-use comminute::capture::resolved::model::{self, ModelStart};
+use comminute::capture::resolved::model::{self, ModelGap, ModelStart};
 use comminute::capture::resolved::{
     run, scaled_case, with_stokes_number, ResolvedSettings, StartVelocity, TracerSet,
 };
@@ -68,13 +70,14 @@ fn main() {
     let mut csv = String::from(
         "re,stokes,start,radius_cells,x_cells,h_f_cells,tau_lattice,speed_lu,p_s_resolved,\
          ci_lo,ci_hi,p_s_model,model_ci_lo,model_ci_hi,rel_diff,p_s_model_same_start,\
-         same_start_ci_lo,same_start_ci_hi,rel_diff_same_start,p_geo_sphere,p_geo_parabolic,\
+         same_start_ci_lo,same_start_ci_hi,rel_diff_same_start,p_s_model_sphere_gap,\
+         sphere_gap_ci_lo,sphere_gap_ci_hi,rel_diff_sphere_gap,p_geo_sphere,p_geo_parabolic,\
          cells,steps,wall_s,max_drho,mass_drift,flux_ratio,force_ratio\n",
     );
     println!(
-        "{:>5} {:>6} {:>8} {:>3} {:>5} {:>5} {:>6} {:>24} {:>24} {:>7} {:>24} {:>7} {:>6} {:>6} {:>6} {:>7} {:>6}",
+        "{:>5} {:>6} {:>8} {:>3} {:>5} {:>5} {:>6} {:>24} {:>24} {:>7} {:>24} {:>7} {:>24} {:>7} {:>6} {:>6} {:>6} {:>7} {:>6}",
         "Re", "St", "start", "R", "x", "h_f", "tau", "P_S resolved [95%]", "P_S model [95%]",
-        "diff", "model, same start", "diff", "geoS", "geoP", "steps", "wall_s", "drho"
+        "diff", "model, same start", "diff", "same start, sphere gap", "diff", "geoS", "geoP", "steps", "wall_s", "drho"
     );
     let mut curves = Vec::new();
     let mut points = Vec::new();
@@ -124,6 +127,7 @@ fn main() {
         let mut res_curve = Vec::new();
         let mut mod_curve = Vec::new();
         let mut same_curve = Vec::new();
+        let mut sphere_curve = Vec::new();
         for (e, c) in r.sets.iter().zip(&cases) {
             let m = estimate_with(c, samples, 7, &Settings::default()).expect("model");
             let diff = e.p_s / m.p_s - 1.0;
@@ -144,9 +148,21 @@ fn main() {
             )
             .expect("model, same start");
             let diff2 = e.p_s / m2.p_s - 1.0;
+            let m3 = model::estimate_in(
+                c,
+                same,
+                ModelGap::Sphere,
+                settings.pre_gap_over_size,
+                d.time_step,
+                d.margin,
+                samples,
+                7,
+            )
+            .expect("model, same start, sphere gap");
+            let diff3 = e.p_s / m3.p_s - 1.0;
             let start = format!("{:?}", e.set.start).to_lowercase();
             println!(
-                "{:>5} {:>6.3} {:>8} {:>3} {:>5.2} {:>5.2} {:>6.3} {:>7.4} [{:.4},{:.4}] {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>6.4} {:>6.4} {:>6} {:>7.1} {:>6.4}",
+                "{:>5} {:>6.3} {:>8} {:>3} {:>5.2} {:>5.2} {:>6.3} {:>7.4} [{:.4},{:.4}] {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>7.4} [{:.4},{:.4}] {:>+7.3} {:>6.4} {:>6.4} {:>6} {:>7.1} {:>6.4}",
                 re,
                 e.stokes_number,
                 start,
@@ -165,6 +181,10 @@ fn main() {
                 m2.p_s_ci95[0],
                 m2.p_s_ci95[1],
                 diff2,
+                m3.p_s,
+                m3.p_s_ci95[0],
+                m3.p_s_ci95[1],
+                diff3,
                 r.p_s_geometric_sphere,
                 r.p_s_geometric_parabolic,
                 r.steps,
@@ -173,7 +193,7 @@ fn main() {
             );
             let _ = writeln!(
                 csv,
-                "{re},{:.4},{start},{},{:.4},{:.4},{:.5},{speed},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{},{},{:.1},{:.5},{:.3e},{:.4},{:.4}",
+                "{re},{:.4},{start},{},{:.4},{:.4},{:.5},{speed},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{:.5},{:.4},{:.5},{:.5},{},{},{:.1},{:.5},{:.3e},{:.4},{:.4}",
                 e.stokes_number,
                 r.radius_cells,
                 r.size_cells,
@@ -190,6 +210,10 @@ fn main() {
                 m2.p_s_ci95[0],
                 m2.p_s_ci95[1],
                 diff2,
+                m3.p_s,
+                m3.p_s_ci95[0],
+                m3.p_s_ci95[1],
+                diff3,
                 r.p_s_geometric_sphere,
                 r.p_s_geometric_parabolic,
                 r.cells,
@@ -204,6 +228,7 @@ fn main() {
                 res_curve.push((e.stokes_number, e.p_s));
                 mod_curve.push((e.stokes_number, m.p_s));
                 same_curve.push((e.stokes_number, m2.p_s));
+                sphere_curve.push((e.stokes_number, m3.p_s));
             }
         }
         println!(
@@ -233,6 +258,10 @@ fn main() {
         if curves.is_empty() {
             curves.push(("model (every Re)".to_string(), mod_curve));
             curves.push(("model, pre-run start (every Re)".to_string(), same_curve));
+            curves.push((
+                "model, pre-run start, sphere gap (every Re)".to_string(),
+                sphere_curve,
+            ));
         }
         points.push((format!("resolved, Re {re}"), res_curve));
     }
