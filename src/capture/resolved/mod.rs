@@ -49,6 +49,7 @@
 //! Units: lattice units (spacing, step, reference density 1) inside [`SqueezeFlow`]; SI units at
 //! the API edge of [`run`]. The solver is single-threaded (deterministic bit for bit).
 
+/// The lubrication model with the resolved run's start velocity and gap shape.
 pub mod model;
 
 use super::particle::drag_step;
