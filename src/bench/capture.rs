@@ -278,10 +278,7 @@ fn collapse(
     set: &Settings,
     args: &CaptureBenchArgs,
 ) -> Result<(String, serde_json::Value)> {
-    let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
-        relative_half_width: args.precision,
-        ..Default::default()
-    });
+    let sampling = to_precision(args.precision);
     // The master curve and the other sweeps take different seeds, so that their errors are
     // independent and the z-scores below are what the sampling error allows.
     let mk_seeded = |f: &dyn Fn(f64) -> CaptureCase, vals: &[f64], seed: u64| {
@@ -450,6 +447,14 @@ fn collapse(
     ))
 }
 
+/// Stratified sampling to a relative half-width `rel` of the 95 % interval.
+fn to_precision(rel: f64) -> crate::capture::Sampling {
+    crate::capture::Sampling::Precision(crate::capture::Precision {
+        relative_half_width: rel,
+        ..Default::default()
+    })
+}
+
 fn write_svg(path: &std::path::Path, svg: &str) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
@@ -472,10 +477,7 @@ fn oblique(
     args: &CaptureBenchArgs,
 ) -> Result<(String, serde_json::Value)> {
     use crate::capture::SpinAxis;
-    let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
-        relative_half_width: args.precision,
-        ..Default::default()
-    });
+    let sampling = to_precision(args.precision);
     let big_r = 0.5 * base.bead_diameter_m;
     let vn = base.normal_velocity_m_s();
     let ratios = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];

@@ -170,7 +170,7 @@ pub fn wilson_interval(k: usize, n: usize) -> [f64; 2] {
 }
 
 /// Gauss-Laguerre nodes and weights (6 points).
-const LAGUERRE: [(f64, f64); 6] = [
+pub(crate) const LAGUERRE: [(f64, f64); 6] = [
     (0.222_846_604_179_260_7, 0.458_964_673_949_963_6),
     (1.188_932_101_672_623, 0.417_000_830_772_120_9),
     (2.992_736_326_059_314, 0.113_373_382_074_044_9),

@@ -770,7 +770,7 @@ fn malformed_files() {
             vec!["fracture.csv", "p_b"],
         ),
         (
-            "p_s of 1.5",
+            "p_s of -0.5",
             "capture.csv",
             "",
             "",
@@ -782,12 +782,13 @@ fn malformed_files() {
                 return text;
             }
             if from.is_empty() {
-                // The p_s column of the second row set to 1.5.
+                // The p_s column of the second row set to -0.5 (P_S counts aggregates over
+                // those in the active volume: it may exceed 1, never fall below 0).
                 let mut lines: Vec<String> = text.lines().map(String::from).collect();
                 let header: Vec<&str> = lines[0].split(',').collect();
                 let k = header.iter().position(|h| *h == "p_s").expect("p_s column");
                 let mut row: Vec<String> = lines[1].split(',').map(String::from).collect();
-                row[k] = "1.5".into();
+                row[k] = "-0.5".into();
                 lines[1] = row.join(",");
                 return lines.join("\n") + "\n";
             }

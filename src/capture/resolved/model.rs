@@ -22,6 +22,7 @@
 //! [`estimate_in`] with [`ModelGap::Sphere`] puts the same lubrication flow, start volume and
 //! capture rule in the true sphere gap, to measure what the paraboloid costs.
 
+use super::super::monte_carlo::LAGUERRE;
 use super::super::particle::drag_step;
 use super::super::squeeze::GapFlow;
 use super::super::{wilson_interval, BeadPath, CaptureCase};
@@ -56,16 +57,6 @@ pub struct ModelEstimate {
     /// Captured samples.
     pub captured: usize,
 }
-
-/// Gauss-Laguerre nodes and weights (6 points), as the model's.
-const LAGUERRE: [(f64, f64); 6] = [
-    (0.222_846_604_179_260_7, 0.458_964_673_949_963_6),
-    (1.188_932_101_672_623, 0.417_000_830_772_120_9),
-    (2.992_736_326_059_314, 0.113_373_382_074_044_9),
-    (5.775_143_569_104_511, 0.010_399_197_453_149_08),
-    (9.837_467_418_382_59, 0.000_261_017_202_814_932_8),
-    (15.982_873_980_601_7, 8.985_479_064_296_212e-7),
-];
 
 /// Shape of the gap the lubrication flow, the start volume and the capture rule use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
