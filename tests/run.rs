@@ -563,6 +563,27 @@ fn tip_speed_change_with_tables_reruns_mill_rates_pbe_not_tables() {
     for s in ["mill", "rates", "pbe", "report"] {
         assert!(!cached(&second, s), "{s} reused after a tip-speed change");
     }
+    // The capture table's fluid density (1200 kg/m3) is the mill's: no warning; a suspension
+    // of another density is warned about, naming both.
+    let warned = |v: &serde_json::Value| {
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("fluid density"))
+    };
+    assert!(!warned(&second), "{:?}", second["warnings"]);
+    let water = with_tables("").replace("density_kg_m3 = 1200.0", "density_kg_m3 = 1000.0");
+    let scene_w = write_scene(&dir, "t.toml", &water);
+    let third = json(&comminute(&[
+        "run", &scene_w, "--out", out_s, "--json", "--quiet",
+    ]));
+    assert!(warned(&third), "{:?}", third["warnings"]);
+    assert!(third["warnings"].as_array().unwrap().iter().any(|w| w
+        .as_str()
+        .unwrap()
+        .contains("1200 kg/m3")
+        && w.as_str().unwrap().contains("1000 kg/m3")));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

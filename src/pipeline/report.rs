@@ -169,6 +169,14 @@ pub fn report(ctx: &Ctx, up: Upstream, earlier: &[StageLine]) -> Result<StageOut
 fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> Result<()> {
     let scene = ctx.scene;
     let mut warnings: Vec<String> = Vec::new();
+    // What the rates stage found worth a warning (rates.json `warnings`).
+    if let Ok(text) = std::fs::read_to_string(up.rates.dir.join("rates.json")) {
+        if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
+            if let Some(a) = v["warnings"].as_array() {
+                warnings.extend(a.iter().filter_map(|w| w.as_str().map(String::from)));
+            }
+        }
+    }
     let mut figures: Vec<Figure> = Vec::new();
     let mut mill_summary = serde_json::Value::Null;
     // Mill: stress energy distribution and power.

@@ -135,6 +135,7 @@ pub fn rates(
         let mut outside: Option<Vec<f64>> = None;
         let mut oblique: Option<Vec<f64>> = None;
         let mut sliding_change: Option<[f64; 2]> = None;
+        let mut rate_warnings: Vec<String> = Vec::new();
         let (values, source): (Vec<f64>, String) = match &scene.file.rates.analytic_rate {
             Some(spec) => {
                 let rate = pbe::kernels::parse_rate(spec.get_ref())?;
@@ -152,8 +153,9 @@ pub fn rates(
                     ));
                 };
                 if reduced_models::Compression::present(&t.dir) {
-                    let (sr, source, head_on) =
+                    let (sr, source, head_on, w) =
                         super::wiring::strain_rates(scene, &grid, &t.dir, &m.dir)?;
+                    rate_warnings = w;
                     sliding_change = head_on.map(|h| {
                         sr.rate_per_s
                             .iter()
@@ -202,6 +204,7 @@ pub fn rates(
             "classes": grid.len(),
             "grid_ratio": grid.ratio(),
             "sliding_rate_change": sliding_change,
+            "warnings": rate_warnings,
         });
         write(work, "rates.json", meta.to_string().as_bytes())
     })

@@ -306,6 +306,16 @@ fn check_material_axes(scene: &Scene, c: &reduced_models::Compression) -> Result
     Ok(())
 }
 
+/// What [`strain_rates`] gives: the rates, a line saying where they came from, the rates with
+/// every contact taken head-on (when the capture table has the sliding axis and the mill logged
+/// the sliding), and warnings.
+pub type StrainRates = (
+    crate::pbe::from_tables::StressingRates,
+    String,
+    Option<Vec<f64>>,
+    Vec<String>,
+);
+
 /// The strain-indexed rates (DESIGN 3.5a/3.6, `pbe::from_tables::stressing_rates`) of the scene
 /// on `grid`, with a description of the source.
 pub fn strain_rates(
@@ -313,17 +323,26 @@ pub fn strain_rates(
     grid: &Grid,
     tables_dir: &Path,
     mill_dir: &Path,
-) -> Result<(
-    crate::pbe::from_tables::StressingRates,
-    String,
-    Option<Vec<f64>>,
-)> {
+) -> Result<StrainRates> {
     let e = |e: reduced_models::TableError| Error::input(e.to_string());
     let c = conditions(scene)?;
     let comp = reduced_models::Compression::read(tables_dir).map_err(e)?;
     check_material_axes(scene, &comp)?;
     let cap = reduced_models::CaptureProbability::read(tables_dir).map_err(e)?;
     let ms = super::mill_stage::mill_scene(scene)?;
+    let mut warnings = Vec::new();
+    // The capture table's suspension against the mill's: P_S depends on the fluid density
+    // through the beads' added mass and Stokes number.
+    let table_rho = cap.table.meta.extra["fluid_density_kg_m3"].as_f64();
+    if let (Some(t), Some(f)) = (table_rho, ms.fluid.as_ref().map(|f| f.density_kg_m3)) {
+        if (t / f - 1.0).abs() > 0.01 {
+            warnings.push(format!(
+                "the capture table was built for a fluid density of {t} kg/m3, the mill's \
+                 suspension has {f} kg/m3 (rebuild the table with capture.fluid_density_kg_m3 \
+                 = {f})"
+            ));
+        }
+    }
     let mill = crate::pbe::from_tables::MillContacts::read(
         mill_dir,
         c.young_media_pa,
@@ -354,6 +373,7 @@ pub fn strain_rates(
             mill.suspension_volume_m3, c.df, c.bond_strength_pa, c.viscosity_pa_s, c.young_media_pa
         ),
         head_on,
+        warnings,
     ))
 }
 
