@@ -88,12 +88,24 @@ class Tables:
         return _broadcast(self._t.e50_j, (n_primaries, df, bond_strength_pa), outside)
 
     @translated
-    def p_s(self, velocity_m_s, bead_diameter_m, size_m, df, viscosity_pa_s, outside: str = "error"):
+    def p_s(
+        self,
+        velocity_m_s,
+        bead_diameter_m,
+        size_m,
+        df,
+        viscosity_pa_s,
+        sliding_ratio=0.0,
+        outside: str = "error",
+    ):
         """Capture probability between two beads of diameter ``bead_diameter_m`` approaching
-        at ``velocity_m_s``, for an aggregate of size ``size_m`` and fractal dimension ``df``
-        in a fluid of viscosity ``viscosity_pa_s``."""
+        at the normal speed ``velocity_m_s``, for an aggregate of size ``size_m`` and fractal
+        dimension ``df`` in a fluid of viscosity ``viscosity_pa_s``, the bead surfaces sliding
+        at ``sliding_ratio`` times the normal speed (ignored by a head-on table)."""
         return _broadcast(
-            self._t.p_s, (velocity_m_s, bead_diameter_m, size_m, df, viscosity_pa_s), outside
+            self._t.p_s,
+            (velocity_m_s, bead_diameter_m, size_m, df, viscosity_pa_s, sliding_ratio),
+            outside,
         )
 
     @translated

@@ -211,9 +211,11 @@ impl Tables {
         )
     }
 
-    /// Capture probability `P_S` between two beads approaching at `velocity_m_s`, of diameter
-    /// `bead_diameter_m`, for an aggregate of size `size_m` and fractal dimension `df` in a
-    /// fluid of viscosity `viscosity_pa_s`.
+    /// Capture probability `P_S` between two beads approaching at the normal speed
+    /// `velocity_m_s`, of diameter `bead_diameter_m`, for an aggregate of size `size_m` and
+    /// fractal dimension `df` in a fluid of viscosity `viscosity_pa_s`, the surfaces sliding at
+    /// `sliding_ratio` times the normal speed (a head-on table ignores it).
+    #[allow(clippy::too_many_arguments)]
     fn p_s(
         &self,
         velocity_m_s: Vec<f64>,
@@ -221,6 +223,7 @@ impl Tables {
         size_m: Vec<f64>,
         df: Vec<f64>,
         viscosity_pa_s: Vec<f64>,
+        sliding_ratio: Vec<f64>,
         outside: &str,
     ) -> PyResult<Vec<f64>> {
         let pol = policy(outside)?;
@@ -232,8 +235,9 @@ impl Tables {
                 &size_m,
                 &df,
                 &viscosity_pa_s,
+                &sliding_ratio,
             ],
-            |[v, b, s, d, mu]| self.capture.p_s(v, b, s, d, mu, pol),
+            |[v, b, s, d, mu, sl]| self.capture.p_s_sliding(v, b, s, d, mu, sl, pol),
         )
     }
 

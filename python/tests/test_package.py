@@ -136,7 +136,13 @@ def test_capture_and_drag_tables():
     cap = t.axes("capture").set_index("axis")
     mid = {a: math.sqrt(r.lo * r.hi) if r.lo > 0 else 0.5 * (r.lo + r.hi) for a, r in cap.iterrows()}
     p = t.p_s(*[mid[a] for a in cap.index])
+    # The default table has the sliding axis; P_S counts the stressed aggregates over those in
+    # the active volume (about 0.07 for aggregates that follow the fluid).
+    assert list(cap.index)[-1] == "sliding_ratio"
     assert 0.0 <= p <= 1.0
+    assert t.p_s(*[mid[a] for a in cap.index][:5]) == pytest.approx(
+        t.p_s(*[mid[a] for a in cap.index][:5], sliding_ratio=0.0)
+    )
     drag = t.axes("drag").set_index("axis")
     rh = t.rh_over_rg(drag.loc["df", "lo"], drag.loc["n_primaries", "lo"])
     # Rh/Rg of fractal aggregates lies between the open-chain and compact limits.
