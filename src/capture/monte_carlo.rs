@@ -321,8 +321,8 @@ pub fn estimate_with(
 
 /// The capture probability of `case` sampled until the half-width of its 95 % interval is at
 /// most `precision.relative_half_width` of `P_S` (or `precision.max_samples` are spent):
-/// stratified sampling over the start radius and height with Neyman allocation
-/// ([`super::stratified`]). Deterministic for a seed whatever the thread count.
+/// stratified sampling over the start radius, each round adding the samples of least total that
+/// reach it ([`super::stratified`]). Deterministic for a seed whatever the thread count.
 pub fn estimate_to_precision(
     case: &CaptureCase,
     precision: &super::stratified::Precision,
