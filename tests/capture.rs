@@ -632,3 +632,37 @@ fn sampling_to_a_precision_holds_the_analytic_limits_and_is_cheaper_than_plain_s
         p.p_s
     );
 }
+
+#[test]
+fn the_approach_speed_for_a_contact_speed_lands_the_beads_at_it() {
+    // A slow approach in a viscous slurry: started at 5 mm/s the beads stop short of x (the
+    // stuck case above); started at the speed the lubrication law gives, they touch at it.
+    let c = CaptureCase {
+        viscosity_pa_s: 0.05,
+        velocity_m_s: 5e-3,
+        ..case()
+    };
+    assert!(!BeadPath::new(&c, 0.05).contact);
+    let v0 = c.approach_speed_for_contact(5e-3);
+    let lub = Lubrication::equal_beads(
+        c.bead_diameter_m,
+        c.bead_density_kg_m3,
+        c.fluid_density_kg_m3,
+        c.viscosity_pa_s,
+    );
+    // Exact: v(h_min) = v0 - k ln(h0/h_min).
+    let h0 = c.approach_gap_over_diameter * c.bead_diameter_m;
+    assert!((lub.analytic_speed(v0, h0, c.min_gap_m) / 5e-3 - 1.0).abs() < 1e-12);
+    let touched = CaptureCase {
+        velocity_m_s: v0,
+        ..c.clone()
+    };
+    let p = BeadPath::new(&touched, 0.05);
+    assert!(p.contact && p.reaches_size);
+    // The RK4 approach lands on the analytic speed (its error at this step: below 1e-6).
+    assert!(
+        (p.impact_speed_m_s / 5e-3 - 1.0).abs() < 1e-6,
+        "{}",
+        p.impact_speed_m_s
+    );
+}

@@ -627,6 +627,7 @@ fn interpolation(set: &Settings, args: &CaptureBenchArgs) -> Result<(String, ser
         })
     };
     let rel = meta.extra["precision"].as_f64().unwrap_or(0.05);
+    let at_contact = meta.extra["velocity_at"].as_str() == Some("contact");
     let sampling = crate::capture::Sampling::Precision(crate::capture::Precision {
         relative_half_width: rel,
         max_samples: 100_000,
@@ -676,15 +677,21 @@ fn interpolation(set: &Settings, args: &CaptureBenchArgs) -> Result<(String, ser
             .collect();
         let s = q.get(5).copied().unwrap_or(0.0);
         let stretch = (1.0 + s * s).sqrt();
-        let case = CaptureCase {
-            velocity_m_s: q[0] * stretch,
-            eccentricity: s / stretch,
+        let mut case = CaptureCase {
             bead_diameter_m: q[1],
             size_m: q[2],
             df: q[3],
             viscosity_pa_s: q[4],
             ..base.clone()
         };
+        // The table's speed is the normal speed at the start of the approach or at contact.
+        let v_start = if at_contact {
+            case.approach_speed_for_contact(q[0])
+        } else {
+            q[0]
+        };
+        case.velocity_m_s = v_start * stretch;
+        case.eccentricity = s / stretch;
         let e = crate::capture::estimate_by(&case, &sampling, 1, set)?;
         let n = q.len();
         let interp = |c: usize| {

@@ -232,6 +232,21 @@ impl CaptureCase {
         Ok(())
     }
 
+    /// The normal speed at the start of the approach (m/s) that the lubrication approach,
+    /// `v(h) = v0 - k ln(h0/h)`, brings to `contact_m_s` when the beads touch at the minimum gap:
+    /// `v0 = v + k ln(h0/h_min)`, `h0` the approach gap (uses this case's bead diameter,
+    /// densities, viscosity, approach gap and minimum gap).
+    pub fn approach_speed_for_contact(&self, contact_m_s: f64) -> f64 {
+        let lub = lubrication::Lubrication::equal_beads(
+            self.bead_diameter_m,
+            self.bead_density_kg_m3,
+            self.fluid_density_kg_m3,
+            self.viscosity_pa_s,
+        );
+        let h0 = self.approach_gap_over_diameter * self.bead_diameter_m;
+        contact_m_s + lub.k_m_s() * (h0 / self.min_gap_m).ln()
+    }
+
     /// Relative speed along the line of centres (m/s): `v sqrt(1 - e^2)`.
     pub fn normal_velocity_m_s(&self) -> f64 {
         self.velocity_m_s * (1.0 - self.eccentricity * self.eccentricity).sqrt()

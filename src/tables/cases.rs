@@ -592,15 +592,12 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 .as_ref()
                 .ok_or_else(|| Error::Internal("capture case without a study".into()))?;
             let m = &res.config.material;
-            // At normal speed v_n and sliding ratio s: speed v_n sqrt(1 + s^2) with
-            // eccentricity s / sqrt(1 + s^2).
             let s = ax[5][slide];
             let stretch = (1.0 + s * s).sqrt();
-            let case = crate::capture::CaptureCase {
+            let mut case = crate::capture::CaptureCase {
                 bead_diameter_m: ax[1][d],
                 bead_density_kg_m3: c.bead_density_kg_m3,
-                velocity_m_s: ax[0][v] * stretch,
-                eccentricity: s / stretch,
+                velocity_m_s: ax[0][v],
                 size_m: ax[2][size],
                 df: ax[3][df],
                 viscosity_pa_s: ax[4][mu],
@@ -610,6 +607,16 @@ pub fn run_case(res: &Resolved, spec: &CaseSpec) -> Result<CaseRecord> {
                 primary_radius_m: m.primary_radius_m,
                 ..Default::default()
             };
+            // The normal speed at the start of the approach: the node's own, or the one that
+            // the lubrication approach brings to the node's when the beads touch; at sliding
+            // ratio s the relative speed is sqrt(1 + s^2) times it, at eccentricity
+            // s / sqrt(1 + s^2).
+            let v_start = match c.velocity_at {
+                super::config::VelocityAt::Approach => ax[0][v],
+                super::config::VelocityAt::Contact => case.approach_speed_for_contact(ax[0][v]),
+            };
+            case.velocity_m_s = v_start * stretch;
+            case.eccentricity = s / stretch;
             let mut key = vec![
                 res.config.seed,
                 TAG_CAPTURE,

@@ -227,6 +227,17 @@ impl DragSweep {
     }
 }
 
+/// Where the normal speed of a capture node is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VelocityAt {
+    /// At the start of the approach.
+    #[default]
+    Approach,
+    /// When the beads touch.
+    Contact,
+}
+
 /// The capture study (two beads squeezing fluid and an aggregate).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -252,6 +263,12 @@ pub struct CaptureSweep {
     /// P_S (stratified sampling); absent: `samples` plain samples.
     #[serde(default)]
     pub precision: Option<f64>,
+    /// Where `velocity_m_s` is the beads' normal speed: `"approach"` (default) at the start of
+    /// the approach (a gap of 0.05 bead diameters), or `"contact"` when they touch, as the mill
+    /// logs its contacts (the approach then starts at `v + k ln(h0/h_min)`, the exact solution
+    /// of the lubrication approach, so that every node's beads touch at `v`).
+    #[serde(default)]
+    pub velocity_at: VelocityAt,
     /// Bead density (kg/m^3).
     pub bead_density_kg_m3: f64,
     /// Fluid density (kg/m^3).

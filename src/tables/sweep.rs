@@ -960,8 +960,9 @@ fn capture_table(
     let mut t = Table::new(
         "capture",
         "capture probability P_S of an aggregate between two beads approaching at the normal \
-         speed `velocity`, their surfaces sliding at `sliding_ratio` times it (lubrication flow, \
-         Monte Carlo over positions in the active volume (pi/4) d x^2); size = 2 sqrt(5/3) Rg",
+         speed `velocity` (at the start of the approach or at contact: extra.velocity_at), their \
+         surfaces sliding at `sliding_ratio` times it (lubrication flow, Monte Carlo over \
+         positions in the active volume (pi/4) d x^2); size = 2 sqrt(5/3) Rg",
         table_axes,
         vec![
             Column::new("p_s", "1", "capture probability"),
@@ -1002,6 +1003,7 @@ fn capture_table(
         "bead_density_kg_m3": c.map(|c| c.bead_density_kg_m3),
         "fluid_density_kg_m3": c.map(|c| c.fluid_density_kg_m3),
         "precision": c.and_then(|c| c.precision),
+        "velocity_at": c.map(|c| c.velocity_at),
     });
     t.write(dir)?;
     Ok(())
