@@ -55,7 +55,7 @@ def test_second_run_comes_from_the_cache(default_run):
 def test_a_slower_stirrer_grinds_slower(default_run, tmp_path):
     # The scene's mill.tip_speed_m_s overrides the mill's tip speed; less stirrer power means
     # fewer and weaker stress events, so the median must end coarser.
-    tip = 0.75 * _tip_speed(default_run.summary)
+    tip = 5.0 / 6.0 * _tip_speed(default_run.summary)
     scene = comminute.write_scene(tmp_path / "slow.toml", mill__tip_speed_m_s=tip)
     slow = comminute.run(scene, out=tmp_path / "slow")
     assert slow.x50["x50_um"].iloc[-1] > default_run.x50["x50_um"].iloc[-1]
