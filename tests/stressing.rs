@@ -22,6 +22,7 @@ fn linear_curves(w0: f64, h: f64) -> NodeCurves {
         height_m: h,
         cum: vec![vec![1.0]; strain.len()],
         strain,
+        settled_top: 0.0,
         outside: false,
     }
 }
@@ -60,6 +61,37 @@ fn displacement_controlled_limit_matches_the_closed_form() {
     // <P_B> = int 2u (1 - u/2) du = 2/3.
     let r2 = receive(&rigid(7.5e-4), 1.0, x, &linear_curves(1e-12, 2.0 * x));
     assert!((r2.p_b - 2.0 / 3.0).abs() < QUAD_TOL, "{}", r2.p_b);
+}
+
+/// Strains beyond the top strain node: outside the table only for the runs that had not
+/// stopped at their monolayer (`settled_top`), whose state there was not measured.
+#[test]
+fn strains_beyond_the_top_node_are_outside_only_for_unsettled_runs() {
+    // Nodes 0.1 ... 0.9 with P_B = eps/2 (0.45 at the top, below 1), H = 1.25 x, rigid heavy
+    // beads: eps(u) = 1 - u/1.25 exceeds the top for u < 0.125 (a cell edge of the offset
+    // quadrature, 32/256), where P_B is the top's 0.45, so the part from beyond the top is
+    // int_0^0.125 2u 0.45 du = 0.45/64 times the unsettled share.
+    let x = 3e-6;
+    let strain: Vec<f64> = (1..=9).map(|k| k as f64 / 10.0).collect();
+    for settled in [0.0, 0.5, 1.0] {
+        let c = NodeCurves {
+            p_b: strain.iter().map(|e| 0.5 * e).collect(),
+            work_j: strain.iter().map(|e| 1e-12 * e).collect(),
+            height_m: 1.25 * x,
+            cum: vec![vec![1.0]; strain.len()],
+            strain: strain.clone(),
+            settled_top: settled,
+            outside: false,
+        };
+        let r = receive(&rigid(7.5e-4), 1.0, x, &c);
+        let want = 0.45 / 64.0 * (1.0 - settled);
+        // The midpoint rule is exact for the linear integrand 2u 0.45 on whole cells: rounding.
+        assert!(
+            (r.p_b_outside - want).abs() < 1e-12,
+            "settled {settled}: {} vs {want}",
+            r.p_b_outside
+        );
+    }
 }
 
 #[test]

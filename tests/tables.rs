@@ -820,6 +820,45 @@ fn adding_compression_nodes_runs_only_the_new_cases() {
         "--quiet",
     ]));
     assert_same(&ext, &once);
+    // `settled`: the share of a node's runs that stopped at their monolayer before the strain,
+    // recounted from the runs' `strain_reached` in compression_runs.csv.
+    let comp = reduced_models::Compression::read(&once).unwrap();
+    let (t, cs) = (&comp.table, comp.table.column("settled").unwrap());
+    let runs = std::fs::read_to_string(once.join("compression_runs.csv")).unwrap();
+    let names: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| names.iter().position(|h| *h == n).unwrap();
+    let rows: Vec<Vec<f64>> = runs
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let mut seen_settled = false;
+    for flat in 0..t.nodes() {
+        let idx = t.unflat(flat);
+        let at = |d: usize| t.meta.axes[d].points[idx[d]];
+        let node: Vec<&Vec<f64>> = rows
+            .iter()
+            .filter(|r| {
+                r[col("strength_pa")] == at(0)
+                    && r[col("n_primaries")] == at(2)
+                    && r[col("closure_speed_m_s")] == at(3)
+                    && r[col("strain")] == at(4)
+            })
+            .collect();
+        let want = node
+            .iter()
+            .filter(|r| r[col("strain_reached")] < at(4))
+            .count() as f64
+            / node.len() as f64;
+        assert_eq!(t.values(cs)[flat], want, "node {idx:?}");
+        seen_settled |= want > 0.0;
+    }
+    // Dimers lie flat long before 0.8 of their height.
+    assert!(seen_settled);
     // A removed node is another sweep.
     let fewer = tmp.path().join("fewer.toml");
     std::fs::write(

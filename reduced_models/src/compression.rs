@@ -67,6 +67,10 @@ pub struct NodeCurves {
     pub height_m: f64,
     /// `B(xi)` at each strain node: `cum[q][g]` on [`Compression::xi`].
     pub cum: Vec<Vec<f64>>,
+    /// Share of the runs that stopped at their monolayer before the top strain node, so that
+    /// their state at any larger strain is the top node's (1); 0 for a table without the
+    /// `settled` column.
+    pub settled_top: f64,
     /// Whether any of the four node coordinates lay outside its axis (then clamped).
     pub outside: bool,
 }
@@ -127,6 +131,21 @@ impl Compression {
             table.column("height")?,
         );
         let nq = shape[4];
+        if let Ok(c) = table.column("settled") {
+            for flat in 0..table.nodes() {
+                let v = table.values(c)[flat];
+                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                    return Err(bad(
+                        "compression.csv",
+                        "settled",
+                        format!(
+                            "node {:?}: {v} is not a share in [0, 1]",
+                            table.unflat(flat)
+                        ),
+                    ));
+                }
+            }
+        }
         for flat in 0..table.nodes() {
             let idx = table.unflat(flat);
             let at = |c: usize| table.values(c)[flat];
@@ -277,7 +296,9 @@ impl Compression {
             self.table.column("work")?,
             self.table.column("height")?,
         );
+        let cs = self.table.column("settled").ok();
         let cc = self.fragments.column("cum_mass")?;
+        let mut settled_top = 0.0;
         let mut p_b = vec![0.0; nq];
         let mut work = vec![0.0; nq];
         let mut height = 0.0;
@@ -305,6 +326,9 @@ impl Compression {
                 if s == 0 {
                     height += wt * self.table.get(ch, &idx);
                 }
+                if let (Some(c), true) = (cs, s + 1 == nq) {
+                    settled_top += wt * self.table.get(c, &idx);
+                }
                 let base = self.fragments.flat(&[idx[0], idx[1], idx[2], idx[3], s, 0]);
                 let vals = &self.fragments.values(cc)[base..base + ng];
                 for (c, v) in cum[s].iter_mut().zip(vals) {
@@ -331,6 +355,7 @@ impl Compression {
             work_j: work,
             height_m: height,
             cum,
+            settled_top: settled_top.clamp(0.0, 1.0),
             outside,
         })
     }

@@ -119,8 +119,9 @@ pub const OFFSET_POINTS: usize = 256;
 pub struct Received {
     /// Mean `P_B` over the offsets (1).
     pub p_b: f64,
-    /// The part of `p_b` from strains above the table's top strain node where `P_B` there is
-    /// below 1 (clamped: outside the table) (1).
+    /// The part of `p_b` from strains above the table's top strain node, where `P_B` there is
+    /// below 1, from the runs that had not stopped at their monolayer by then (their state
+    /// beyond is not measured: outside the table) (1).
     pub p_b_outside: f64,
     /// `p_b` split over the strain nodes (the fragment distributions to mix): sums to `p_b`.
     pub strain_node_weights: Vec<f64>,
@@ -161,7 +162,7 @@ pub fn receive(g: &ContactGeometry, se_j: f64, size_m: f64, c: &NodeCurves) -> R
         p += w * pb;
         e_mean += w * eps;
         if eps > top && !saturated {
-            p_out += w * pb;
+            p_out += w * pb * (1.0 - c.settled_top);
         }
         for (i, f) in c.fragment_weights(eps) {
             weights[i] += w * pb * f;

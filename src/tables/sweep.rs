@@ -1062,6 +1062,12 @@ fn compression_tables(
                 "mean height of the aggregate along the compression",
             ),
             Column::new("runs", "1", "runs at the node"),
+            Column::new(
+                "settled",
+                "1",
+                "share of the runs stopped at their monolayer before the strain (their state at \
+                 any larger strain is this one)",
+            ),
         ],
         provenance(res, git_revision.clone()),
     )?;
@@ -1135,7 +1141,7 @@ fn compression_tables(
                         .collect();
                     let runs = node.len().max(1) as f64;
                     let height = node.iter().map(|r| r.height_m).sum::<f64>() / runs;
-                    for q in 0..shape[4] {
+                    for (q, &strain) in axes[4].iter().enumerate() {
                         let broken: Vec<&&CompressionRecord> = node
                             .iter()
                             .filter(|r| {
@@ -1151,6 +1157,11 @@ fn compression_tables(
                         );
                         table.set(2, &idx, height);
                         table.set(3, &idx, node.len() as f64);
+                        let settled = node
+                            .iter()
+                            .filter(|r| r.strain_reached < strain)
+                            .count();
+                        table.set(4, &idx, settled as f64 / runs);
                         let parents: Vec<&[f64]> = if broken.is_empty() {
                             node.iter()
                                 .map(|r| &r.fragment_mass_fractions[q][..])
