@@ -13,7 +13,8 @@
 //! ```sh
 //! cargo run --release --example kwade_trends -- [--out out/kwade_trends] [--energy-kj-kg 3000]
 //!     [--beads-mm 0.2,0.3,...] [--fixed-beads-mm 0.5,0.7,...] (an empty list: none)
-//!     [--studies bead,tip,scale]
+//!     [--studies bead,tip,scale] [--bead-tip-speed 6 (m/s, of the bead-size studies)]
+//!     [--scene FILE (a run scene; default: the embedded one)]
 //!     [--tables DIR --tables-config FILE]
 //! ```
 //!
@@ -65,8 +66,32 @@ fn real_main() -> comminute::Result<()> {
         })
         .transpose()?
         .unwrap_or(3000.0);
-    let base_dir = pipeline::scene::default_scene_dir();
-    let mill_path = base_dir.join("default_mill.toml");
+    // The run scene (the embedded default one, or --scene FILE) and the mill it names.
+    let (run_text, base_dir) = match arg("--scene") {
+        None => (
+            pipeline::scene::DEFAULT_SCENE_TOML.to_string(),
+            pipeline::scene::default_scene_dir(),
+        ),
+        Some(f) => {
+            let p = PathBuf::from(&f);
+            let text = std::fs::read_to_string(&p).map_err(|e| comminute::Error::io(&p, e))?;
+            let dir = p
+                .parent()
+                .map(|d| d.to_path_buf())
+                .unwrap_or_else(|| PathBuf::from("."));
+            (text, dir)
+        }
+    };
+    let mill_file = toml::from_str::<toml::Table>(&run_text)
+        .ok()
+        .and_then(|t| {
+            t.get("mill")?
+                .get("file")?
+                .as_str()
+                .map(std::string::ToString::to_string)
+        })
+        .unwrap_or_else(|| "default_mill.toml".into());
+    let mill_path = base_dir.join(mill_file);
     let mill_text =
         std::fs::read_to_string(&mill_path).map_err(|e| comminute::Error::io(&mill_path, e))?;
     let mut energies = ENERGIES_KJ_KG.to_vec();
@@ -103,6 +128,13 @@ fn real_main() -> comminute::Result<()> {
         }
     };
     let fixed_mm = list("--fixed-beads-mm", &[0.5, 0.7, 1.0, 1.4, 2.0])?;
+    let bead_tip: f64 = arg("--bead-tip-speed")
+        .map(|s| {
+            s.parse()
+                .map_err(|_| comminute::Error::input(format!("--bead-tip-speed {s}")))
+        })
+        .transpose()?
+        .unwrap_or(6.0);
     let case = |d_mm: f64, v: f64, scale: f64, fixed: bool| StudyCase {
         bead_diameter_m: d_mm * 1e-3,
         tip_speed_m_s: v,
@@ -113,10 +145,10 @@ fn real_main() -> comminute::Result<()> {
     let mut cases: Vec<(&str, StudyCase)> = Vec::new();
     if studies.contains("bead") {
         for &d in &fixed_mm {
-            cases.push((FIXED, case(d, 6.0, FIXED_SCALE, true)));
+            cases.push((FIXED, case(d, bead_tip, FIXED_SCALE, true)));
         }
         for &d in &beads_mm {
-            cases.push((SIMILAR, case(d, 6.0, 1.0, false)));
+            cases.push((SIMILAR, case(d, bead_tip, 1.0, false)));
         }
     }
     if studies.contains("tip") {
@@ -143,7 +175,7 @@ fn real_main() -> comminute::Result<()> {
         let dir = out_root.join(&label);
         eprintln!("== {study}: {label}");
         let r = run_case(
-            pipeline::scene::DEFAULT_SCENE_TOML,
+            &run_text,
             &mill_text,
             &base_dir,
             c,
@@ -266,7 +298,8 @@ fn real_main() -> comminute::Result<()> {
                 )
             })
             .collect();
-        let title = format!("x50 at fixed specific energy against bead size ({study}, 6 m/s)");
+        let title =
+            format!("x50 at fixed specific energy against bead size ({study}, {bead_tip} m/s)");
         let svg = line_plot_svg(
             &PlotSpec {
                 title: &title,

@@ -232,7 +232,7 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
         )?);
         fs::copy(&se, work.join("stress_energy.csv")).map_err(|e| Error::io(&se, e))?;
     }
-    // Tables: the fracture, capture and drag tables used.
+    // Tables: the compression, fracture, capture and drag tables used.
     if let Some(t) = up.tables {
         for (id, caption, spec, curves) in super::wiring::table_plots(&t.dir)? {
             figures.push(figure(&id, &caption, &spec.as_spec(), &curves)?);

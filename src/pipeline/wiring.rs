@@ -160,11 +160,17 @@ fn build_tables(ctx: &Ctx, config: &Path, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Loads the tables a run needs, with their unit and axis checks (crate `reduced_models`).
+/// Loads the tables a run needs, with their unit and axis checks (crate `reduced_models`): the
+/// capture table, and the compression tables (the stressing model) or, without them, the
+/// fracture and fragment tables (the energy-indexed rates).
 fn check_tables(dir: &Path) -> Result<()> {
     let e = |e: reduced_models::TableError| Error::input(e.to_string());
-    reduced_models::FractureProbability::read(dir).map_err(e)?;
-    reduced_models::FragmentDistribution::read(dir).map_err(e)?;
+    if reduced_models::Compression::present(dir) {
+        reduced_models::Compression::read(dir).map_err(e)?;
+    } else {
+        reduced_models::FractureProbability::read(dir).map_err(e)?;
+        reduced_models::FragmentDistribution::read(dir).map_err(e)?;
+    }
     reduced_models::CaptureProbability::read(dir).map_err(e)?;
     Ok(())
 }
@@ -571,7 +577,7 @@ fn axis_value(a: &reduced_models::Axis, v: f64) -> String {
     }
 }
 
-/// Plots of the tables used (fracture, fragments, capture, and drag when present).
+/// Plots of the tables used: compression, fracture and fragments, drag when present, capture.
 pub fn table_plots(tables_dir: &Path) -> Result<Vec<TablePlot>> {
     let e = |e: reduced_models::TableError| Error::input(e.to_string());
     let mut out = Vec::new();
@@ -582,32 +588,52 @@ pub fn table_plots(tables_dir: &Path) -> Result<Vec<TablePlot>> {
         x_scale: xs,
         y_scale: Scale::Linear,
     };
-    let f = reduced_models::FractureProbability::read(tables_dir).map_err(e)?;
-    let (curves, held) = fitted_fracture_curves(&f)?;
-    out.push((
-        "table-fracture".into(),
-        format!("Fracture table: fitted P_B against stress energy ({held})."),
-        spec(
-            "Fracture probability",
-            "stress energy (J)",
-            "P_B",
-            Scale::Log,
-        ),
-        curves,
-    ));
-    let fr = reduced_models::FragmentDistribution::read(tables_dir).map_err(e)?;
-    let (curves, held) = slices(&fr.table, "cum_mass", "xi", "df")?;
-    out.push((
-        "table-fragments".into(),
-        format!("Fragment table: cumulative fragment mass B(xi = x/y) ({held})."),
-        spec(
-            "Fragment distribution",
-            "xi = fragment/parent mass",
-            "B(xi)",
-            Scale::Log,
-        ),
-        curves,
-    ));
+    if reduced_models::Compression::present(tables_dir) {
+        let c = reduced_models::Compression::read(tables_dir).map_err(e)?;
+        let (curves, held) = slices(&c.table, "p_b", "strain", "n_primaries")?;
+        out.push((
+            "table-compression".into(),
+            format!("Compression table: P_B against the plates' strain ({held})."),
+            spec(
+                "Breakage probability under compression",
+                "strain (1)",
+                "P_B",
+                Scale::Linear,
+            ),
+            curves,
+        ));
+    }
+    if reduced_models::Table::paths(tables_dir, "fracture")
+        .1
+        .is_file()
+    {
+        let f = reduced_models::FractureProbability::read(tables_dir).map_err(e)?;
+        let (curves, held) = fitted_fracture_curves(&f)?;
+        out.push((
+            "table-fracture".into(),
+            format!("Fracture table: fitted P_B against stress energy ({held})."),
+            spec(
+                "Fracture probability",
+                "stress energy (J)",
+                "P_B",
+                Scale::Log,
+            ),
+            curves,
+        ));
+        let fr = reduced_models::FragmentDistribution::read(tables_dir).map_err(e)?;
+        let (curves, held) = slices(&fr.table, "cum_mass", "xi", "df")?;
+        out.push((
+            "table-fragments".into(),
+            format!("Fragment table: cumulative fragment mass B(xi = x/y) ({held})."),
+            spec(
+                "Fragment distribution",
+                "xi = fragment/parent mass",
+                "B(xi)",
+                Scale::Log,
+            ),
+            curves,
+        ));
+    }
     let c = reduced_models::CaptureProbability::read(tables_dir).map_err(e)?;
     let (curves, held) = slices(&c.table, "p_s", "velocity", "size")?;
     out.push((
