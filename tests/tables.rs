@@ -859,6 +859,20 @@ fn adding_compression_nodes_runs_only_the_new_cases() {
     }
     // Dimers lie flat long before 0.8 of their height.
     assert!(seen_settled);
+    // show: one line per (bond strength, Df, N, closure speed) node, and the strain plots.
+    let plots = tmp.path().join("plots");
+    let o = comminute(&["tables", "show", s(&once), "--out", s(&plots), "--json"]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let nodes = j["compression"].as_array().unwrap();
+    assert_eq!(nodes.len(), 2 * 2 * 3);
+    assert!(nodes
+        .iter()
+        .all(|n| (0.0..=1.0).contains(&n["settled_top"].as_f64().unwrap())));
+    for p in ["pb_vs_strain.svg", "work_vs_strain.svg"] {
+        let svg = std::fs::read_to_string(plots.join(p)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{p}");
+    }
     // A removed node is another sweep.
     let fewer = tmp.path().join("fewer.toml");
     std::fs::write(

@@ -122,6 +122,29 @@ pub fn run(a: TablesArgs, out: Output) -> Result<()> {
             if let Some((n, lo, hi)) = s.capture {
                 let _ = writeln!(text, "capture: {n} nodes, P_S in [{lo:.3}, {hi:.3}]");
             }
+            if !s.compression.is_empty() {
+                let _ = writeln!(
+                    text,
+                    "compression: {:>10} {:>5} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8}",
+                    "sigma_Pa", "Df", "N", "v_m/s", "strain50", "work50_J", "P_B_top", "settled"
+                );
+                for c in &s.compression {
+                    let _ = writeln!(
+                        text,
+                        "             {:>10.3e} {:>5} {:>6} {:>9.3e} {:>9} {:>11} {:>8.3} {:>8.3}",
+                        c.bond_strength_pa,
+                        c.df,
+                        c.n_primaries,
+                        c.closure_speed_m_s,
+                        c.strain_50.map(|e| format!("{e:.3}")).unwrap_or("-".into()),
+                        c.work_50_j
+                            .map(|w| format!("{w:.3e}"))
+                            .unwrap_or("-".into()),
+                        c.p_b_top,
+                        c.settled_top
+                    );
+                }
+            }
             let _ = write!(text, "plots: {}", s.plots.join(", "));
             out.say(text);
             out.summary(&s)

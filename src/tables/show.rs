@@ -1,5 +1,6 @@
 //! `comminute tables show DIR`: what a table directory holds, with plots (P_B vs SE with the fit
-//! and the observed fractions, Rh/Rg vs Df, P_S vs Stokes number).
+//! and the observed fractions, Rh/Rg vs Df, P_S vs Stokes number, P_B and the plates' work vs
+//! the compressive strain).
 
 use crate::error::Result;
 use crate::io::write_atomic;
@@ -7,7 +8,7 @@ use crate::plot::{line_plot_svg, Curve, PlotSpec, Scale};
 use reduced_models::functions::{
     CaptureProbability, DragCorrection, FractureProbability, FragmentDistribution,
 };
-use reduced_models::{OutOfRange, Table};
+use reduced_models::{Compression, OutOfRange, Table};
 use serde::Serialize;
 use std::path::Path;
 
@@ -53,6 +54,27 @@ pub struct DragNode {
     pub sd: f64,
 }
 
+/// One compression node (bond strength, Df, N, closure speed) of the summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompressionNode {
+    /// Bond strength (Pa).
+    pub bond_strength_pa: f64,
+    /// Fractal dimension.
+    pub df: f64,
+    /// Primaries.
+    pub n_primaries: f64,
+    /// Closure speed of the plates (m/s).
+    pub closure_speed_m_s: f64,
+    /// Strain at which half the runs are broken (linear between the strain nodes), if reached.
+    pub strain_50: Option<f64>,
+    /// Mean work of the plates up to that strain (J): what the aggregate needs.
+    pub work_50_j: Option<f64>,
+    /// `P_B` at the top strain node (1).
+    pub p_b_top: f64,
+    /// Share of the runs stopped at their monolayer before the top strain node (1).
+    pub settled_top: f64,
+}
+
 /// What `tables show` found.
 #[derive(Debug, Clone, Serialize, Default)]
 pub struct ShowSummary {
@@ -62,6 +84,8 @@ pub struct ShowSummary {
     pub drag: Vec<DragNode>,
     /// Capture nodes (count) and the P_S range.
     pub capture: Option<(usize, f64, f64)>,
+    /// Compression nodes.
+    pub compression: Vec<CompressionNode>,
     /// Plots written.
     pub plots: Vec<String>,
 }
@@ -71,10 +95,12 @@ pub struct ShowSummary {
 pub fn show(dir: &Path, plots: Option<&Path>) -> Result<ShowSummary> {
     let mut s = ShowSummary::default();
     let exists = |name: &str| dir.join(format!("{name}.json")).exists();
-    let any = ["fracture", "drag", "capture"].iter().any(|n| exists(n));
+    let any = ["fracture", "drag", "capture", "compression"]
+        .iter()
+        .any(|n| exists(n));
     if !any {
         return Err(crate::Error::input(format!(
-            "{}: no table here (fracture.json, drag.json or capture.json)",
+            "{}: no table here (fracture.json, drag.json, capture.json or compression.json)",
             dir.display()
         )));
     }
@@ -228,5 +254,87 @@ pub fn show(dir: &Path, plots: Option<&Path>) -> Result<ShowSummary> {
             s.plots.push("ps_vs_stokes.svg".into());
         }
     }
+    if exists("compression") {
+        compression(dir, plots, &mut s)?;
+    }
     Ok(s)
+}
+
+/// The compression part of [`show`]: one summary line per node, and `P_B` and the work against
+/// the strain for every N at the middle bond strength, Df and closure speed.
+fn compression(dir: &Path, plots: Option<&Path>, s: &mut ShowSummary) -> Result<()> {
+    let c = Compression::read(dir)?;
+    let ax = |k: usize| c.axis(k).points.clone();
+    let (strengths, dfs, ns, speeds) = (ax(0), ax(1), ax(2), ax(3));
+    let mid = |v: &[f64]| v[v.len() / 2];
+    let (mut pb_curves, mut work_curves): (Vec<Curve>, Vec<Curve>) = (Vec::new(), Vec::new());
+    for &sigma in &strengths {
+        for &df in &dfs {
+            for &n in &ns {
+                for &v in &speeds {
+                    let k = c.curves(sigma, df, n, v, OutOfRange::Error)?;
+                    let nq = k.strain.len();
+                    let strain_50 = (0..nq).find(|&q| k.p_b[q] >= 0.5).map(|q| {
+                        let (e0, p0) = if q == 0 {
+                            (0.0, 0.0)
+                        } else {
+                            (k.strain[q - 1], k.p_b[q - 1])
+                        };
+                        e0 + (0.5 - p0) / (k.p_b[q] - p0) * (k.strain[q] - e0)
+                    });
+                    s.compression.push(CompressionNode {
+                        bond_strength_pa: sigma,
+                        df,
+                        n_primaries: n,
+                        closure_speed_m_s: v,
+                        strain_50,
+                        work_50_j: strain_50.map(|e| k.work_at(e)),
+                        p_b_top: k.p_b[nq - 1],
+                        settled_top: k.settled_top,
+                    });
+                    if sigma == mid(&strengths) && df == mid(&dfs) && v == mid(&speeds) {
+                        let label = format!("N = {n}");
+                        let pts = |y: &[f64]| k.strain.iter().copied().zip(y.to_vec()).collect();
+                        pb_curves.push((label.clone(), pts(&k.p_b)));
+                        work_curves.push((label, pts(&k.work_j)));
+                    }
+                }
+            }
+        }
+    }
+    if let Some(p) = plots {
+        let held = format!(
+            "bond strength {:e} Pa, Df {}, closure {} m/s",
+            mid(&strengths),
+            mid(&dfs),
+            mid(&speeds)
+        );
+        for (file, title, y_label, y_scale, curves) in [
+            (
+                "pb_vs_strain.svg",
+                format!("Breakage under compression ({held})"),
+                "P_B",
+                Scale::Linear,
+                &pb_curves,
+            ),
+            (
+                "work_vs_strain.svg",
+                format!("Work of the plates ({held})"),
+                "work (J)",
+                Scale::Log,
+                &work_curves,
+            ),
+        ] {
+            let spec = PlotSpec {
+                title: &title,
+                x_label: "strain (1)",
+                y_label,
+                x_scale: Scale::Linear,
+                y_scale,
+            };
+            write_atomic(&p.join(file), line_plot_svg(&spec, curves)?.as_bytes())?;
+            s.plots.push(file.into());
+        }
+    }
+    Ok(())
 }
