@@ -1157,10 +1157,7 @@ fn compression_tables(
                         );
                         table.set(2, &idx, height);
                         table.set(3, &idx, node.len() as f64);
-                        let settled = node
-                            .iter()
-                            .filter(|r| r.strain_reached < strain)
-                            .count();
+                        let settled = node.iter().filter(|r| r.strain_reached < strain).count();
                         table.set(4, &idx, settled as f64 / runs);
                         let parents: Vec<&[f64]> = if broken.is_empty() {
                             node.iter()
