@@ -679,3 +679,39 @@ fn report_plots_have_ticks_on_every_axis_and_short_legends() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The strong product's scene (data/scenes/strong.toml): its tables hold only the studies the
+/// stressing model reads (capture, compression), and the run takes them, grinds, stays inside
+/// them and plots the compression table.
+#[test]
+fn a_scene_on_compression_and_capture_tables_alone_runs() {
+    let dir = scratch("strong");
+    let out = dir.join("out");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/strong.toml");
+    let v = json(&comminute(&[
+        "run",
+        scene,
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    let x50: Vec<f64> = v["x50_um"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["x50_um"].as_f64().unwrap())
+        .collect();
+    assert!(x50[x50.len() - 1] < 0.8 * x50[0], "x50 {x50:?}");
+    let outside = v["rate_share_outside_tables"].as_f64().unwrap();
+    assert!(outside < 0.05, "{outside}");
+    let html = std::fs::read_to_string(v["report"].as_str().unwrap()).unwrap();
+    assert!(html.contains("id=\"plot-table-compression\""));
+    assert!(!html.contains("id=\"plot-table-fracture\""));
+    let mut faults = Vec::new();
+    for part in html.split("<figure class=\"plot\" id=\"").skip(1) {
+        let id = &part[..part.find('"').unwrap()];
+        faults.extend(plot_faults(id, &part[..part.find("</figure>").unwrap()]));
+    }
+    assert!(faults.is_empty(), "{faults:#?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

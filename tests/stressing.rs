@@ -607,3 +607,87 @@ fn sliding_contacts_take_their_capture_probability_and_their_share_is_counted() 
     let beyond = stressing_rates(&comp, &slide, &m, &c, &g).unwrap();
     assert!((beyond.outside_per_s[i] / beyond.rate_per_s[i] - 1.0).abs() < 1e-12);
 }
+
+/// The initial breakage rate per unit of the mill's contact power, `S / P`, of a product's feed
+/// class in a mill whose bead-bead contacts (1 mm zirconia beads) have a log-normal normal
+/// energy of median `median_j` and log-spread 2.0 (the default mill's p10-p90 span, 1.9e-8 to
+/// 3.2e-6 J, is `e^(+-1.28 * 2.0)` about its median), with the shipped tables of `material`.
+fn rate_per_power(material: &str, n_feed: f64, median_j: f64) -> f64 {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(material);
+    let comp = Compression::read(&dir).unwrap();
+    let cap = CaptureProbability::read(&dir).unwrap();
+    let bond = comp.axis(0).points[comp.axis(0).points.len() / 2];
+    let s = 2.0f64;
+    let bins: Vec<(f64, f64)> = (0..81)
+        .map(|k| {
+            let z = -4.0 + 0.1 * k as f64;
+            (median_j * (s * z).exp(), (-0.5 * z * z).exp())
+        })
+        .collect();
+    // Normalised to one watt of contact power: sum f SE = 1 W.
+    let p: f64 = bins.iter().map(|(e, f)| e * f).sum();
+    let bins = bins.into_iter().map(|(e, f)| (e, f / p)).collect();
+    let mill = MillContacts {
+        classes: vec![ContactClass {
+            sliding: Vec::new(),
+            kind: "bead-bead",
+            geometry: ContactGeometry::bead_bead(1e-3, 6000.0, 2e11, 0.3),
+            bins,
+        }],
+        suspension_volume_m3: 1e-5,
+        bead_diameter_m: 1e-3,
+    };
+    let v_p = 4.0 / 3.0 * std::f64::consts::PI * comp.primary_radius_m.powi(3);
+    let g = Grid::geometric(v_p, 256.0 * v_p, 2f64.powf(0.25)).unwrap();
+    let sr = stressing_rates(&comp, &cap, &mill, &conditions(bond), &g).unwrap();
+    let i = g
+        .pivots()
+        .iter()
+        .position(|&x| x >= n_feed * v_p * (1.0 - 1e-9))
+        .unwrap();
+    sr.rate_per_s[i]
+}
+
+/// Kwade's stress-energy optimum from the model's two scales: at a fixed power the contacts
+/// are fewer the more energy each brings, so the rate per watt falls with the stress energy
+/// once every contact breaks what it catches (over-stressing), and rises with it while the
+/// contacts are too weak to crush the aggregate to its breaking strain (energy-limited). The
+/// strong product (data/tables/strong, its 10-primary feed: the weakest runs break from about
+/// 1e-9 J, half of them by 3e-8 J) has its optimum inside the energies of a lab mill's
+/// contacts; the default product (1e-14 ... 1e-13 J) is over-stressed by all of them.
+#[test]
+fn a_product_inside_the_mills_stress_energies_has_a_stress_energy_optimum() {
+    let medians: Vec<f64> = (0..15)
+        .map(|k| 1e-12 * 10f64.powf(0.5 * k as f64))
+        .collect();
+    for (material, n) in [("data/tables/strong", 10.0), ("data/tables/default", 64.0)] {
+        let s: Vec<f64> = medians
+            .iter()
+            .map(|&m| rate_per_power(material, n, m))
+            .collect();
+        let table: Vec<String> = medians
+            .iter()
+            .zip(&s)
+            .map(|(m, v)| format!("{m:.2e} J: {v:.3e}"))
+            .collect();
+        let k = (0..s.len()).max_by(|&a, &b| s[a].total_cmp(&s[b])).unwrap();
+        if material.ends_with("strong") {
+            // An interior maximum, well above both ends of the seven decades (measured: at a
+            // median of 3.2e-11 J, 4.8 times the rate per watt at 1e-12 J and 1.9e3 times that
+            // at 1e-5 J). The left side is the energy-limited branch (contacts that cannot crush the
+            // aggregate to its breaking strain) with P_S falling at the slower approaches; the
+            // default product sees the same capture and no optimum.
+            assert!(k > 0 && k + 1 < s.len(), "no interior optimum: {table:?}");
+            assert!(
+                s[k] > 2.0 * s[0] && s[k] > 2.0 * s[s.len() - 1],
+                "a flat optimum: {table:?}"
+            );
+        } else {
+            // Over-stressed at every median from 1e-12 J up: S/P falls at every step.
+            assert!(
+                s.windows(2).all(|w| w[1] < w[0]),
+                "the default product is not over-stressed throughout: {table:?}"
+            );
+        }
+    }
+}
