@@ -59,13 +59,14 @@ fn real_main() -> comminute::Result<()> {
             .cloned()
     };
     let out_root = PathBuf::from(arg("--out").unwrap_or_else(|| "out/kwade_trends".into()));
-    let e_star: f64 = arg("--energy-kj-kg")
-        .map(|s| {
+    // A number option, or its default.
+    let number = |name: &str, default: f64| -> comminute::Result<f64> {
+        arg(name).map_or(Ok(default), |s| {
             s.parse()
-                .map_err(|_| comminute::Error::input(format!("--energy-kj-kg {s}")))
+                .map_err(|_| comminute::Error::input(format!("{name} {s}")))
         })
-        .transpose()?
-        .unwrap_or(3000.0);
+    };
+    let e_star = number("--energy-kj-kg", 3000.0)?;
     // The run scene (the embedded default one, or --scene FILE) and the mill it names.
     let (run_text, base_dir) = match arg("--scene") {
         None => (
@@ -128,13 +129,7 @@ fn real_main() -> comminute::Result<()> {
         }
     };
     let fixed_mm = list("--fixed-beads-mm", &[0.5, 0.7, 1.0, 1.4, 2.0])?;
-    let bead_tip: f64 = arg("--bead-tip-speed")
-        .map(|s| {
-            s.parse()
-                .map_err(|_| comminute::Error::input(format!("--bead-tip-speed {s}")))
-        })
-        .transpose()?
-        .unwrap_or(6.0);
+    let bead_tip = number("--bead-tip-speed", 6.0)?;
     let case = |d_mm: f64, v: f64, scale: f64, fixed: bool| StudyCase {
         bead_diameter_m: d_mm * 1e-3,
         tip_speed_m_s: v,
