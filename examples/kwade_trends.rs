@@ -14,6 +14,7 @@
 //! cargo run --release --example kwade_trends -- [--out out/kwade_trends] [--energy-kj-kg 3000]
 //!     [--beads-mm 0.2,0.3,...] [--fixed-beads-mm 0.5,0.7,...] (an empty list: none)
 //!     [--studies bead,tip,scale] [--bead-tip-speed 6 (m/s, of the bead-size studies)]
+//!     [--seed 1 (of the bead beds)]
 //!     [--scene FILE (a run scene; default: the embedded one)]
 //!     [--tables DIR --tables-config FILE]
 //! ```
@@ -130,12 +131,13 @@ fn real_main() -> comminute::Result<()> {
     };
     let fixed_mm = list("--fixed-beads-mm", &[0.5, 0.7, 1.0, 1.4, 2.0])?;
     let bead_tip = number("--bead-tip-speed", 6.0)?;
+    let seed = number("--seed", 1.0)? as i64;
     let case = |d_mm: f64, v: f64, scale: f64, fixed: bool| StudyCase {
         bead_diameter_m: d_mm * 1e-3,
         tip_speed_m_s: v,
         chamber_scale: scale,
         fixed_chamber: fixed,
-        seed: 1,
+        seed,
     };
     let mut cases: Vec<(&str, StudyCase)> = Vec::new();
     if studies.contains("bead") {
