@@ -373,6 +373,23 @@ fn bad_configs_exit_2_naming_file_and_field() {
         CONFIG.replace("samples = 32\n", "sliding_ratio = [-1.0]\nsamples = 32\n"),
     );
     expect_exit_2(&o, &["sliding.toml", "capture.sliding_ratio", "-1"]);
+    // Capture nodes that no case could sample are refused before any case runs.
+    let o = run(
+        "capsize.toml",
+        CONFIG.replace("size_m = [2e-6]", "size_m = [2e-6, 2e-5]"),
+    );
+    expect_exit_2(
+        &o,
+        &["capsize.toml", "capture.size_m", "0.00002", "a tenth"],
+    );
+    let o = run(
+        "capn.toml",
+        CONFIG.replace("size_m = [2e-6]", "size_m = [2e-7, 2e-6]"),
+    );
+    expect_exit_2(
+        &o,
+        &["capn.toml", "capture.size_m", "0.0000002", "at least 2"],
+    );
     assert!(!out.exists(), "no output for bad input");
     let cfg = tmp.path().join("ok.toml");
     std::fs::write(&cfg, CONFIG).unwrap();

@@ -74,6 +74,12 @@ pub fn rpy_rh_over_rg(df: f64, kf: f64, n: usize, seed: u64, realisations: usize
     Ok(v)
 }
 
+/// Number of primaries (1) of an aggregate of capture size `x_m` (m), `N = kf (Rg/a)^Df` with
+/// `Rg = x / (2 sqrt(5/3))`.
+pub fn primaries_of_size(x_m: f64, df: f64, kf: f64, primary_radius_m: f64) -> f64 {
+    kf * (x_m / SIZE_OVER_RG / primary_radius_m).powf(df)
+}
+
 /// Properties of an aggregate of size `x_m` (see the module doc for the convention).
 #[allow(clippy::too_many_arguments)]
 pub fn props(
@@ -89,7 +95,7 @@ pub fn props(
     realisations: usize,
 ) -> Result<ParticleProps> {
     let rg = x_m / SIZE_OVER_RG;
-    let n = kf * (rg / primary_radius_m).powf(df);
+    let n = primaries_of_size(x_m, df, kf, primary_radius_m);
     if n.is_nan() || n < 2.0 {
         return Err(Error::input(format!(
             "--size {x_m} m with --primary-radius {primary_radius_m} m, --df {df}, --kf {kf}: \

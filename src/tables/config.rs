@@ -330,6 +330,34 @@ fn positive(file: &str, field: &str, v: f64) -> Result<()> {
     }
 }
 
+/// Every capture node can be sampled: its aggregate holds at least two primaries and is below a
+/// tenth of the bead diameter (the lubrication-gap model), checked before any case runs.
+fn capture_sizes_fit(file: &str, m: &MaterialConfig, axes: &[Vec<f64>; 6]) -> Result<()> {
+    let (beads, sizes, dfs) = (&axes[1], &axes[2], &axes[3]);
+    let d_min = beads.iter().copied().fold(f64::INFINITY, f64::min);
+    if let Some(x) = sizes.iter().find(|&&x| x >= 0.1 * d_min) {
+        return Err(Error::input(format!(
+            "{file}: capture.size_m: {x} m is not below a tenth of the smallest \
+             capture.bead_diameter_m ({d_min} m): the lubrication-gap model needs aggregates \
+             much smaller than the beads"
+        )));
+    }
+    for &x in sizes {
+        for &df in dfs {
+            let n = crate::capture::particle::primaries_of_size(x, df, m.kf, m.primary_radius_m);
+            if n.is_nan() || n < 2.0 {
+                return Err(Error::input(format!(
+                    "{file}: capture.size_m: {x} m holds N = {n:.3} primaries of \
+                     material.primary_radius_m = {} m at capture.df = {df} (kf {}); an \
+                     aggregate needs at least 2",
+                    m.primary_radius_m, m.kf
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn df_axis(file: &str, field: &str, spec: &AxisSpec) -> Result<Vec<f64>> {
     let v = spec.points(file, field, true)?;
     if let Some(d) = v.iter().find(|d| !(**d > 1.0 && **d <= 3.0)) {
@@ -492,7 +520,7 @@ impl Resolved {
                         v
                     }
                 };
-                Some([
+                let axes = [
                     c.velocity_m_s.points(file, "capture.velocity_m_s", true)?,
                     c.bead_diameter_m
                         .points(file, "capture.bead_diameter_m", true)?,
@@ -501,7 +529,9 @@ impl Resolved {
                     c.viscosity_pa_s
                         .points(file, "capture.viscosity_pa_s", true)?,
                     sliding,
-                ])
+                ];
+                capture_sizes_fit(file, &config.material, &axes)?;
+                Some(axes)
             }
             None => None,
         };
