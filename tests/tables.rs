@@ -770,6 +770,43 @@ fn adding_a_study_extends_the_sweep() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("another config"));
 }
 
+/// Builds config `old` into `DIR/extended`, extends that with config `new` (the JSON summary of
+/// the extension is returned), builds `new` in one go into `DIR/once`, and checks that the two
+/// directories are the same.
+fn extend_and_rebuild(dir: &Path, old: &Path, new: &Path) -> (serde_json::Value, PathBuf, PathBuf) {
+    let ext = dir.join("extended");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(old),
+        "--out",
+        s(&ext),
+        "--quiet",
+    ]));
+    let o = comminute(&[
+        "tables",
+        "build",
+        s(new),
+        "--out",
+        s(&ext),
+        "--quiet",
+        "--json",
+    ]);
+    ok(&o);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let once = dir.join("once");
+    ok(&comminute(&[
+        "tables",
+        "build",
+        s(new),
+        "--out",
+        s(&once),
+        "--quiet",
+    ]));
+    assert_same(&ext, &once);
+    (j, ext, once)
+}
+
 /// A compression study for the extension test: 4-primary aggregates closed at 1 m/s.
 const COMPRESSION: &str = r#"
 [compression]
@@ -803,40 +840,11 @@ fn adding_compression_nodes_runs_only_the_new_cases() {
         );
     let new = tmp.path().join("new.toml");
     std::fs::write(&new, format!("{head}{capture}{extended}")).unwrap();
-    let ext = tmp.path().join("extended");
-    ok(&comminute(&[
-        "tables",
-        "build",
-        s(&old),
-        "--out",
-        s(&ext),
-        "--quiet",
-    ]));
-    let o = comminute(&[
-        "tables",
-        "build",
-        s(&new),
-        "--out",
-        s(&ext),
-        "--quiet",
-        "--json",
-    ]);
-    ok(&o);
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (j, ext, once) = extend_and_rebuild(tmp.path(), &old, &new);
     // 2 capture cases + 2 x 1 x 2 x 3 x 2 = 24 compression cases, 2 of them done before.
     assert_eq!(j["cases_total"].as_u64(), Some(26));
     assert_eq!(j["cases_already_done"].as_u64(), Some(2));
     assert_eq!(j["cases_run"].as_u64(), Some(24));
-    let once = tmp.path().join("once");
-    ok(&comminute(&[
-        "tables",
-        "build",
-        s(&new),
-        "--out",
-        s(&once),
-        "--quiet",
-    ]));
-    assert_same(&ext, &once);
     // `settled`: the share of a node's runs that stopped at their monolayer before the strain,
     // recounted from the runs' `strain_reached` in compression_runs.csv.
     let comp = reduced_models::Compression::read(&once).unwrap();
@@ -923,40 +931,11 @@ fn replacing_the_capture_study_reruns_only_its_cases() {
     );
     let new = tmp.path().join("new.toml");
     std::fs::write(&new, format!("{head}{sliding}{COMPRESSION}")).unwrap();
-    let ext = tmp.path().join("extended");
-    ok(&comminute(&[
-        "tables",
-        "build",
-        s(&old),
-        "--out",
-        s(&ext),
-        "--quiet",
-    ]));
-    let o = comminute(&[
-        "tables",
-        "build",
-        s(&new),
-        "--out",
-        s(&ext),
-        "--quiet",
-        "--json",
-    ]);
-    ok(&o);
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (j, ext, _) = extend_and_rebuild(tmp.path(), &old, &new);
     // 2 x 3 capture cases + 2 compression cases, the 2 compression cases done before.
     assert_eq!(j["cases_total"].as_u64(), Some(8));
     assert_eq!(j["cases_already_done"].as_u64(), Some(2));
     assert_eq!(j["cases_run"].as_u64(), Some(6));
-    let once = tmp.path().join("once");
-    ok(&comminute(&[
-        "tables",
-        "build",
-        s(&new),
-        "--out",
-        s(&once),
-        "--quiet",
-    ]));
-    assert_same(&ext, &once);
     let cap = reduced_models::CaptureProbability::read(&ext).unwrap();
     assert!(cap.has_sliding());
     let p0 = cap
