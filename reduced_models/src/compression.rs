@@ -131,25 +131,20 @@ impl Compression {
             table.column("height")?,
         );
         let nq = shape[4];
-        if let Ok(c) = table.column("settled") {
-            for flat in 0..table.nodes() {
-                let v = table.values(c)[flat];
-                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                    return Err(bad(
-                        "compression.csv",
-                        "settled",
-                        format!(
-                            "node {:?}: {v} is not a share in [0, 1]",
-                            table.unflat(flat)
-                        ),
-                    ));
-                }
-            }
-        }
+        let cs = table.column("settled").ok();
         for flat in 0..table.nodes() {
             let idx = table.unflat(flat);
             let at = |c: usize| table.values(c)[flat];
             let (p, w, h) = (at(cp), at(cw), at(ch));
+            if let Some(v) = cs.map(at) {
+                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                    return Err(bad(
+                        "compression.csv",
+                        "settled",
+                        format!("node {idx:?}: {v} is not a share in [0, 1]"),
+                    ));
+                }
+            }
             if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
                 return Err(bad(
                     "compression.csv",
@@ -361,6 +356,29 @@ impl Compression {
     }
 }
 
+/// The strain at which the non-decreasing curve `y` on the strain nodes (linear between them,
+/// from 0 at zero strain) reaches `target`; `Some(0)` for a target <= 0, `None` when the top
+/// node stays below it.
+fn inverse(strain: &[f64], y: &[f64], target: f64) -> Option<f64> {
+    if target <= 0.0 {
+        return Some(0.0);
+    }
+    if y[y.len() - 1] < target {
+        return None;
+    }
+    let (mut e0, mut y0) = (0.0, 0.0);
+    for (&e1, &y1) in strain.iter().zip(y) {
+        if y1 >= target {
+            if y1 <= y0 {
+                return Some(e0);
+            }
+            return Some(e0 + (e1 - e0) * (target - y0) / (y1 - y0));
+        }
+        (e0, y0) = (e1, y1);
+    }
+    None
+}
+
 impl NodeCurves {
     /// Position of strain `e` on the strain axis: `(lower node, weight of the upper)`, with
     /// `lower = None` below the first node (between the anchor at zero strain and node 0).
@@ -399,25 +417,13 @@ impl NodeCurves {
     /// The strain at which the work reaches `energy_j` (inverse of [`NodeCurves::work_at`] on the
     /// non-decreasing work curve); `None` when the work at the top strain stays below it.
     pub fn strain_of_work(&self, energy_j: f64) -> Option<f64> {
-        if energy_j <= 0.0 {
-            return Some(0.0);
-        }
-        let n = self.strain.len();
-        if self.work_j[n - 1] < energy_j {
-            return None;
-        }
-        let (mut e0, mut w0) = (0.0, 0.0);
-        for k in 0..n {
-            let (e1, w1) = (self.strain[k], self.work_j[k]);
-            if w1 >= energy_j {
-                if w1 <= w0 {
-                    return Some(e0);
-                }
-                return Some(e0 + (e1 - e0) * (energy_j - w0) / (w1 - w0));
-            }
-            (e0, w0) = (e1, w1);
-        }
-        None
+        inverse(&self.strain, &self.work_j, energy_j)
+    }
+
+    /// The strain at which `P_B` reaches `p` (inverse of [`NodeCurves::p_b_at`] on the
+    /// non-decreasing curve); `None` when `P_B` at the top strain stays below it.
+    pub fn strain_of_p_b(&self, p: f64) -> Option<f64> {
+        inverse(&self.strain, &self.p_b, p)
     }
 
     /// Strain-node weights of strain `e` for the fragment curves: the distribution at the

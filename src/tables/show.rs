@@ -274,14 +274,7 @@ fn compression(dir: &Path, plots: Option<&Path>, s: &mut ShowSummary) -> Result<
                 for &v in &speeds {
                     let k = c.curves(sigma, df, n, v, OutOfRange::Error)?;
                     let nq = k.strain.len();
-                    let strain_50 = (0..nq).find(|&q| k.p_b[q] >= 0.5).map(|q| {
-                        let (e0, p0) = if q == 0 {
-                            (0.0, 0.0)
-                        } else {
-                            (k.strain[q - 1], k.p_b[q - 1])
-                        };
-                        e0 + (0.5 - p0) / (k.p_b[q] - p0) * (k.strain[q] - e0)
-                    });
+                    let strain_50 = k.strain_of_p_b(0.5);
                     s.compression.push(CompressionNode {
                         bond_strength_pa: sigma,
                         df,
