@@ -152,10 +152,10 @@ impl CaptureCase {
             "must be > 0 (m/s)",
         )?;
         check("--size", self.size_m, self.size_m > 0.0, "must be > 0 (m)")?;
-        if self.size_m >= 0.1 * d {
+        if self.size_m >= MAX_SIZE_OVER_BEAD * d {
             return Err(Error::input(format!(
-                "--size {} m: must be below 0.1 x --bead-diameter ({} m): the lubrication-gap \
-                 model needs aggregates much smaller than the beads",
+                "--size {} m: must be below {MAX_SIZE_OVER_BEAD} x --bead-diameter ({} m): the \
+                 lubrication-gap model needs aggregates much smaller than the beads",
                 self.size_m, d
             )));
         }
@@ -291,6 +291,10 @@ impl CaptureCase {
         }
     }
 }
+
+/// Largest aggregate size over bead diameter (1) the lubrication-gap model takes: the bead
+/// surfaces must be nearly flat over the aggregate.
+pub const MAX_SIZE_OVER_BEAD: f64 = 0.1;
 
 /// Most primaries of the aggregates whose RPY drag gives `Rh/Rg` (more would cost O(N^2)).
 pub const RPY_MAX_PRIMARIES: usize = 256;

@@ -186,7 +186,8 @@ pub struct SceneFile {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Directory of the material's tables (compression, capture; fracture, drag), e.g. `data/tables/default`.
+    /// Directory of the material's tables (compression, capture; fracture, drag), e.g.
+    /// `data/tables/default`.
     pub tables: Spanned<PathBuf>,
     /// The `comminute tables build` config that builds that directory (named in the error when the
     /// tables are missing, and used by `--build-tables`).

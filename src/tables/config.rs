@@ -330,16 +330,17 @@ fn positive(file: &str, field: &str, v: f64) -> Result<()> {
     }
 }
 
-/// Every capture node can be sampled: its aggregate holds at least two primaries and is below a
-/// tenth of the bead diameter (the lubrication-gap model), checked before any case runs.
+/// Every capture node can be sampled: its aggregate holds at least two primaries and is below
+/// [`crate::capture::MAX_SIZE_OVER_BEAD`] of the bead diameter, checked before any case runs.
 fn capture_sizes_fit(file: &str, m: &MaterialConfig, axes: &[Vec<f64>; 6]) -> Result<()> {
     let (beads, sizes, dfs) = (&axes[1], &axes[2], &axes[3]);
     let d_min = beads.iter().copied().fold(f64::INFINITY, f64::min);
-    if let Some(x) = sizes.iter().find(|&&x| x >= 0.1 * d_min) {
+    let ratio = crate::capture::MAX_SIZE_OVER_BEAD;
+    if let Some(x) = sizes.iter().find(|&&x| x >= ratio * d_min) {
         return Err(Error::input(format!(
-            "{file}: capture.size_m: {x} m is not below a tenth of the smallest \
-             capture.bead_diameter_m ({d_min} m): the lubrication-gap model needs aggregates \
-             much smaller than the beads"
+            "{file}: capture.size_m: {x} m is not below {ratio} x the smallest \
+             capture.bead_diameter_m ({d_min} m), a tenth: the lubrication-gap model needs \
+             aggregates much smaller than the beads"
         )));
     }
     for &x in sizes {
