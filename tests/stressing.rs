@@ -611,11 +611,8 @@ fn sliding_contacts_take_their_capture_probability_and_their_share_is_counted() 
 /// The initial breakage rate per unit of the mill's contact power, `S / P`, of a product's feed
 /// class in a mill whose bead-bead contacts (1 mm zirconia beads) have a log-normal normal
 /// energy of median `median_j` and log-spread 2.0 (the default mill's p10-p90 span, 1.9e-8 to
-/// 3.2e-6 J, is `e^(+-1.28 * 2.0)` about its median), with the shipped tables of `material`.
-fn rate_per_power(material: &str, n_feed: f64, median_j: f64) -> f64 {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(material);
-    let comp = Compression::read(&dir).unwrap();
-    let cap = CaptureProbability::read(&dir).unwrap();
+/// 3.2e-6 J, is `e^(+-1.28 * 2.0)` about its median), with a material's tables.
+fn rate_per_power(comp: &Compression, cap: &CaptureProbability, n_feed: f64, median_j: f64) -> f64 {
     let bond = comp.axis(0).points[comp.axis(0).points.len() / 2];
     let s = 2.0f64;
     let bins: Vec<(f64, f64)> = (0..81)
@@ -639,7 +636,7 @@ fn rate_per_power(material: &str, n_feed: f64, median_j: f64) -> f64 {
     };
     let v_p = 4.0 / 3.0 * std::f64::consts::PI * comp.primary_radius_m.powi(3);
     let g = Grid::geometric(v_p, 256.0 * v_p, 2f64.powf(0.25)).unwrap();
-    let sr = stressing_rates(&comp, &cap, &mill, &conditions(bond), &g).unwrap();
+    let sr = stressing_rates(comp, cap, &mill, &conditions(bond), &g).unwrap();
     let i = g
         .pivots()
         .iter()
@@ -661,9 +658,12 @@ fn a_product_inside_the_mills_stress_energies_has_a_stress_energy_optimum() {
         .map(|k| 1e-12 * 10f64.powf(0.5 * k as f64))
         .collect();
     for (material, n) in [("data/tables/strong", 10.0), ("data/tables/default", 64.0)] {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(material);
+        let comp = Compression::read(&dir).unwrap();
+        let cap = CaptureProbability::read(&dir).unwrap();
         let s: Vec<f64> = medians
             .iter()
-            .map(|&m| rate_per_power(material, n, m))
+            .map(|&m| rate_per_power(&comp, &cap, n, m))
             .collect();
         let table: Vec<String> = medians
             .iter()
