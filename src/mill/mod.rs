@@ -11,6 +11,8 @@
 
 pub mod checkpoint;
 pub mod geometry;
+pub mod liggghts_deck;
+pub mod liggghts_import;
 pub use crate::dem::lubrication;
 pub mod scene;
 pub mod sim;
@@ -53,6 +55,9 @@ pub struct MillOptions {
     pub vtk_every_steps: Option<usize>,
     /// Go on when the cost estimate is long (`--yes`, see [`crate::cost`]).
     pub yes: bool,
+    /// Reference folder to compare with instead of the scene's `reference` (a path from the
+    /// working directory).
+    pub reference: Option<std::path::PathBuf>,
 }
 
 /// Statistics of a set of stress energies (J).
@@ -75,7 +80,7 @@ pub struct EnergyStats {
 }
 
 impl EnergyStats {
-    fn of(v: &mut [f64]) -> Self {
+    pub(crate) fn of(v: &mut [f64]) -> Self {
         if v.is_empty() {
             return Self::default();
         }
@@ -651,11 +656,59 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
 /// One counting window: steps `(start, start + len]`, snapshots every `every` steps from
 /// `start`.
 #[derive(Debug, Clone, Copy)]
-struct Window {
-    start: u64,
-    len: u64,
+pub(crate) struct Window {
+    /// Step at which the window opens (its first snapshot).
+    pub start: u64,
+    /// Steps in the window.
+    pub len: u64,
 }
 
+/// The steps of a run: spin-up, measurement, and the counting windows in the measurement.
+#[derive(Debug, Clone)]
+pub(crate) struct Schedule {
+    /// Spin-up steps (a multiple of the snapshot interval when the sampling emulation is on).
+    pub n_spin: u64,
+    /// Measurement steps.
+    pub n_meas: u64,
+    /// All steps.
+    pub n_total: u64,
+    /// Counting windows.
+    pub windows: Vec<Window>,
+}
+
+/// The step schedule of `scene` at time step `dt` (s), with `--duration` applied.
+pub(crate) fn schedule(scene: &MillScene, dt: f64, opts: &MillOptions) -> Result<Schedule> {
+    let (mut t_spin, mut t_meas) = (scene.time.spinup_s, scene.time.measure_s);
+    if let Some(d) = opts.duration_s {
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(Error::input(format!("--duration {d}: must be positive")));
+        }
+        let f = d / (t_spin + t_meas);
+        t_spin *= f;
+        t_meas *= f;
+    }
+    let l = &scene.logging;
+    let nc = l.sample_every.max(1) as u64;
+    let (spin_label, meas_label) = if opts.duration_s.is_some() {
+        ("--duration", "--duration")
+    } else {
+        ("time.spinup_s / time.dt_s", "time.measure_s / time.dt_s")
+    };
+    let mut n_spin = crate::cost::steps((t_spin / dt).round(), spin_label)?;
+    if l.sample_every > 0 {
+        n_spin -= n_spin % nc;
+    }
+    let n_meas = crate::cost::steps((t_meas / dt).round(), meas_label)?.max(1);
+    Ok(Schedule {
+        n_spin,
+        n_meas,
+        n_total: n_spin + n_meas,
+        windows: windows(n_spin, n_meas, l),
+    })
+}
+
+/// The counting windows: one centred in each of `l.windows` equal segments of the
+/// measurement, starting on a snapshot step, or the whole measurement when `l.windows` is 0.
 fn windows(n_spin: u64, n_meas: u64, l: &scene::LoggingSpec) -> Vec<Window> {
     if l.windows == 0 {
         return vec![Window {
@@ -803,28 +856,14 @@ fn run_built(
         hertz_time_tenth_s,
     } = built;
     let dt = sim.dt;
-    let (mut t_spin, mut t_meas) = (scene.time.spinup_s, scene.time.measure_s);
-    if let Some(d) = opts.duration_s {
-        if !(d > 0.0 && d.is_finite()) {
-            return Err(Error::input(format!("--duration {d}: must be positive")));
-        }
-        let f = d / (t_spin + t_meas);
-        t_spin *= f;
-        t_meas *= f;
-    }
     let l = &scene.logging;
     let nc = l.sample_every.max(1) as u64;
-    let (spin_label, meas_label) = if opts.duration_s.is_some() {
-        ("--duration", "--duration")
-    } else {
-        ("time.spinup_s / time.dt_s", "time.measure_s / time.dt_s")
-    };
-    let mut n_spin = crate::cost::steps((t_spin / dt).round(), spin_label)?;
-    if l.sample_every > 0 {
-        n_spin -= n_spin % nc;
-    }
-    let n_meas = crate::cost::steps((t_meas / dt).round(), meas_label)?.max(1);
-    let n_total = n_spin + n_meas;
+    let Schedule {
+        n_spin,
+        n_meas,
+        n_total,
+        windows: wins,
+    } = schedule(scene, dt, opts)?;
     crate::cost::check(
         &crate::cost::Estimate::dem(
             format!("{n_total} steps of {} beads", sim.len()),
@@ -839,7 +878,6 @@ fn run_built(
             yes: opts.yes,
         },
     )?;
-    let wins = windows(n_spin, n_meas, l);
     let counting_steps: u64 = wins.iter().map(|w| w.len).sum();
     let counting_time = counting_steps as f64 * dt;
     let vtk_every = opts.vtk_every_steps.unwrap_or(l.vtk_every_steps) as u64;
@@ -1144,17 +1182,14 @@ fn run_built(
     let mut reference = None;
     let mut ref_curve = None;
     let mut ref_profile = None;
-    if let Some(rf) = &scene.reference {
-        let folder = scene.resolve(rf);
-        let rh = stats::read_reference_hist(&folder.join("stress_energy_hist.csv"))?;
-        let sj = folder.join("summary.json");
-        let text = std::fs::read_to_string(&sj).map_err(|e| Error::io(&sj, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| Error::input(format!("{}: {e}", sj.display())))?;
-        let num = |ptr: &str| v.pointer(ptr).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
-        let ref_cps = num("/collisions_per_s");
-        let ref_ke = num("/mean_bead_KE_trans_J");
-        let ref_tq = num("/Tz_stirrer_Nm/mean");
+    let reference_folder = match (&opts.reference, &scene.reference) {
+        (Some(p), _) => Some((p.display().to_string(), p.clone())),
+        (None, Some(rf)) => Some((rf.clone(), scene.resolve(rf))),
+        (None, None) => None,
+    };
+    if let Some((rf, folder)) = &reference_folder {
+        let r = stats::read_reference(folder)?;
+        let (rh, ref_cps, ref_ke, ref_tq) = (&r.hist, r.collisions_per_s, r.ke_j, r.torque_nm);
         let ks_on = stats::ks_binned(&cdf_on, &rh.cumfrac);
         let ks_s = stats::ks_binned(&cdf_s, &rh.cumfrac);
         let ntot: f64 = rh.count.iter().sum();
@@ -1186,13 +1221,13 @@ fn run_built(
             ref_collisions_per_s: ref_cps,
             ref_mean_kinetic_energy_j: ref_ke,
             ref_stirrer_torque_nm: ref_tq,
-            ref_mean_stress_energy_j: num("/E_onset/mean"),
-            ref_p99_stress_energy_j: num("/E_onset/p99"),
+            ref_mean_stress_energy_j: r.mean_j,
+            ref_p99_stress_energy_j: r.p99_j,
             rel_collisions: cps / ref_cps - 1.0,
             rel_collisions_sampled: cps_s / ref_cps - 1.0,
             rel_kinetic_energy: (ke_mean / n as f64) / ref_ke - 1.0,
             rel_torque: tq_mean / ref_tq - 1.0,
-            ref_particle_steps_per_second: num("/performance/PTS_per_s_total_with_dumps"),
+            ref_particle_steps_per_second: r.particle_steps_per_s,
         });
     }
     // Plots.

@@ -267,6 +267,103 @@ pub fn read_reference_hist(path: &Path) -> Result<ReferenceHist> {
     Ok(r)
 }
 
+/// A reference run's figures: a LIGGGHTS reference case (`stress_energy_hist.csv` and the
+/// `summary.json` of its `postprocess.py`), a folder of `comminute mill import`, or another
+/// `comminute mill` output (`stress_energy.csv` and its `summary.json`).
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// Onset-energy histogram.
+    pub hist: ReferenceHist,
+    /// Bead-bead collisions per second.
+    pub collisions_per_s: f64,
+    /// Mean translational kinetic energy per bead (J).
+    pub ke_j: f64,
+    /// Mean stirrer torque (N m).
+    pub torque_nm: f64,
+    /// Mean onset energy (J).
+    pub mean_j: f64,
+    /// 99th percentile of the onset energy (J).
+    pub p99_j: f64,
+    /// Particle-steps per second of the run (NaN when not known).
+    pub particle_steps_per_s: f64,
+}
+
+/// Reads the reference run in `folder` (either layout of [`Reference`]).
+pub fn read_reference(folder: &Path) -> Result<Reference> {
+    let hist_ref = folder.join("stress_energy_hist.csv");
+    let hist = if hist_ref.exists() {
+        read_reference_hist(&hist_ref)?
+    } else {
+        read_mill_hist(&folder.join("stress_energy.csv"))?
+    };
+    let sj = folder.join("summary.json");
+    let text = std::fs::read_to_string(&sj).map_err(|e| Error::io(&sj, e))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::input(format!("{}: {e}", sj.display())))?;
+    // The first of the keys that the summary has (the reference's, then comminute's).
+    let num = |keys: &[&str]| -> Result<f64> {
+        keys.iter()
+            .find_map(|k| v.pointer(k).and_then(|x| x.as_f64()))
+            .ok_or_else(|| {
+                Error::input(format!(
+                    "{}: no number at {}",
+                    sj.display(),
+                    keys.join(" or ")
+                ))
+            })
+    };
+    Ok(Reference {
+        hist,
+        collisions_per_s: num(&["/collisions_per_s"])?,
+        ke_j: num(&["/mean_bead_KE_trans_J", "/mean_kinetic_energy_j"])?,
+        torque_nm: num(&["/Tz_stirrer_Nm/mean", "/stirrer_torque_nm"])?,
+        mean_j: num(&["/E_onset/mean", "/stress_energy/mean_j"])?,
+        p99_j: num(&["/E_onset/p99", "/stress_energy/p99_j"])?,
+        particle_steps_per_s: num(&[
+            "/performance/PTS_per_s_total_with_dumps",
+            "/particle_steps_per_second",
+        ])
+        .unwrap_or(f64::NAN),
+    })
+}
+
+/// Reads a `stress_energy.csv` of `comminute mill` or `comminute mill import`
+/// (`e_lo_j,e_hi_j,count,rate_per_s`) as a reference histogram.
+fn read_mill_hist(path: &Path) -> Result<ReferenceHist> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut r = ReferenceHist {
+        e_lo_j: Vec::new(),
+        count: Vec::new(),
+        cumfrac: Vec::new(),
+    };
+    for (k, l) in text.lines().enumerate().skip(1) {
+        let f: Vec<f64> = l.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        if f.len() != 4 || f.iter().any(|x| !x.is_finite()) {
+            return Err(Error::input(format!(
+                "{}:{}: expected e_lo_j,e_hi_j,count,rate_per_s",
+                path.display(),
+                k + 1
+            )));
+        }
+        r.e_lo_j.push(f[0]);
+        r.count.push(f[2]);
+    }
+    if r.e_lo_j.len() != N_BINS {
+        return Err(Error::input(format!(
+            "{}: {} bins, expected {N_BINS}",
+            path.display(),
+            r.e_lo_j.len()
+        )));
+    }
+    let total: f64 = r.count.iter().sum::<f64>().max(1.0);
+    let mut acc = 0.0;
+    for c in &r.count {
+        acc += c;
+        r.cumfrac.push(acc / total);
+    }
+    Ok(r)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
