@@ -477,3 +477,107 @@ fn an_exported_deck_run_natively_and_imported_matches_the_mill() {
     assert!(r.rel_torque.abs() < 0.10, "{r:?}");
     assert!(m.stress_energy_sampled.count > 5000);
 }
+
+#[test]
+fn the_reference_mill_script_runs_natively_as_in_liggghts() {
+    // The reference's folder layout: common/ with the meshes and settled.data (the start state
+    // the repository keeps as settled_beads.csv, written here as the deck's beads.data), v6/
+    // with the reference's script shortened to 300 steps (data/reference/mill/v6_shortened,
+    // run there in LIGGGHTS-PUBLIC 3.8 from the same files) and its post/ folder.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let reference = root.join("data/reference/mill/v6_shortened");
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = root.join("data/scenes/liggghts_disc_mill_v6.toml");
+    let deck = dir.path().join("deck");
+    let (code, err) = comminute(
+        &[
+            "mill",
+            "export",
+            scene_path.to_str().unwrap(),
+            "--out",
+            deck.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let common = dir.path().join("common");
+    let case = dir.path().join("v6");
+    std::fs::create_dir_all(&common).unwrap();
+    std::fs::create_dir_all(case.join("post")).unwrap();
+    std::fs::copy(deck.join("beads.data"), common.join("settled.data")).unwrap();
+    for f in ["chamber.stl", "stirrer.stl"] {
+        std::fs::copy(
+            root.join("data/reference/mill/common").join(f),
+            common.join(f),
+        )
+        .unwrap();
+    }
+    std::fs::copy(reference.join("in.run"), case.join("in.run")).unwrap();
+    let (code, err) = comminute(
+        &[
+            "-q",
+            "liggghts",
+            "run",
+            "in.run",
+            "--out",
+            dir.path().join("run").to_str().unwrap(),
+            "--workdir",
+            ".",
+        ],
+        &case,
+    );
+    assert_eq!(code, 0, "{err}");
+    // Bead-bead contacts in every snapshot of the eight windows against LIGGGHTS's. The
+    // stirrer starts impulsively at 6 m/s against a settled bed, so the impacts part the two
+    // programs' rounding quickly: 1 % (measured: at most 0.2 %, 3 of 35 132 at step 60).
+    let want = std::fs::read_to_string(reference.join("contacts_per_snapshot.csv")).unwrap();
+    let mut compared = 0;
+    for j in 0..8 {
+        let text = std::fs::read_to_string(case.join(format!("post/contacts_w{j}.txt"))).unwrap();
+        let ours: Vec<(u64, usize)> = text
+            .split("ITEM: TIMESTEP\n")
+            .skip(1)
+            .map(|b| {
+                let l: Vec<&str> = b.lines().collect();
+                (l[0].parse().unwrap(), l[2].parse().unwrap())
+            })
+            .collect();
+        let theirs: Vec<(u64, usize)> = want
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .map(|x| x.parse::<u64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .filter(|f| f[0] == j)
+            .map(|f| (f[1], f[2] as usize))
+            .collect();
+        assert_eq!(ours.len(), theirs.len(), "window {j}");
+        for (o, t) in ours.iter().zip(&theirs) {
+            assert_eq!(o.0, t.0, "window {j}");
+            let rel = (o.1 as f64 / t.1 as f64 - 1.0).abs();
+            assert!(rel < 0.01, "window {j} step {}: {} vs {}", o.0, o.1, t.1);
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 24);
+    // The fix ave/time file, column for column: kinetic energies and the stirrer's torque
+    // within 2 % (measured: 0.4 % and 1.0 %), the script's own output format.
+    let rows = |t: &str| -> Vec<Vec<f64>> {
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    let ours = rows(&std::fs::read_to_string(case.join("post/ave_100steps.txt")).unwrap());
+    let theirs = rows(&std::fs::read_to_string(reference.join("ave_100steps.txt")).unwrap());
+    assert_eq!(ours.len(), theirs.len());
+    for (o, t) in ours.iter().zip(&theirs) {
+        assert_eq!(o[0], t[0]);
+        for c in [2, 3, 7] {
+            let rel = (o[c] / t[c] - 1.0).abs();
+            assert!(rel < 0.02, "step {} column {c}: {} vs {}", o[0], o[c], t[c]);
+        }
+    }
+}

@@ -128,6 +128,10 @@ struct BondCreate {
 struct WallMeta {
     fix: String,
     mesh: Option<String>,
+    /// The mesh's `fix move/mesh` comes before this wall's fix: its setup zeroes the mesh's
+    /// velocity before the wall's setup computes the wall's forces, at every run.
+    #[serde(default)]
+    move_first: bool,
 }
 
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
@@ -187,6 +191,10 @@ struct Interp<'p> {
     pending_walls: Vec<Wall>,
     wall_meta: Vec<WallMeta>,
     mesh_moves: HashMap<String, String>,
+    /// Meshes whose `fix move/mesh` has not yet moved them a step: LIGGGHTS's walls see them at
+    /// rest in a run's setup (the mesh's velocity property is made by the move's first step).
+    #[serde(default)]
+    meshes_unmoved: std::collections::BTreeSet<String>,
     /// The neighbour build count and each wall's (displacement, angle turned) at the last build.
     #[serde(default)]
     mesh_at_build: (u64, Vec<(V3, f64)>),
@@ -316,6 +324,7 @@ fn fresh_interp<'p>(
         pending_walls: Vec::new(),
         wall_meta: Vec::new(),
         mesh_moves: HashMap::new(),
+        meshes_unmoved: Default::default(),
         mesh_at_build: (0, Vec::new()),
         mesh_rebuild_due: false,
         check_ts: Vec::new(),

@@ -134,6 +134,7 @@ impl Interp<'_> {
                              ox oy oz axis ax ay az period T' are supported",
                     )),
                 }
+                self.meshes_unmoved.insert(mesh.clone());
                 self.mesh_moves.insert(id, mesh);
                 Ok(())
             }
@@ -317,9 +318,11 @@ impl Interp<'_> {
                             wall.set_spin(o, a, om);
                         }
                         self.walls_mut().push(wall);
+                        let move_first = self.mesh_moves.values().any(|x| x.as_str() == m.as_str());
                         self.wall_meta.push(WallMeta {
                             fix: id.to_string(),
                             mesh: Some(m.clone()),
+                            move_first,
                         });
                     }
                 }
@@ -362,6 +365,7 @@ impl Interp<'_> {
                 self.wall_meta.push(WallMeta {
                     fix: id.to_string(),
                     mesh: None,
+                    move_first: false,
                 });
                 Ok(())
             }

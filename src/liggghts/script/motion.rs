@@ -107,9 +107,32 @@ impl Interp<'_> {
         // last build become contacts) and computes the forces without advancing the contacts'
         // tangential histories (bonds' histories advance as in any step).
         sim.refresh_neighbors();
+        // The walls of a moved mesh see it at rest when its move has not yet taken a step, or
+        // when the move's fix comes before the wall's (whose setup then zeroes the velocity).
+        let mut at_rest = Vec::new();
+        for (k, m) in self.wall_meta.iter().enumerate() {
+            let Some(mesh) = &m.mesh else { continue };
+            if self.mesh_moves.values().any(|x| x == mesh)
+                && (m.move_first || self.meshes_unmoved.contains(mesh))
+            {
+                let w = &mut sim.walls[k];
+                at_rest.push((k, w.velocity, w.spin.map(|s| s.omega_rad_s)));
+                w.velocity = V3::zeros();
+                if let Some(s) = &mut w.spin {
+                    s.omega_rad_s = 0.0;
+                }
+            }
+        }
         sim.contact.history_frozen = true;
         sim.compute_forces();
         sim.contact.history_frozen = false;
+        for (k, v, omega) in at_rest {
+            let w = &mut sim.walls[k];
+            w.velocity = v;
+            if let (Some(s), Some(o)) = (&mut w.spin, omega) {
+                s.omega_rad_s = o;
+            }
+        }
         self.post_force()
     }
 
@@ -175,6 +198,7 @@ impl Interp<'_> {
         for w in &mut sim.walls {
             w.advance(dt);
         }
+        self.meshes_unmoved.clear();
         if std::mem::take(&mut self.mesh_rebuild_due) {
             sim.refresh_neighbors();
         }
