@@ -4,6 +4,8 @@
 //! comes from, the import against outputs written here in LIGGGHTS's formats with known
 //! collisions, and the whole loop by running the deck in comminute's own LIGGGHTS interpreter.
 
+mod common;
+
 use comminute::dem::contact::HertzMindlin;
 use comminute::mill::liggghts_deck::DeckInfo;
 use comminute::mill::stats::HertzNormal;
@@ -23,41 +25,48 @@ fn comminute(args: &[&str], cwd: &Path) -> (i32, String) {
     )
 }
 
-/// A small dry analytic mill (vertical, beads settling on the disc) with contact windows.
-fn small_mill(beads: &str, logging: &str) -> String {
-    format!(
-        r#"
-description = "small dry test mill"
-gravity_m_s2 = [0.0, 0.0, -200.0]
-[time]
-dt_s = 2e-6
-spinup_s = 2.5e-3
-measure_s = 2.5e-3
-[stirrer]
-tip_speed_m_s = 4.0
-[geometry.analytic]
-chamber_diameter_m = 0.02
-chamber_length_m = 0.008
-shaft_diameter_m = 0.005
-disc_diameter_m = 0.014
-disc_thickness_m = 0.002
-disc_z_m = [0.004]
-n_theta = 32
-[beads]
-{beads}
-[material]
-youngs_pa = 1e8
-poisson = 0.3
-restitution = 0.5
-friction = 0.3
-[logging]
-{logging}
-"#
-    )
+/// The tests' small dry analytic mill (1435 beads settling on a disc turning at 4 m/s, 5 ms)
+/// with `logging`, and its lattice bed replaced by `beads` when given.
+fn small_mill(beads: Option<&str>, logging: &str) -> String {
+    let mut scene = format!(
+        "description = \"small dry test mill\"\n{}\n[logging]\n{logging}\n",
+        common::small_mill()
+    );
+    if let Some(b) = beads {
+        let bed = "filling_ratio = 0.6\ndiameter_m = 0.001\ndensity_kg_m3 = 6000.0\nseed = 3";
+        assert!(scene.contains(bed));
+        scene = scene.replace(bed, b);
+    }
+    scene
 }
 
-const LATTICE_BED: &str =
-    "filling_ratio = 0.6\ndiameter_m = 0.001\ndensity_kg_m3 = 6000.0\nseed = 3";
+/// `comminute mill VERB INPUT --out OUT [EXTRA...]` run in `cwd`.
+fn mill_verb(verb: &str, input: &Path, out: &Path, extra: &[&str], cwd: &Path) -> (i32, String) {
+    let mut args = vec![
+        "mill",
+        verb,
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    comminute(&args, cwd)
+}
+
+/// `comminute liggghts run in.run --out OUT [EXTRA...]` in `cwd`, comminute's LIGGGHTS
+/// interpreter.
+fn run_natively(cwd: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
+    let mut args = vec![
+        "-q",
+        "liggghts",
+        "run",
+        "in.run",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    comminute(&args, cwd)
+}
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -74,18 +83,9 @@ fn the_deck_holds_the_scene() {
     let dir = tempfile::tempdir().unwrap();
     let logging =
         "windows = 2\nwindow_snapshots = 11\nsample_every = 5\ntimeseries_every_steps = 50";
-    let scene_path = write(dir.path(), "s.toml", &small_mill(LATTICE_BED, logging));
+    let scene_path = write(dir.path(), "s.toml", &small_mill(None, logging));
     let deck = dir.path().join("deck");
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "export",
-            scene_path.to_str().unwrap(),
-            "--out",
-            deck.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("export", &scene_path, &deck, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let d = read_info(&deck);
     // The beads of the deck are the beads `comminute mill` builds, to the last digit.
@@ -147,41 +147,23 @@ fn the_deck_holds_the_scene() {
         "wet.toml",
         &format!(
             "{}\n[fluid]\nviscosity_pa_s = 0.005\ndensity_kg_m3 = 1000.0\n",
-            small_mill(LATTICE_BED, logging)
+            small_mill(None, logging)
         ),
     );
     let wet_deck = dir.path().join("wet_deck");
-    let args = [
-        "mill",
-        "export",
-        wet.to_str().unwrap(),
-        "--out",
-        wet_deck.to_str().unwrap(),
-    ];
-    let (code, err) = comminute(&args, dir.path());
+    let (code, err) = mill_verb("export", &wet, &wet_deck, &[], dir.path());
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("wet.toml") && err.contains("--dry"), "{err}");
     assert!(!wet_deck.exists());
-    let mut dry = args.to_vec();
-    dry.push("--dry");
-    let (code, err) = comminute(&dry, dir.path());
+    let (code, err) = mill_verb("export", &wet, &wet_deck, &["--dry"], dir.path());
     assert_eq!(code, 0, "{err}");
     assert!(read_info(&wet_deck).fluid_dropped);
     let none = write(
         dir.path(),
         "none.toml",
-        &small_mill(LATTICE_BED, "sample_every = 0"),
+        &small_mill(None, "sample_every = 0"),
     );
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "export",
-            none.to_str().unwrap(),
-            "--out",
-            dir.path().join("d3").to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("export", &none, &dir.path().join("d3"), &[], dir.path());
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("logging.sample_every = 0"), "{err}");
 }
@@ -225,19 +207,10 @@ fn the_import_counts_collisions_as_the_reference_postprocessing_does() {
     let scene = write(
         dir.path(),
         "s.toml",
-        &small_mill("file = \"beads.csv\"", logging),
+        &small_mill(Some("file = \"beads.csv\""), logging),
     );
     let deck = dir.path().join("deck");
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "export",
-            scene.to_str().unwrap(),
-            "--out",
-            deck.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("export", &scene, &deck, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let d = read_info(&deck);
     let [s0, len0] = d.windows[0];
@@ -289,16 +262,7 @@ fn the_import_counts_collisions_as_the_reference_postprocessing_does() {
          Loop time of 0.5 on 2 procs for 965 steps with 4 atoms\n",
     );
     let out = dir.path().join("imported");
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "import",
-            deck.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("import", &deck, &out, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -357,16 +321,7 @@ fn the_import_counts_collisions_as_the_reference_postprocessing_does() {
     // Outputs that do not fit the deck: exit 2 naming the file and line, nothing written.
     let bad_out = dir.path().join("bad");
     let import = |what: &str| {
-        let (code, err) = comminute(
-            &[
-                "mill",
-                "import",
-                deck.to_str().unwrap(),
-                "--out",
-                bad_out.to_str().unwrap(),
-            ],
-            dir.path(),
-        );
+        let (code, err) = mill_verb("import", &deck, &bad_out, &[], dir.path());
         assert_eq!(code, 2, "{what}: {err}");
         assert!(!bad_out.exists(), "{what}");
         err
@@ -421,45 +376,18 @@ fn an_exported_deck_run_natively_and_imported_matches_the_mill() {
     // the meshes as a wall of its own, the mill's engine holds sparse wall contacts: the two
     // agree in distribution, not step by step.
     let dir = tempfile::tempdir().unwrap();
-    let scene = write(
-        dir.path(),
-        "s.toml",
-        &small_mill(LATTICE_BED, "sample_every = 5"),
-    );
+    let scene = write(dir.path(), "s.toml", &small_mill(None, "sample_every = 5"));
     let deck = dir.path().join("deck");
-    let s = scene.to_str().unwrap();
-    let (code, err) = comminute(
-        &["mill", "export", s, "--out", deck.to_str().unwrap()],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("export", &scene, &deck, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let native = dir.path().join("native");
-    let (code, err) = comminute(
-        &[
-            "-q",
-            "liggghts",
-            "run",
-            "in.run",
-            "--out",
-            native.to_str().unwrap(),
-        ],
-        &deck,
-    );
+    let (code, err) = run_natively(&deck, &native, &[]);
     assert_eq!(code, 0, "{err}");
     for f in ["mill.json", "beads.data"] {
         std::fs::copy(deck.join(f), native.join(f)).unwrap();
     }
     let imported = dir.path().join("imported");
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "import",
-            native.to_str().unwrap(),
-            "--out",
-            imported.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("import", &native, &imported, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let opts = MillOptions {
         reference: Some(imported.clone()),
@@ -489,16 +417,7 @@ fn the_reference_mill_script_runs_natively_as_in_liggghts() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = root.join("data/scenes/liggghts_disc_mill_v6.toml");
     let deck = dir.path().join("deck");
-    let (code, err) = comminute(
-        &[
-            "mill",
-            "export",
-            scene_path.to_str().unwrap(),
-            "--out",
-            deck.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, err) = mill_verb("export", &scene_path, &deck, &[], dir.path());
     assert_eq!(code, 0, "{err}");
     let common = dir.path().join("common");
     let case = dir.path().join("v6");
@@ -513,19 +432,7 @@ fn the_reference_mill_script_runs_natively_as_in_liggghts() {
         .unwrap();
     }
     std::fs::copy(reference.join("in.run"), case.join("in.run")).unwrap();
-    let (code, err) = comminute(
-        &[
-            "-q",
-            "liggghts",
-            "run",
-            "in.run",
-            "--out",
-            dir.path().join("run").to_str().unwrap(),
-            "--workdir",
-            ".",
-        ],
-        &case,
-    );
+    let (code, err) = run_natively(&case, &dir.path().join("run"), &["--workdir", "."]);
     assert_eq!(code, 0, "{err}");
     // Bead-bead contacts in every snapshot of the eight windows against LIGGGHTS's. The
     // stirrer starts impulsively at 6 m/s against a settled bed, so the impacts part the two
