@@ -127,3 +127,50 @@ fn a_sphere_left_out_never_touches() {
         "{touching} touching, {left_out} left out"
     );
 }
+
+#[test]
+fn a_neighbour_build_from_outside_the_step_makes_the_near_lists_again() {
+    // A sphere flies at a plane; the neighbour list is rebuilt before every step from outside
+    // the force computation (as each `run` of a LIGGGHTS script does in its setup). The walls'
+    // lists must follow those builds: the sphere bounces instead of passing through the wall.
+    use comminute::dem::bond::LiggghtsGran;
+    use comminute::dem::contact::HertzMindlin;
+    use comminute::dem::{Particles, Simulation};
+    let r = 0.5e-3;
+    let mut p = Particles::default();
+    p.push(Vector3::new(0.0, 0.0, 3e-3), r, 2500.0);
+    p.vel[0].z = -1.0;
+    let law = HertzMindlin::new(5e7, 0.3, 0.6, 0.4);
+    // No bonds: the law's constants are not used.
+    let bonds = LiggghtsGran {
+        ro: 1.0,
+        ri: 0.0,
+        youngs_pa: 1e9,
+        shear_pa: 4e8,
+        beta: 0.0,
+        sigma_max_pa: 1e30,
+        tau_max_pa: 1e30,
+    };
+    let mut sim = Simulation::new(p, bonds, law, (5e7, 0.3), 1e-7);
+    sim.neighbors.skin = 0.2e-3;
+    sim.walls.push(Wall::new(
+        WallShape::Plane {
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+        },
+        Vector3::zeros(),
+        1,
+    ));
+    // 4 ms: the sphere reaches the plane after 2.5 ms and leaves it at about 0.6 m/s.
+    for _ in 0..40_000 {
+        sim.refresh_neighbors();
+        sim.step();
+    }
+    let p = &sim.particles;
+    assert!(
+        p.pos[0].z > r,
+        "passed through the wall: z = {}",
+        p.pos[0].z
+    );
+    assert!(p.vel[0].z > 0.3, "did not bounce: vz = {}", p.vel[0].z);
+}

@@ -152,6 +152,10 @@ pub struct Simulation<B: BondLaw> {
     pub material: (f64, f64),
     /// Walls.
     pub walls: Vec<Wall>,
+    /// The neighbour build for which the walls' near-sphere lists were last checked: a build
+    /// made outside the force computation ([`Simulation::refresh_neighbors`]) makes them again.
+    #[serde(default)]
+    walls_checked_at_build: u64,
     /// Neighbour list.
     pub neighbors: NeighborList,
     /// Contact state of each neighbour pair (parallel to `neighbors.pairs`) and the pair
@@ -246,6 +250,7 @@ impl<B: BondLaw> Simulation<B> {
             contact,
             material,
             walls: Vec::new(),
+            walls_checked_at_build: 0,
             neighbors: NeighborList::new(0.0),
             pair_contacts: PairContacts::default(),
             bond_out: Vec::new(),
@@ -681,11 +686,13 @@ impl<B: BondLaw> Simulation<B> {
         let p = &mut self.particles;
         let t_over_n = self.contact.damping_ratio_t_over_n();
         let (built_at, skin) = (self.neighbors.built_at(), self.neighbors.skin);
+        let walls_rebuilt = rebuilt || self.neighbors.builds != self.walls_checked_at_build;
+        self.walls_checked_at_build = self.neighbors.builds;
         for w in &mut self.walls {
             w.force = Vector3::zeros();
             w.moment = Vector3::zeros();
             // The spheres that may touch the wall: the others have no contact and no history.
-            w.refresh_near(rebuilt, built_at, &p.radius, skin);
+            w.refresh_near(walls_rebuilt, built_at, &p.radius, skin);
             let near = std::mem::take(&mut w.near.spheres);
             for &i in &near {
                 let i = i as usize;
