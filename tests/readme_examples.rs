@@ -15,6 +15,14 @@ const RUN_ELSEWHERE: &[(&str, &str)] = &[
     ("pip install .", "scripts/test-python.sh, in CI"),
     ("cargo test --release --workspace", "CI (.ci/run)"),
     ("scripts/test-python.sh", "CI (.ci/run)"),
+    (
+        "(cd out/deck_v6 && mpirun -np 2 liggghts -in in.run)",
+        "the packaged LIGGGHTS, not on the CI machine (docs/liggghts-side-by-side.md)",
+    ),
+    (
+        "comminute mill import out/deck_v6 --out out/liggghts_v6",
+        "needs the LIGGGHTS run above; the import is tested in tests/mill_liggghts.rs",
+    ),
 ];
 
 fn shell_lines(readme: &str) -> Vec<String> {
