@@ -19,7 +19,6 @@ use crate::dem::contact::HertzMindlin;
 use crate::error::{Error, Result};
 use serde::Serialize;
 use std::collections::HashMap;
-use std::fmt::Write as _;
 use std::io::BufRead;
 use std::path::Path;
 
@@ -167,18 +166,7 @@ pub fn import(deck: &Path, out_dir: &Path, progress: bool) -> Result<ImportedMil
         fluid_dropped: d.fluid_dropped,
     };
     let dir = crate::io::AtomicDir::new(out_dir, &[deck])?;
-    let mut se = String::from("e_lo_j,e_hi_j,count,rate_per_s\n");
-    for k in 0..stats::N_BINS {
-        let c = hist.counts[k];
-        let _ = writeln!(
-            se,
-            "{:.4e},{:.4e},{c},{:.6e}",
-            stats::edge(k),
-            stats::edge(k + 1),
-            c as f64 / counting
-        );
-    }
-    dir.write("stress_energy.csv", se.as_bytes())?;
+    dir.write("stress_energy.csv", hist.rate_csv(counting).as_bytes())?;
     let t = hist.total().max(1) as f64;
     let curve: Vec<(f64, f64)> = (0..stats::N_BINS)
         .map(|k| {

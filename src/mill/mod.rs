@@ -1110,7 +1110,6 @@ fn run_built(
         EnergyStats::of(&mut tot.e_wall[1]),
     ];
     // Outputs.
-    let mut se = String::from("e_lo_j,e_hi_j,count,rate_per_s\n");
     let mut sed = String::from(
         "e_lo_j,e_hi_j,count_onset,rate_onset_per_s,cumfrac_onset,count_sampled,rate_sampled_per_s,cumfrac_sampled,count_tangential,rate_tangential_per_s\n",
     );
@@ -1121,7 +1120,6 @@ fn run_built(
     for k in 0..stats::N_BINS {
         let (lo, hi) = (stats::edge(k), stats::edge(k + 1));
         let c = tot.h_on.counts[k];
-        let _ = writeln!(se, "{lo:.4e},{hi:.4e},{c},{:.6e}", c as f64 / counting_time);
         let _ = writeln!(
             sed,
             "{lo:.4e},{hi:.4e},{c},{:.6e},{:.6e},{},{:.6e},{:.6e},{},{:.6e}",
@@ -1142,7 +1140,10 @@ fn run_built(
             tot.h_wall[1].counts[k] as f64 / counting_time
         );
     }
-    dir.write("stress_energy.csv", se.as_bytes())?;
+    dir.write(
+        "stress_energy.csv",
+        tot.h_on.rate_csv(counting_time).as_bytes(),
+    )?;
     dir.write("stress_energy_detail.csv", sed.as_bytes())?;
     dir.write("wall_stress_energy.csv", sw.as_bytes())?;
     dir.write(

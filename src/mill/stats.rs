@@ -129,6 +129,25 @@ impl LogHist {
     }
 }
 
+impl LogHist {
+    /// The histogram as `stress_energy.csv` (`e_lo_j,e_hi_j,count,rate_per_s`), rates over
+    /// `counting_time_s` (s).
+    pub fn rate_csv(&self, counting_time_s: f64) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::from("e_lo_j,e_hi_j,count,rate_per_s\n");
+        for (k, &c) in self.counts.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{:.4e},{:.4e},{c},{:.6e}",
+                edge(k),
+                edge(k + 1),
+                c as f64 / counting_time_s
+            );
+        }
+        s
+    }
+}
+
 /// Kolmogorov-Smirnov distance between two binned distributions given by their cumulative
 /// fractions at the same bin edges: `max |F1 - F2|` (resolution one bin, 0.1 decade).
 pub fn ks_binned(cdf_a: &[f64], cdf_b: &[f64]) -> f64 {
