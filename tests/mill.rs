@@ -84,7 +84,7 @@ fn collide(kind: &str, v: f64, angle_deg: f64) -> Outcome {
         parts.vel[a] = V3::new(vt, 0.0, -vn);
     }
     let hm = HertzMindlin::new(p.e, p.nu, p.rest, p.mu);
-    let mut sim = MillSim::new(
+    let mut sim = mill::sim::new_mill_sim(
         parts,
         hm,
         (p.e, p.nu),
@@ -232,7 +232,7 @@ fn onset_reconstruction_recovers_the_onset_of_a_damped_collision() {
     parts.vel[1] = V3::new(-v / 2.0, 0.0, 0.0);
     let hm = HertzMindlin::new(p.e, p.nu, p.rest, p.mu);
     let m = parts.mass[0];
-    let mut sim = MillSim::new(
+    let mut sim = mill::sim::new_mill_sim(
         parts,
         hm,
         (p.e, p.nu),
@@ -401,7 +401,7 @@ fn wet_restitution_follows_the_stokes_number() {
     parts.vel[0] = V3::new(v / 2.0, 0.0, 0.0);
     parts.vel[1] = V3::new(-v / 2.0, 0.0, 0.0);
     let hm = HertzMindlin::new(p.e, p.nu, p.rest, p.mu);
-    let mut sim = MillSim::new(
+    let mut sim = mill::sim::new_mill_sim(
         parts,
         hm,
         (p.e, p.nu),
@@ -411,7 +411,7 @@ fn wet_restitution_follows_the_stokes_number() {
         p.dt,
         0.001,
     );
-    sim.wet = Some(mill::WetModel {
+    let wet = mill::WetModel {
         viscosity_pa_s: mu_f,
         density_kg_m3: rho_f,
         swirl_fraction: 0.0,
@@ -419,7 +419,8 @@ fn wet_restitution_follows_the_stokes_number() {
         chamber_radius_m: 0.04,
         wet_restitution: true,
         lubrication: None,
-    });
+    };
+    mill::sim::set_wet(&mut sim, Some(wet));
     sim.log_contacts = true;
     let mut v_in = None;
     let mut v_out = None;
@@ -469,22 +470,28 @@ fn hard_case_beads_touching_the_stirrer_at_start() {
     assert!(x.iter().all(|c| c.is_finite()));
     // Pushed clear of the face (overlap gone), at a bounded speed (below 3 tip speeds).
     assert!(x.z > z_face + 0.0005 - 1e-6, "z {}", x.z);
-    assert!(built.sim.max_speed() < 12.0, "{}", built.sim.max_speed());
+    assert!(
+        built.sim.particles.max_speed() < 12.0,
+        "{}",
+        built.sim.particles.max_speed()
+    );
 }
 
 /// A MillSim with its per-bead storage sized again after beads were pushed.
 fn rebuild_with(s: MillSim) -> MillSim {
-    let mut n = MillSim::new(
+    let medium = s.medium.expect("a mill has its medium");
+    let bodies = s.mesh_walls.expect("a mill has its bodies").bodies;
+    let mut n = mill::sim::new_mill_sim(
         s.particles,
         s.contact,
         s.material,
-        s.restitution,
-        s.gravity,
-        s.walls.bodies,
+        medium.dry_restitution,
+        medium.gravity_m_s2,
+        bodies,
         s.dt,
         s.neighbors.skin,
     );
-    n.wet = s.wet;
+    n.medium = Some(medium);
     n
 }
 

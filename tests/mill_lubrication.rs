@@ -4,8 +4,8 @@
 
 use comminute::dem::contact::HertzMindlin;
 use comminute::dem::particles::Particles;
+use comminute::mill;
 use comminute::mill::lubrication::Lubrication;
-use comminute::mill::sim::MillSim;
 use comminute::mill::wet::WetModel;
 use nalgebra::Vector3;
 
@@ -26,8 +26,9 @@ fn onset_speed(v0: f64, gap0: f64, wet: WetModel) -> Option<f64> {
     parts.vel[0] = V3::new(0.5 * v0, 0.0, 0.0);
     parts.vel[1] = V3::new(-0.5 * v0, 0.0, 0.0);
     let hm = HertzMindlin::new(1e8, 0.3, 0.9, 0.3);
-    let mut sim = MillSim::new(parts, hm, (1e8, 0.3), 0.9, V3::zeros(), vec![], DT, 1e-3);
-    sim.wet = Some(wet);
+    let mut sim =
+        mill::sim::new_mill_sim(parts, hm, (1e8, 0.3), 0.9, V3::zeros(), vec![], DT, 1e-3);
+    mill::sim::set_wet(&mut sim, Some(wet));
     sim.log_contacts = true;
     let steps = (10.0 * gap0 / v0 / DT) as usize;
     for _ in 0..steps {

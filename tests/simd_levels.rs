@@ -89,11 +89,11 @@ fn wet_mill() -> (Vec<Vector3<f64>>, f64, usize) {
         + "[fluid]\nviscosity_pa_s = 0.01\ndensity_kg_m3 = 1000.0\nswirl_fraction = 0.5\n";
     let scene = MillScene::from_toml_str(&text, Path::new(".")).unwrap();
     let mut built = mill::build(&scene, &MillOptions::default()).unwrap();
-    built.sim.run_steps(1500);
+    built.sim.run(1500);
     let touching = built.sim.touching_pairs().len();
     (
         built.sim.particles.pos.clone(),
-        built.sim.walls.torque_z[1],
+        mill::sim::bodies(&built.sim).torque_z[1],
         touching,
     )
 }

@@ -237,7 +237,7 @@ fn coupled_mill_is_deterministic_over_thread_counts() {
             .unwrap();
         pool.install(|| {
             let mut sim = mill::build(&scene, &MillOptions::default()).unwrap().sim;
-            sim.run_steps(300);
+            sim.run(300);
             let fl = sim.suspension.as_ref().unwrap();
             (
                 sim.particles.pos.clone(),

@@ -89,24 +89,27 @@ pub fn throughput(scene: &MillScene, steps: u64, threads: usize) -> Result<Throu
     pool.install(|| {
         let mut b = mill::build(scene, &MillOptions::default())?;
         b.sim.step();
-        let v0 = b.sim.walls.visits;
-        let ph0 = b.sim.timing;
+        let v0 = mill::sim::bodies(&b.sim).visits;
+        let ph0 = mill::sim::phase_seconds(&b.sim.timing);
         let c0 = process_cpu_seconds().unwrap_or(f64::NAN);
         let t = std::time::Instant::now();
-        b.sim.run_steps(steps);
+        b.sim.run(steps);
         let w = t.elapsed().as_secs_f64();
         let cpu = process_cpu_seconds().unwrap_or(f64::NAN) - c0;
-        let work = b.sim.len() as f64 * steps as f64;
+        let work = b.sim.particles.len() as f64 * steps as f64;
         Ok(ThroughputRow {
-            n_beads: b.sim.len(),
+            n_beads: b.sim.particles.len(),
             threads,
             steps,
             particle_steps_per_second: work / w,
             cpu_seconds: cpu,
             particle_steps_per_cpu_second: work / cpu,
             wall_seconds: w,
-            wall_visit_fraction: (b.sim.walls.visits - v0) as f64 / work,
-            phase_seconds: [0, 1, 2, 3].map(|i| b.sim.timing[i] - ph0[i]),
+            wall_visit_fraction: (mill::sim::bodies(&b.sim).visits - v0) as f64 / work,
+            phase_seconds: {
+                let ph = mill::sim::phase_seconds(&b.sim.timing);
+                [0, 1, 2, 3].map(|i| ph[i] - ph0[i])
+            },
         })
     })
 }

@@ -1,6 +1,8 @@
 //! The DEM time step: neighbours, forces (contacts, bonds, walls, external), integration
-//! (velocity Verlet as LIGGGHTS `fix nve/sphere`), observers. One engine for every scene: a scene
-//! without bonds or walls pays nothing for them.
+//! (velocity Verlet as LIGGGHTS `fix nve/sphere`), observers. One engine for every scene, the
+//! fracture study's bonded aggregates and the mill's beads alike; what a scene does not have
+//! (bonds, plane walls, mesh bodies, a medium, a lattice suspension, the contact log) costs it
+//! nothing.
 
 use super::bond::{
     BlockResponse, BlockTopology, BondLaw, BondResponse, BondedContact, Bonds, BreakCriterion,
@@ -8,13 +10,19 @@ use super::bond::{
 };
 use super::contact::touching::PairStep;
 use super::contact::{ContactHistory, ContactState, HertzMindlin, PairGeometry};
+use super::contact_log::ContactLog;
 use super::integrate::Verlet;
+use super::mesh_walls::MeshWalls;
 use super::neighbor::NeighborList;
 use super::pairs::PairContacts;
 use super::particles::{Motion, Particles};
 use super::simd::{self, Pack8};
+use super::suspension::LatticeSuspension;
+use super::wet::Medium;
 
 mod bond_phase;
+mod forces;
+mod sort;
 use super::wall::Wall;
 use crate::error::{Error, Result};
 use bond_phase::{BondForces, Incidence};
@@ -150,8 +158,45 @@ pub struct Simulation<B: BondLaw> {
     pub contact: HertzMindlin,
     /// Young's modulus (Pa) and Poisson ratio of the spheres, for the Rayleigh time.
     pub material: (f64, f64),
-    /// Walls.
+    /// Walls: planes, bead walls and meshes, each with a contact history per sphere.
     pub walls: Vec<Wall>,
+    /// Mesh bodies with sparse per-sphere contact slots (a mill's static chamber and turning
+    /// stirrer); `None` = none.
+    pub mesh_walls: Option<MeshWalls>,
+    /// Gravity and the suspension around the spheres (a mill's beads): body forces, the wet
+    /// restitution at each contact's onset, lubrication; `None` = only the external forces.
+    pub medium: Option<Medium>,
+    /// The suspension's flow solved on a lattice and coupled with the spheres (taken with
+    /// `medium`, whose gravity it uses): it replaces the drag toward the medium's modelled flow;
+    /// the medium keeps the restitution and lubrication.
+    pub suspension: Option<LatticeSuspension>,
+    /// Record each contact's onset and end in `log` (an observer, off by default).
+    pub log_contacts: bool,
+    /// The onsets and ends of the last force evaluation (filled when `log_contacts` is on).
+    #[serde(default)]
+    pub log: ContactLog,
+    /// Keep a mark per neighbour pair, carried over the rebuilds (an observer's: the mill's
+    /// sampling emulation keeps the snapshot at which a pair was last sampled).
+    pub mark_pairs: bool,
+    /// The marks, parallel to `neighbors.pairs` when `mark_pairs` is on.
+    pair_marks: Vec<u32>,
+    /// Steps between spatial sorts of the spheres (0 = never), as LIGGGHTS `atom_modify sort`;
+    /// a scene with bonds is not sorted.
+    pub sort_every: u64,
+    /// Step of the last spatial sort.
+    last_sort: Option<u64>,
+    /// Index in the input of the sphere now in each slot (the sort reorders the spheres).
+    pub ids: Vec<u32>,
+    /// Copy the forces into `recorded_force` at each evaluation (default on).
+    pub record_forces: bool,
+    /// Largest sphere radius at the last neighbour rebuild (m).
+    r_max_m: f64,
+    /// Lubrication force on the first sphere of each near pair (scratch).
+    #[serde(skip)]
+    lub_force: Vec<Option<[f64; 3]>>,
+    /// Scratch of the neighbour rebuild (pairs, marks; empty between rebuilds).
+    #[serde(skip)]
+    spare_pair_lists: (Vec<(u32, u32)>, Vec<u32>),
     /// The neighbour build for which the walls' near-sphere lists were last checked: a build
     /// made outside the force computation ([`Simulation::refresh_neighbors`]) makes them again.
     #[serde(default)]
@@ -212,7 +257,8 @@ pub struct Simulation<B: BondLaw> {
     pub time: f64,
     /// Every bond break so far.
     pub breaks: Vec<BreakEvent>,
-    /// Elastic energy in the contacts after the last force evaluation (J).
+    /// Elastic energy in the contacts after the last force evaluation (J): the sphere-sphere
+    /// contacts always, the walls' when the energy budget is kept.
     pub contact_energy: f64,
     /// Elastic energy in the bonds after the last force evaluation (J).
     pub bond_energy: f64,
@@ -242,6 +288,7 @@ impl<B: BondLaw> Simulation<B> {
         dt: f64,
     ) -> Self {
         let n = particles.len();
+        let r_max_m = particles.radius.iter().copied().fold(0.0, f64::max);
         Self {
             particles,
             bonds: Bonds::default(),
@@ -250,6 +297,20 @@ impl<B: BondLaw> Simulation<B> {
             contact,
             material,
             walls: Vec::new(),
+            mesh_walls: None,
+            medium: None,
+            suspension: None,
+            log_contacts: false,
+            log: ContactLog::default(),
+            mark_pairs: false,
+            pair_marks: Vec::new(),
+            sort_every: 0,
+            last_sort: None,
+            ids: (0..n as u32).collect(),
+            record_forces: true,
+            r_max_m,
+            lub_force: Vec::new(),
+            spare_pair_lists: Default::default(),
             walls_checked_at_build: 0,
             neighbors: NeighborList::new(0.0),
             pair_contacts: PairContacts::default(),
@@ -397,6 +458,29 @@ impl<B: BondLaw> Simulation<B> {
         self.rebuild_neighbors();
     }
 
+    /// The sphere-sphere pairs in contact at the last force evaluation (indices into
+    /// `neighbors.pairs`, in order).
+    pub fn touching_pairs(&self) -> &[u32] {
+        self.pair_contacts.touching()
+    }
+
+    /// The mark of neighbour pair `k` (see `mark_pairs`; a pair new to the list has
+    /// `u32::MAX - 1`), replaced by `mark`.
+    pub fn swap_pair_mark(&mut self, k: usize, mark: u32) -> u32 {
+        std::mem::replace(&mut self.pair_marks[k], mark)
+    }
+
+    /// Torque about z on the mesh bodies (N m): `[chamber, stirrer]`, from the spheres' contacts
+    /// of the last force evaluation and the lattice suspension's last step.
+    pub fn body_torque_z(&self) -> [f64; 2] {
+        let mut t = self.mesh_walls.as_ref().map_or([0.0; 2], |m| m.torque_z);
+        if let Some(s) = &self.suspension {
+            t[0] += s.last.torque_z_nm[0];
+            t[1] += s.last.torque_z_nm[1];
+        }
+        t
+    }
+
     /// Drops every bond (the contacts of the pairs they joined start afresh in the pair list at
     /// the next step).
     pub fn clear_bonds(&mut self) {
@@ -538,257 +622,16 @@ impl<B: BondLaw> Simulation<B> {
         (input - out) / input
     }
 
-    fn rebuild_neighbors(&mut self) {
-        let old_pairs = std::mem::take(&mut self.neighbors.pairs);
-        let old_states = &self.pair_contacts.states;
-        // The pair-list contact of `pair` before the rebuild, if it had one.
-        let in_list = |pair: (u32, u32)| {
-            old_pairs
-                .binary_search(&pair)
-                .ok()
-                .map(|k| old_states[k].hist)
-                .filter(|h| h.is_active())
-        };
-        let nb = self.bonds.len();
-        let (bi, bj) = (&self.bonds.i, &self.bonds.j);
-        let key = |b: usize| (bi[b].min(bj[b]), bi[b].max(bj[b]));
-        // New bonds (and every bond of a checkpoint that did not have the field) start with
-        // their contact off, so they take it over from the pair list below.
-        self.bond_contact_on.resize(nb, false);
-        // The contacts of bonds broken since the last rebuild go to the pair list.
-        let mut handed: HashMap<(u32, u32), ContactHistory> = HashMap::new();
-        for b in 0..nb {
-            if !self.bonds.intact[b] && self.bond_contact_on[b] {
-                let (blk, k) = (&mut self.bonds.history[b / LANES], b % LANES);
-                let h = blk.contact_history(k);
-                if h.is_active() {
-                    handed.insert(key(b), h);
-                }
-                blk.set_contact_history(k, &ContactHistory::default());
-                self.bond_contact_on[b] = false;
-            }
-        }
-        // Each intact bonded pair's contact is evaluated with its (first) bond, or not at all
-        // with `disable_bonded_contact` (LIGGGHTS `disableNormalContact`).
-        let mut bonded: HashSet<(u32, u32)> = HashSet::new();
-        for b in 0..nb {
-            if !self.bonds.intact[b] {
-                continue;
-            }
-            let first = bonded.insert(key(b));
-            let on = first && !self.disable_bonded_contact;
-            if on != self.bond_contact_on[b] {
-                let h = if on {
-                    handed
-                        .remove(&key(b))
-                        .or_else(|| in_list(key(b)))
-                        .unwrap_or_default()
-                } else {
-                    ContactHistory::default()
-                };
-                self.bonds.history[b / LANES].set_contact_history(b % LANES, &h);
-                self.bond_contact_on[b] = on;
-            }
-        }
-        self.bonds_at_rebuild = nb;
-        let p = &self.particles;
-        self.neighbors.rebuild(&p.pos, &p.radius, |i, j| {
-            bonded.contains(&(i as u32, j as u32))
-        });
-        let fresh = |pair| ContactState {
-            hist: handed.get(&pair).copied().unwrap_or_default(),
-            ..ContactState::default()
-        };
-        let new = &self.neighbors.pairs;
-        self.pair_contacts.carry_over(&old_pairs, new, fresh);
-        if self.contact.keep_ended_history {
-            // LIGGGHTS keeps an ended contact's history only until the next rebuild, which
-            // restores the histories of the pairs touching at that moment.
-            let p = &self.particles;
-            self.pair_contacts.clear_states_where(|k| {
-                let (i, j) = (new[k].0 as usize, new[k].1 as usize);
-                let rs = p.radius[i] + p.radius[j];
-                (p.pos[i] - p.pos[j]).norm_squared() >= rs * rs
-            });
-        }
-        if self.pack_broken_bonds && self.broken_since_pack >= (nb / 32).max(LANES) {
-            self.pack_bonds();
-        }
-        // Until the next rebuild, bonds only break and contacts only end: none past the last
-        // bond that is intact or carries its contact acts.
-        let (intact, on) = (&self.bonds.intact, &self.bond_contact_on);
-        self.live_bonds = (0..nb)
-            .rposition(|b| intact[b] || on[b])
-            .map_or(0, |b| b + 1);
-    }
-
-    /// Computes all forces and torques on the spheres at the current state.
-    pub fn compute_forces(&mut self) {
-        if self.neighbors.skin == 0.0 {
-            let r_min = self
-                .particles
-                .radius
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            self.neighbors.skin = if r_min.is_finite() { 0.4 * r_min } else { 0.0 };
-        }
-        if self.bond_constants.bonds() != self.bonds.len() {
-            // Bonds edited directly through the public list.
-            self.bond_constants.clear_bonds();
-            self.refresh_bond_constants();
-        }
-        let clock = std::time::Instant::now();
-        let rebuilt = self.bonds_at_rebuild != self.bonds.len()
-            || self.neighbors.needs_rebuild(&self.particles.pos);
-        if rebuilt {
-            self.rebuild_neighbors();
-        }
-        let lap = |slot: &mut f64, since: &mut std::time::Instant| {
-            let now = std::time::Instant::now();
-            *slot += (now - *since).as_secs_f64();
-            *since = now;
-        };
-        let mut since = clock;
-        lap(&mut self.timing.neighbor_s, &mut since);
-        let dt = self.dt;
-        let p = &mut self.particles;
-        for k in 0..p.len() {
-            p.force[k] = p.external_force[k];
-            p.torque[k] = Vector3::zeros();
-        }
-        // Sphere-sphere contacts of the pairs without an intact bond (at the last neighbour
-        // rebuild), their forces added in pair order (whatever the thread count).
-        self.contact_energy = 0.0;
-        if !self.neighbors.pairs.is_empty() {
-            let p = &mut self.particles;
-            let c = PairStep {
-                contact: self.contact,
-                t_over_n: self.contact.damping_ratio_t_over_n(),
-                onset: None,
-                step: self.step,
-                dt,
-                uniform: PairStep::uniform_of(&p.radius, &p.mass),
-            };
-            let (pairs, from) = (&self.neighbors.pairs, self.parallel_from_items);
-            let pc = &mut self.pair_contacts;
-            if self.track_energy {
-                let sums = pc.evaluate::<true>(pairs, p, &c, None, None, from);
-                self.contact_energy += sums.elastic_j;
-                self.energy.contact_dissipated_j += sums.dissipated_j;
-                self.energy.history_artifact_j += sums.artifact_j;
-            } else {
-                pc.evaluate::<false>(pairs, p, &c, None, None, from);
-            }
-        }
-        lap(&mut self.timing.pair_s, &mut since);
-        // Walls.
-        let p = &mut self.particles;
-        let t_over_n = self.contact.damping_ratio_t_over_n();
-        let (built_at, skin) = (self.neighbors.built_at(), self.neighbors.skin);
-        let walls_rebuilt = rebuilt || self.neighbors.builds != self.walls_checked_at_build;
-        self.walls_checked_at_build = self.neighbors.builds;
-        for w in &mut self.walls {
-            w.force = Vector3::zeros();
-            w.moment = Vector3::zeros();
-            // The spheres that may touch the wall: the others have no contact and no history.
-            w.refresh_near(walls_rebuilt, built_at, &p.radius, skin);
-            let near = std::mem::take(&mut w.near.spheres);
-            for &i in &near {
-                let i = i as usize;
-                let Some((n, delta, r_wall)) = w.touch(&p.pos[i], p.radius[i]) else {
-                    let h = &mut w.history[i];
-                    if h.is_active() {
-                        if self.track_energy {
-                            self.energy.history_artifact_j += h.energy();
-                        }
-                        *h = ContactHistory::default();
-                    }
-                    continue;
-                };
-                let r_eff = if r_wall.is_finite() {
-                    p.radius[i] * r_wall / (p.radius[i] + r_wall)
-                } else {
-                    p.radius[i]
-                };
-                let g = PairGeometry {
-                    n,
-                    delta,
-                    r_eff,
-                    m_eff: p.mass[i],
-                    // The wall's point at the contact (the closest point to the centre) moves
-                    // with the wall's translation and turn.
-                    v_rel: p.vel[i] - w.velocity_at(&(p.pos[i] - (p.radius[i] - delta) * n)),
-                    // LIGGGHTS's wall lever arm is R - delta/2 too (surface_model_default).
-                    w_lever: (p.radius[i] - 0.5 * delta) * p.omega[i],
-                };
-                let c = self
-                    .contact
-                    .force_with_ratio(&g, &mut w.history[i], dt, t_over_n);
-                p.force[i] += c.force;
-                p.torque[i] -= (p.radius[i] - 0.5 * delta) * n.cross(&c.tangential);
-                w.force -= c.force;
-                w.moment -= (p.pos[i] - (p.radius[i] - delta) * n).cross(&c.force);
-                if self.track_energy {
-                    self.contact_energy += c.elastic_energy;
-                    self.energy.contact_dissipated_j += c.dissipated;
-                    self.energy.history_artifact_j += c.history_artifact;
-                }
-            }
-            w.near.spheres = near;
-        }
-        lap(&mut self.timing.wall_s, &mut since);
-        // Bonds with the contacts of their pairs, their forces added in bond order (whatever
-        // the thread count).
-        self.bond_energy = 0.0;
-        let breaks_before = self.breaks.len();
-        match (
-            self.track_energy,
-            run_parallel(self.bonds.len(), self.parallel_from_items),
-        ) {
-            (true, false) => self.bonds_serial::<true>(),
-            (false, false) => self.bonds_serial::<false>(),
-            (e, true) => self.bonds_parallel(e),
-        }
-        self.broken_since_pack += self.breaks.len() - breaks_before;
-        let p = &mut self.particles;
-        if let Some(fluid) = &self.fluid {
-            for k in 0..p.len() {
-                let (f, t) = fluid.drag(k, &p.pos[k], p.radius[k], &p.vel[k], &p.omega[k]);
-                p.force[k] += f;
-                p.torque[k] += t;
-                // Energy the fluid takes from the spheres (negative where the flow drives them).
-                self.energy.fluid_dissipated_j -= (f.dot(&p.vel[k]) + t.dot(&p.omega[k])) * dt;
-            }
-        }
-        lap(&mut self.timing.bond_s, &mut since);
-        // Prescribed motions.
-        for k in 0..p.len() {
-            self.recorded_force[k] = p.force[k];
-            match p.motion[k] {
-                Motion::Free => {}
-                Motion::PrescribedVelocity => {
-                    p.force[k] = Vector3::zeros();
-                    p.torque[k] = Vector3::zeros();
-                }
-                Motion::Frozen => {
-                    p.force[k] = Vector3::zeros();
-                    p.torque[k] = Vector3::zeros();
-                    p.vel[k] = Vector3::zeros();
-                    p.omega[k] = Vector3::zeros();
-                }
-            }
-        }
-        lap(&mut self.timing.integrate_s, &mut since);
-    }
-
     /// Advances one time step (velocity Verlet, the order of LIGGGHTS: initial integrate,
     /// neighbours, forces, post-force, final integrate).
     pub fn step(&mut self) {
         if !self.set_up {
-            // Setup forces, as LIGGGHTS computes them before the first step.
-            let before = self.energy;
+            // Setup forces, as LIGGGHTS computes them before the first step (no contact is
+            // logged there: the first step's log has them).
+            let (before, log) = (self.energy, self.log_contacts);
+            self.log_contacts = false;
             self.compute_forces();
+            self.log_contacts = log;
             self.energy = before;
             self.energy.initial_j = self.mechanical_energy();
             self.set_up = true;
@@ -809,6 +652,9 @@ impl<B: BondLaw> Simulation<B> {
             }
             w.advance(dt);
         }
+        if let Some(m) = &mut self.mesh_walls {
+            m.turn(dt);
+        }
         self.timing.integrate_s += clock.elapsed().as_secs_f64();
         self.compute_forces();
         for w in &mut self.walls {
@@ -821,6 +667,10 @@ impl<B: BondLaw> Simulation<B> {
         // Final integrate: half kick.
         let clock = std::time::Instant::now();
         self.verlet.half_kick(&mut self.particles, dt, true, false);
+        if let Some(s) = &mut self.suspension {
+            let omega = self.mesh_walls.as_ref().map_or(0.0, |m| m.stirrer_omega());
+            s.advance(&self.particles, omega);
+        }
         self.timing.integrate_s += clock.elapsed().as_secs_f64();
     }
 

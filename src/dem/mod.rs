@@ -4,10 +4,10 @@
 //! [`contact`] and [`bond`]. The parts every scene shares are here once: the integrator
 //! ([`integrate`]), the neighbour list ([`neighbor`]), the sphere-sphere phase ([`pairs`]), the
 //! contact log, the wall sets ([`wall`], [`mesh_walls`]) and the suspension ([`wet`],
-//! [`lubrication`], and its flow solved on a lattice, [`suspension`]). Two drivers order them
-//! into a time step: [`engine::Simulation::step`] for bonded scenes (bonds, primitive walls,
-//! energy budget, prescribed motions) and the mill's (`crate::mill::MillSim`: mesh bodies,
-//! suspension, bead sorting).
+//! [`lubrication`], and its flow solved on a lattice, [`suspension`]). One driver orders them
+//! into a time step, [`engine::Simulation::step`]: a scene takes the parts it has (bonds and
+//! their energy budget for an aggregate; mesh bodies, a medium, the contact log and the spatial
+//! sort for the mill's beads, `crate::mill::MillSim`).
 
 pub mod bond;
 pub mod contact;

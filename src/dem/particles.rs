@@ -104,4 +104,9 @@ impl Particles {
         }
         (t, r)
     }
+
+    /// Largest sphere speed (m/s).
+    pub fn max_speed(&self) -> f64 {
+        self.vel.iter().map(|v| v.norm()).fold(0.0, f64::max)
+    }
 }

@@ -77,6 +77,35 @@ impl WetModel {
     }
 }
 
+/// Gravity and the suspension around the spheres: what a mill's beads feel besides their
+/// contacts. The body forces (weight, with buoyancy and drag toward the modelled flow when wet)
+/// are added to each sphere's external force; when wet, the suspension also sets each contact's
+/// damping at its onset ([`WetOnset`]) and lubricates close approaches.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct Medium {
+    /// Gravity (m/s2).
+    pub gravity_m_s2: V3,
+    /// The suspension (`None`: dry).
+    pub wet: Option<WetModel>,
+    /// Dry restitution of the contacts (-), which the wet restitution reduces.
+    pub dry_restitution: f64,
+}
+
+impl Medium {
+    /// The wet restitution's onset damping, when the suspension has it on.
+    pub fn onset(&self) -> Option<WetOnset> {
+        self.wet.filter(|w| w.wet_restitution).map(|wet| WetOnset {
+            wet,
+            e_dry: self.dry_restitution,
+        })
+    }
+
+    /// The lubrication of close approaches, when the suspension has it on.
+    pub fn lubrication(&self) -> Option<Lubrication> {
+        self.wet.and_then(|w| w.lubrication)
+    }
+}
+
 /// The wet restitution as the damping of each contact at its onset: `beta_e` of
 /// `e_dry exp(-35/St)` at the contact's collision Stokes number (the capture stage's law without
 /// its cut-off below the critical Stokes number: the mill's contacts keep their small rebound).
@@ -103,9 +132,9 @@ impl OnsetBeta for WetOnset {
 /// Spheres per rayon task of [`body_forces`].
 const CHUNK: usize = 1024;
 
-/// Sets the force and torque of every sphere of `p` to what gravity `g` (m/s^2) and the
-/// suspension `wet` exert on it (weight only when dry; see [`WetModel::force`]) for a stirrer
-/// turning at `omega` (rad/s about +z): the first forces of a step. From `parallel_from`
+/// Sets the force and torque of every sphere of `p` to its external force and what gravity `g`
+/// (m/s^2) and the suspension `wet` exert on it (weight only when dry; see [`WetModel::force`])
+/// for a stirrer turning at `omega` (rad/s about +z): the first forces of a step. From `parallel_from`
 /// spheres on the rayon pool (per sphere: the same numbers on any thread count).
 pub fn body_forces(
     p: &mut Particles,
@@ -123,16 +152,19 @@ pub fn body_forces(
         torque,
         radius,
         mass,
+        external_force: ext,
         ..
     } = p;
-    let (pos, vel, spin, radius, mass) = (&*pos, &*vel, &*spin, &*radius, &*mass);
+    let (pos, vel, spin, radius, mass, ext) = (&*pos, &*vel, &*spin, &*radius, &*mass, &*ext);
     let one = |k: usize, f: &mut V3, t: &mut V3| match wet {
         None => {
-            *f = mass[k] * g;
+            *f = mass[k] * g + ext[k];
             *t = V3::zeros();
         }
         Some(w) => {
-            (*f, *t) = w.force(&pos[k], &vel[k], &spin[k], radius[k], mass[k], omega, g);
+            let (fw, tw) = w.force(&pos[k], &vel[k], &spin[k], radius[k], mass[k], omega, g);
+            *f = fw + ext[k];
+            *t = tw;
         }
     };
     if n >= parallel_from {

@@ -144,7 +144,7 @@ pub fn export(
     let m = &scene.material;
     let info = DeckInfo {
         description: scene.description.clone(),
-        n_beads: sim.len(),
+        n_beads: sim.particles.len(),
         dt_s: dt,
         n_spinup: n_spin,
         n_measure: n_meas,

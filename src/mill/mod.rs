@@ -569,7 +569,7 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
              Hertz contact time / 10 at {v_imp} m/s = {hertz_tenth:e} s"
         )));
     }
-    let mut sim = MillSim::new(
+    let mut sim = sim::new_mill_sim(
         particles,
         contact,
         (m.youngs_pa, m.poisson),
@@ -580,20 +580,23 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
         scene.skin_m,
     );
     if let Some(f) = &scene.fluid {
-        sim.wet = Some(WetModel {
-            viscosity_pa_s: f.viscosity_pa_s,
-            density_kg_m3: f.density_kg_m3,
-            swirl_fraction: f.swirl_fraction,
-            disc_radius_m: tip_r,
-            chamber_radius_m: rc,
-            wet_restitution: f.wet_restitution_on(),
-            lubrication: f.lubrication.then_some(Lubrication {
+        sim::set_wet(
+            &mut sim,
+            Some(WetModel {
                 viscosity_pa_s: f.viscosity_pa_s,
-                range_over_radius: f.lubrication_range_over_radius,
-                cutoff_over_radius: f.lubrication_cutoff_over_radius,
+                density_kg_m3: f.density_kg_m3,
+                swirl_fraction: f.swirl_fraction,
+                disc_radius_m: tip_r,
+                chamber_radius_m: rc,
+                wet_restitution: f.wet_restitution_on(),
+                lubrication: f.lubrication.then_some(Lubrication {
+                    viscosity_pa_s: f.viscosity_pa_s,
+                    range_over_radius: f.lubrication_range_over_radius,
+                    cutoff_over_radius: f.lubrication_cutoff_over_radius,
+                }),
             }),
-        });
-        if let Some(l) = sim.wet.and_then(|w| w.lubrication) {
+        );
+        if let Some(l) = sim::wet(&sim).and_then(|w| w.lubrication) {
             let p = &sim.particles;
             let r_max = p.radius.iter().copied().fold(0.0, f64::max);
             // Pairs within the lubrication range must stay in the pair list between rebuilds.
@@ -866,9 +869,9 @@ fn run_built(
     } = schedule(scene, dt, opts)?;
     crate::cost::check(
         &crate::cost::Estimate::dem(
-            format!("{n_total} steps of {} beads", sim.len()),
-            n_total as f64 * sim.len() as f64,
-            sim.len() as f64 * BYTES_PER_BEAD,
+            format!("{n_total} steps of {} beads", sim.particles.len()),
+            n_total as f64 * sim.particles.len() as f64,
+            sim.particles.len() as f64 * BYTES_PER_BEAD,
         ),
         "time.spinup_s, time.measure_s, time.dt_s (or --duration)",
         opts.yes,
@@ -881,7 +884,7 @@ fn run_built(
     let counting_steps: u64 = wins.iter().map(|w| w.len).sum();
     let counting_time = counting_steps as f64 * dt;
     let vtk_every = opts.vtk_every_steps.unwrap_or(l.vtk_every_steps) as u64;
-    let mut frames = vtk_frames::VtkFrames::new(vtk_every, sim.len());
+    let mut frames = vtk_frames::VtkFrames::new(vtk_every, sim.particles.len());
     // Reconstruction model of the sampling emulation (bead-bead, like beads: the first bead's).
     let (r0, m0) = (sim.particles.radius[0], sim.particles.mass[0]);
     let hz = HertzNormal {
@@ -890,7 +893,7 @@ fn run_built(
         m_eff: 0.5 * m0,
         beta: sim.contact.beta,
     };
-    let n = sim.len();
+    let n = sim.particles.len();
     let dr = 0.002;
     let nrb = ((rc / dr).ceil() as usize).max(1);
     let redges: Vec<f64> = (0..=nrb).map(|k| k as f64 * dr).collect();
@@ -966,7 +969,7 @@ fn run_built(
                     let nt = sim.touching_pairs().len();
                     for t in 0..nt {
                         let k = sim.touching_pairs()[t] as usize;
-                        let prev = sim.swap_last_sample(k, tot.snap_id);
+                        let prev = sim.swap_pair_mark(k, tot.snap_id);
                         if first || prev == tot.snap_id - 1 {
                             continue;
                         }
@@ -993,7 +996,7 @@ fn run_built(
             }
         }
         // Time series.
-        let torque = sim.torque_z();
+        let torque = sim.body_torque_z();
         tot.acc_tq += torque[1];
         tot.acc_tc += torque[0];
         tot.acc_n += 1;
@@ -1012,7 +1015,7 @@ fn run_built(
             }
         }
         if s % 5 == 0 {
-            let (kt, kr) = sim.kinetic_energy();
+            let (kt, kr) = sim.particles.kinetic_energy_parts();
             tot.acc_ke += kt;
             tot.acc_kr += kr;
             tot.acc_kn += 1;
@@ -1021,7 +1024,7 @@ fn run_built(
                 tot.m_kr += kr;
                 tot.m_kn[half] += 1;
             }
-            tot.vmax_seen = tot.vmax_seen.max(sim.max_speed());
+            tot.vmax_seen = tot.vmax_seen.max(sim.particles.max_speed());
             if !(kt.is_finite()) {
                 return Err(Error::Internal(format!(
                     "mill: kinetic energy not finite at step {s}: unstable"
@@ -1037,14 +1040,14 @@ fn run_built(
                     tot.acc_kr / tot.acc_kn as f64,
                 )
             } else {
-                sim.kinetic_energy()
+                sim.particles.kinetic_energy_parts()
             };
             let _ = writeln!(
                 tot.ts,
                 "{s},{:.7e},{ke:.6e},{kr:.6e},{tq:.6e},{tc:.6e},{:.6e},{:.4e}",
                 s as f64 * dt,
                 -tq * omega,
-                sim.max_speed()
+                sim.particles.max_speed()
             );
             (
                 tot.acc_tq, tot.acc_tc, tot.acc_n, tot.acc_ke, tot.acc_kr, tot.acc_kn,
@@ -1368,11 +1371,11 @@ fn run_built(
         mean_contact_duration_s: tot.ended_steps as f64 * dt / tot.ended_n.max(1) as f64,
         se_gm_j: d0.powi(3) * rho0 * tip * tip,
         max_bead_speed_m_s: tot.vmax_seen,
-        dropped_wall_contacts: sim.walls.dropped,
-        wet: sim.wet.is_some(),
+        dropped_wall_contacts: sim::bodies(&sim).dropped,
+        wet: sim::wet(&sim).is_some(),
         fluid_model,
         fluid,
-        timing_s: sim.timing,
+        timing_s: sim::phase_seconds(&sim.timing),
         reference,
     };
     for (what, v) in [

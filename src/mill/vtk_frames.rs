@@ -89,7 +89,7 @@ impl VtkFrames {
         );
         dir.write(&format!("{VTK_DIR}/beads_{step:08}.vtp"), &beads)?;
         self.stress_j.iter_mut().for_each(|e| *e = 0.0);
-        for body in &sim.walls.bodies {
+        for body in &super::sim::bodies(sim).bodies {
             let moving = body.omega_z != 0.0 || body.angle != 0.0;
             let name = match body.kind {
                 ContactKind::Stirrer => format!("stirrer_{step:08}.vtp"),

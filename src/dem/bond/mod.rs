@@ -4,9 +4,11 @@
 pub mod gran_lanes;
 pub mod gran_params;
 pub mod liggghts_gran;
+pub mod no_bonds;
 pub mod parallel_bond;
 
 pub use gran_params::LiggghtsGran;
+pub use no_bonds::NoBonds;
 pub use parallel_bond::ParallelBond;
 
 use crate::dem::contact::bonded_lanes::ContactBlock;

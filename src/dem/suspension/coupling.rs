@@ -288,7 +288,7 @@ impl LatticeSuspension {
         self.exchange = exchange;
     }
 
-    /// Sets the force and torque of every bead of `p` to gravity `g` (m/s2), buoyancy and the
+    /// Sets the force and torque of every bead of `p` to its external force, gravity `g` (m/s2), buoyancy and the
     /// flow's forces (drag toward the flow read by [`Self::read_flow`], pressure gradient,
     /// rotational drag), and adds the reaction to the bead's sums. Per bead on the rayon pool.
     pub fn bead_forces(&mut self, p: &mut Particles, g: &V3) {
@@ -305,9 +305,10 @@ impl LatticeSuspension {
             torque,
             radius,
             mass,
+            external_force: ext,
             ..
         } = p;
-        let (vel, omega, radius, mass) = (&*vel, &*omega, &*radius, &*mass);
+        let (vel, omega, radius, mass, ext) = (&*vel, &*omega, &*radius, &*mass, &*ext);
         self.exchange
             .par_chunks_mut(CHUNK)
             .zip(force.par_chunks_mut(CHUNK))
@@ -328,7 +329,7 @@ impl LatticeSuspension {
                         e.dissipation_w += fx.dot(&du);
                         e.to_fluid_w -= fx.dot(&e.u);
                     }
-                    fs[j] = f;
+                    fs[j] = f + ext[k];
                 }
             });
         self.timing_s[0] += t0.elapsed().as_secs_f64();
