@@ -70,7 +70,8 @@ impl<B: BondLaw> Simulation<B> {
             s.reorder(&perm);
         }
         // Pair states (and marks) under the new indices, sorted, so the rebuild's merge finds
-        // them.
+        // them. The tangential displacement is that of the first sphere relative to the second:
+        // a pair whose spheres change places takes it with the opposite sign.
         let marks = self.mark_pairs;
         let mut moved: Vec<((u32, u32), ContactState, u32)> = self
             .neighbors
@@ -81,6 +82,10 @@ impl<B: BondLaw> Simulation<B> {
             .map(|(k, (&(i, j), &st))| {
                 let (a, b) = (inv[i as usize], inv[j as usize]);
                 let mark = if marks { self.pair_marks[k] } else { 0 };
+                let mut st = st;
+                if a > b {
+                    st.hist.shear = -st.hist.shear;
+                }
                 ((a.min(b), a.max(b)), st, mark)
             })
             .collect();
