@@ -139,6 +139,7 @@ fn a_medium_adds_its_gravity_to_the_external_force() {
         gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
         wet: None,
         dry_restitution: 0.6,
+        external_force: true,
     });
     sim.sort_every = 10;
     sim.run(1000);
@@ -158,6 +159,7 @@ fn a_scene_without_spheres_steps() {
         gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
         wet: None,
         dry_restitution: 0.6,
+        external_force: true,
     });
     sim.sort_every = 1;
     sim.mark_pairs = true;

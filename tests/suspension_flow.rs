@@ -196,10 +196,10 @@ fn bead_reaction_conserves_momentum() {
     s.update_solid_fraction(&p);
     // A few lattice steps first so that the flow has velocities and pressure gradients.
     for _ in 0..20 {
-        s.bead_forces(&mut p, &V3::zeros());
+        s.bead_forces(&mut p, &V3::zeros(), false);
         s.advance(&p, 300.0);
     }
-    s.bead_forces(&mut p, &V3::zeros());
+    s.bead_forces(&mut p, &V3::zeros(), false);
     let on_beads: V3 = p.force.iter().sum();
     s.advance(&p, 300.0);
     let on_cells: V3 = s

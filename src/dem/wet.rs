@@ -79,8 +79,9 @@ impl WetModel {
 
 /// Gravity and the suspension around the spheres: what a mill's beads feel besides their
 /// contacts. The body forces (weight, with buoyancy and drag toward the modelled flow when wet)
-/// are added to each sphere's external force; when wet, the suspension also sets each contact's
-/// damping at its onset ([`WetOnset`]) and lubricates close approaches.
+/// are the first forces of a step, with each sphere's external force when `external_force` is
+/// on; when wet, the suspension also sets each contact's damping at its onset ([`WetOnset`])
+/// and lubricates close approaches.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Medium {
     /// Gravity (m/s2).
@@ -89,6 +90,9 @@ pub struct Medium {
     pub wet: Option<WetModel>,
     /// Dry restitution of the contacts (-), which the wet restitution reduces.
     pub dry_restitution: f64,
+    /// Add each sphere's `external_force` to its body forces (off for a scene without external
+    /// forces, such as the mill: a pass less over memory each step).
+    pub external_force: bool,
 }
 
 impl Medium {
@@ -132,15 +136,17 @@ impl OnsetBeta for WetOnset {
 /// Spheres per rayon task of [`body_forces`].
 const CHUNK: usize = 1024;
 
-/// Sets the force and torque of every sphere of `p` to its external force and what gravity `g`
-/// (m/s^2) and the suspension `wet` exert on it (weight only when dry; see [`WetModel::force`])
-/// for a stirrer turning at `omega` (rad/s about +z): the first forces of a step. From `parallel_from`
+/// Sets the force and torque of every sphere of `p` to what gravity `g` (m/s^2) and the
+/// suspension `wet` exert on it (weight only when dry; see [`WetModel::force`]) for a stirrer
+/// turning at `omega` (rad/s about +z), with its external force when `external` is on: the
+/// first forces of a step. From `parallel_from`
 /// spheres on the rayon pool (per sphere: the same numbers on any thread count).
 pub fn body_forces(
     p: &mut Particles,
     g: &V3,
     wet: Option<&WetModel>,
     omega: f64,
+    external: bool,
     parallel_from: usize,
 ) {
     let n = p.len();
@@ -158,13 +164,17 @@ pub fn body_forces(
     let (pos, vel, spin, radius, mass, ext) = (&*pos, &*vel, &*spin, &*radius, &*mass, &*ext);
     let one = |k: usize, f: &mut V3, t: &mut V3| match wet {
         None => {
-            *f = mass[k] * g + ext[k];
+            *f = mass[k] * g;
             *t = V3::zeros();
+            if external {
+                *f += ext[k];
+            }
         }
         Some(w) => {
-            let (fw, tw) = w.force(&pos[k], &vel[k], &spin[k], radius[k], mass[k], omega, g);
-            *f = fw + ext[k];
-            *t = tw;
+            (*f, *t) = w.force(&pos[k], &vel[k], &spin[k], radius[k], mass[k], omega, g);
+            if external {
+                *f += ext[k];
+            }
         }
     };
     if n >= parallel_from {

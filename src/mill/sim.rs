@@ -50,6 +50,7 @@ pub fn new_mill_sim(
         gravity_m_s2: gravity,
         wet: None,
         dry_restitution: restitution,
+        external_force: false,
     });
     sim.track_energy = false;
     sim.record_forces = false;

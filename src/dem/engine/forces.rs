@@ -169,8 +169,11 @@ impl<B: BondLaw> Simulation<B> {
         let omega = self.mesh_walls.as_ref().map_or(0.0, |w| w.stirrer_omega());
         let p = &mut self.particles;
         match (&self.medium, &mut self.suspension) {
-            (Some(m), Some(s)) => s.bead_forces(p, &m.gravity_m_s2),
-            (Some(m), None) => body_forces(p, &m.gravity_m_s2, m.wet.as_ref(), omega, from),
+            (Some(m), Some(s)) => s.bead_forces(p, &m.gravity_m_s2, m.external_force),
+            (Some(m), None) => {
+                let (g, wet, ext) = (&m.gravity_m_s2, m.wet.as_ref(), m.external_force);
+                body_forces(p, g, wet, omega, ext, from)
+            }
             (None, _) => {
                 for k in 0..p.len() {
                     p.force[k] = p.external_force[k];

@@ -288,10 +288,11 @@ impl LatticeSuspension {
         self.exchange = exchange;
     }
 
-    /// Sets the force and torque of every bead of `p` to its external force, gravity `g` (m/s2), buoyancy and the
+    /// Sets the force and torque of every bead of `p` to gravity `g` (m/s2), buoyancy and the
     /// flow's forces (drag toward the flow read by [`Self::read_flow`], pressure gradient,
     /// rotational drag), and adds the reaction to the bead's sums. Per bead on the rayon pool.
-    pub fn bead_forces(&mut self, p: &mut Particles, g: &V3) {
+    /// With `external` each bead's external force is added.
+    pub fn bead_forces(&mut self, p: &mut Particles, g: &V3, external: bool) {
         if self.exchange.len() != p.len() {
             self.read_flow(p);
         }
@@ -329,7 +330,7 @@ impl LatticeSuspension {
                         e.dissipation_w += fx.dot(&du);
                         e.to_fluid_w -= fx.dot(&e.u);
                     }
-                    fs[j] = f + ext[k];
+                    fs[j] = if external { f + ext[k] } else { f };
                 }
             });
         self.timing_s[0] += t0.elapsed().as_secs_f64();
