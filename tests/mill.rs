@@ -679,3 +679,58 @@ fn bad_input_exits_2_with_the_field() {
     ]);
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn a_contact_that_starts_from_a_kept_history_is_an_onset() {
+    // A bead dropped on a frozen bead in a viscous fluid bounces on it several times within one
+    // neighbour build (a skin of 10 radii). With `keep_ended_history` (as LIGGGHTS 3.8) each
+    // ended contact keeps its tangential history until the next build; every new touch must
+    // still be an onset: logged, and damped with the wet restitution of its own approach. The
+    // bounces are head-on, so the kept history holds no displacement and the runs with and
+    // without it are the same motion to the last bit.
+    let p = params();
+    let run = |keep: bool| {
+        let mut parts = Particles::default();
+        parts.push(V3::zeros(), p.r, p.rho);
+        parts.push(V3::new(0.0, 0.0, 2.0 * p.r + 0.2 * p.r), p.r, p.rho);
+        parts.motion[0] = comminute::dem::Motion::Frozen;
+        let mut hm = HertzMindlin::new(p.e, p.nu, p.rest, p.mu);
+        hm.keep_ended_history = keep;
+        let mut sim = mill::sim::new_mill_sim(
+            parts,
+            hm,
+            (p.e, p.nu),
+            p.rest,
+            V3::new(0.0, 0.0, -9.81),
+            vec![],
+            p.dt,
+            10.0 * p.r,
+        );
+        let wet = mill::WetModel {
+            viscosity_pa_s: 0.002,
+            density_kg_m3: 1000.0,
+            swirl_fraction: 0.0,
+            disc_radius_m: 0.03,
+            chamber_radius_m: 0.04,
+            wet_restitution: true,
+            lubrication: None,
+        };
+        mill::sim::set_wet(&mut sim, Some(wet));
+        sim.log_contacts = true;
+        let (mut onsets, mut ends) = (0, 0);
+        let builds = sim.neighbors.builds;
+        for _ in 0..40_000 {
+            sim.step();
+            onsets += sim.log.onsets.len();
+            ends += sim.log.ended.len();
+        }
+        // One build at the setup, none while the bead bounces.
+        assert_eq!(sim.neighbors.builds, builds + 1);
+        (onsets, ends, sim.particles.pos[1], sim.particles.vel[1])
+    };
+    let (kept, plain) = (run(true), run(false));
+    assert!(plain.0 >= 3, "{} bounces", plain.0);
+    assert_eq!(kept.0, plain.0, "onsets with and without the kept history");
+    assert_eq!(kept.1, plain.1, "ends");
+    assert_eq!((kept.2, kept.3), (plain.2, plain.3));
+}

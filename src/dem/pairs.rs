@@ -64,7 +64,7 @@ impl PairContacts {
         self.spare.clear();
         self.touch.clear();
         self.touch
-            .extend(self.states.iter().map(|s| s.hist.is_active() as u8));
+            .extend(self.states.iter().map(|s| !s.awaits_onset() as u8));
     }
 
     /// Resets to the fresh state every pair `k` for which `clear(k)` holds (its history gone).
@@ -82,7 +82,7 @@ impl PairContacts {
         self.states = states;
         self.touch.clear();
         self.touch
-            .extend(self.states.iter().map(|s| s.hist.is_active() as u8));
+            .extend(self.states.iter().map(|s| !s.awaits_onset() as u8));
     }
 
     /// The touching pairs of the last evaluation (indices into the pair list).
@@ -177,10 +177,7 @@ impl PairContacts {
                         });
                     }
                     states[k] = if c.contact.keep_ended_history {
-                        ContactState {
-                            hist: s.hist,
-                            ..ContactState::default()
-                        }
+                        ContactState::ended_keeping(s.hist)
                     } else {
                         ContactState::default()
                     };

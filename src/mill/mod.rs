@@ -538,7 +538,8 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
         });
     }
     let m = &scene.material;
-    let contact = HertzMindlin::new(m.youngs_pa, m.poisson, m.restitution, m.friction);
+    let mut contact = HertzMindlin::new(m.youngs_pa, m.poisson, m.restitution, m.friction);
+    contact.keep_ended_history = m.keep_ended_history;
     let dt = scene.time.dt_s;
     // Time-step check: the Rayleigh time of the smallest bead, and ten steps per collision at
     // twice the tip speed (the fastest bead-bead or bead-stirrer impact the stirrer drives).

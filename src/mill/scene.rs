@@ -138,6 +138,11 @@ pub struct MaterialSpec {
     pub restitution: f64,
     /// Coulomb friction coefficient (-).
     pub friction: f64,
+    /// Keep an ended contact's tangential displacement until the next neighbour rebuild, so
+    /// that a new contact of the same pair starts from it, as LIGGGHTS 3.8 does (default off:
+    /// a new contact starts from zero). For comparisons with LIGGGHTS runs.
+    #[serde(default)]
+    pub keep_ended_history: bool,
 }
 
 /// How the suspension's flow is obtained.

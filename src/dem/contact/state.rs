@@ -16,6 +16,28 @@ pub struct ContactState {
     pub onset_vn: f64,
     /// Largest overlap so far (m).
     pub max_delta: f64,
-    /// Step of onset.
+    /// Step of onset ([`ContactState::ENDED`] once the contact has ended and only its
+    /// tangential history is kept).
     pub onset_step: u64,
+}
+
+impl ContactState {
+    /// `onset_step` of a contact that has ended but keeps its tangential history (a law with
+    /// `keep_ended_history`): the next touch is a new contact's onset.
+    pub const ENDED: u64 = u64::MAX;
+
+    /// The state an ended contact leaves: only its tangential history, marked as ended.
+    pub fn ended_keeping(hist: crate::dem::contact::ContactHistory) -> Self {
+        Self {
+            hist,
+            onset_step: Self::ENDED,
+            ..Self::default()
+        }
+    }
+
+    /// True when the next touch starts a contact: no history, or only an ended contact's.
+    #[inline(always)]
+    pub fn awaits_onset(&self) -> bool {
+        !self.hist.is_active() || self.onset_step == Self::ENDED
+    }
 }

@@ -147,7 +147,7 @@ pub fn pair_force<const ENERGY: bool>(
         // LIGGGHTS 3.x levers: the contact point is mid-overlap, `r - delta/2`.
         w_lever: (radius[i] - 0.5 * (rs - r)) * omg[i] + (radius[j] - 0.5 * (rs - r)) * omg[j],
     };
-    let onset = !s.hist.is_active();
+    let onset = s.awaits_onset();
     if onset {
         c.begin(b, i, -g.v_rel.dot(&nrm), s);
     }
@@ -367,7 +367,7 @@ fn pair_block_on<P: Pack4, const ENERGY: bool>(
     let mut onset = [false; LANES];
     let vn_a = vn.to_array();
     for (l, s) in states.iter_mut().enumerate() {
-        if !s.hist.is_active() {
+        if s.awaits_onset() {
             onset[l] = true;
             c.begin(b, ij[l].0, -vn_a[l], s);
         }
