@@ -3,7 +3,7 @@
 //! the limits of P_S (inertial, fluid-following, beads that stop), the trends and the collapse
 //! on the particle Stokes number, determinism, and the CLI (output, bad input -> exit 2).
 
-use comminute::capture::lubrication::{Approach, ApproachEnd, Lubrication};
+use comminute::capture::lubrication::{Approach, ApproachEnd, LubricatedApproach};
 use comminute::capture::restitution::{bead_stokes, wet_restitution};
 use comminute::capture::squeeze::GapFlow;
 use comminute::capture::{estimate, BeadPath, CaptureCase, SpinAxis};
@@ -30,7 +30,7 @@ fn lubrication_approach_matches_the_reynolds_solution() {
     // 1 mm glass beads in a viscous oil: St = 3.1, so the beads lose most of their speed
     // (v0/k = 2 St = 6.2 e-folds of the gap) and stop before the minimum gap.
     let (d, rho_b, rho_f, mu, v0, h0) = (1e-3, 2500.0, 900.0, 0.05, 0.5, 50e-6);
-    let lub = Lubrication::equal_beads(d, rho_b, rho_f, mu);
+    let lub = LubricatedApproach::equal_beads(d, rho_b, rho_f, mu);
     let st = bead_stokes(rho_b, rho_f, v0, d, mu);
     // The deceleration constant of two equal beads: v0/k = 2 St (module doc).
     assert!((v0 / lub.k_m_s() / (2.0 * st) - 1.0).abs() < 1e-12);
@@ -644,7 +644,7 @@ fn the_approach_speed_for_a_contact_speed_lands_the_beads_at_it() {
     };
     assert!(!BeadPath::new(&c, 0.05).contact);
     let v0 = c.approach_speed_for_contact(5e-3);
-    let lub = Lubrication::equal_beads(
+    let lub = LubricatedApproach::equal_beads(
         c.bead_diameter_m,
         c.bead_density_kg_m3,
         c.fluid_density_kg_m3,

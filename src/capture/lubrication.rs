@@ -12,9 +12,10 @@
 
 use std::f64::consts::PI;
 
-/// The lubrication law of two equal beads in a Newtonian fluid.
+/// The lubricated approach of two equal beads in a Newtonian fluid, solved exactly (the DEM's
+/// force law is [`crate::dem::lubrication::Lubrication`]).
 #[derive(Debug, Clone, Copy)]
-pub struct Lubrication {
+pub struct LubricatedApproach {
     /// Dynamic viscosity (Pa s).
     pub viscosity_pa_s: f64,
     /// Effective radius `R_eff = d/4` (m).
@@ -23,7 +24,7 @@ pub struct Lubrication {
     pub m_eff_kg: f64,
 }
 
-impl Lubrication {
+impl LubricatedApproach {
     /// Two equal beads of diameter `d` and density `rho_b` in a fluid of density `rho_f`.
     pub fn equal_beads(d_m: f64, rho_b: f64, rho_f: f64, mu_pa_s: f64) -> Self {
         let m_b = PI / 6.0 * d_m.powi(3) * (rho_b + 0.5 * rho_f);
@@ -80,7 +81,7 @@ pub struct Approach {
 /// Speed below which (relative to the start speed) the beads count as stopped.
 pub const STOPPED: f64 = 1e-6;
 
-impl Lubrication {
+impl LubricatedApproach {
     fn rhs(&self, h: f64, v: f64) -> (f64, f64) {
         (-v, -self.k_m_s() * v / h)
     }

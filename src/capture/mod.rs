@@ -237,7 +237,7 @@ impl CaptureCase {
     /// `v0 = v + k ln(h0/h_min)`, `h0` the approach gap (uses this case's bead diameter,
     /// densities, viscosity, approach gap and minimum gap).
     pub fn approach_speed_for_contact(&self, contact_m_s: f64) -> f64 {
-        let lub = lubrication::Lubrication::equal_beads(
+        let lub = lubrication::LubricatedApproach::equal_beads(
             self.bead_diameter_m,
             self.bead_density_kg_m3,
             self.fluid_density_kg_m3,

@@ -21,7 +21,7 @@
 //!    the local gap at its position drops to `x` (capture time by linear interpolation of the
 //!    gap, for the energy share).
 
-use super::lubrication::{ApproachEnd, Lubrication};
+use super::lubrication::{ApproachEnd, LubricatedApproach};
 use super::particle::{drag_step, ParticleProps};
 use super::restitution::wet_restitution;
 use super::squeeze::GapFlow;
@@ -91,7 +91,7 @@ impl BeadPath {
 
     /// The path from the moment the centre gap equals `start_m` (>= x; the aggregates' start).
     pub fn starting_at(case: &CaptureCase, time_step: f64, start_m: f64) -> Self {
-        let lub = Lubrication::equal_beads(
+        let lub = LubricatedApproach::equal_beads(
             case.bead_diameter_m,
             case.bead_density_kg_m3,
             case.fluid_density_kg_m3,
