@@ -8,6 +8,7 @@ use super::contact::ContactState;
 use super::contact_log::{ContactKind, ContactLog, Ended, Onset};
 use super::neighbor::carry_over;
 use super::particles::Particles;
+use crate::par::SyncPtr;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -15,6 +16,9 @@ type V3 = Vector3<f64>;
 
 /// Pairs per rayon task.
 const CHUNK: usize = 1024;
+
+/// Pairs per block of the parallel flag and list passes.
+const BLOCK: usize = 4 * CHUNK;
 
 /// The energies of a pair phase (J): zero unless the energy budget is kept, except `elastic_j`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -46,6 +50,13 @@ pub struct PairContacts {
     /// The state list before the last rebuild, kept for the next (no allocation once grown).
     #[serde(skip)]
     spare: Vec<ContactState>,
+    /// Per block of the parallel list passes: its touching, near and ended pairs (scratch).
+    #[serde(skip)]
+    block_counts: Vec<[u32; 3]>,
+    /// The pairs whose contact ended at the last evaluation, in pair order (scratch of the
+    /// parallel list passes).
+    #[serde(skip)]
+    ended: Vec<u32>,
 }
 
 impl PairContacts {
@@ -130,61 +141,122 @@ impl PairContacts {
             }
             let pp = &*p;
             let flag = |k: usize| flag_of(pp, pairs[k], loose2);
-            let parallel = np >= parallel_from && threads;
-            if parallel {
-                self.touch
-                    .par_chunks_mut(4 * CHUNK)
-                    .enumerate()
-                    .for_each(|(c, fl)| {
-                        for (j, f) in fl.iter_mut().enumerate() {
-                            *f = flag(c * 4 * CHUNK + j) | ((*f & 1) << 1);
-                        }
+            let want_near = near_reach.is_some();
+            // A contact that ended: whatever its tangential spring held is lost (unless the
+            // law keeps it, as LIGGGHTS does). Called in pair order.
+            let keep = c.contact.keep_ended_history;
+            let mut end = |s: &mut ContactState, log: &mut Option<&mut ContactLog>| {
+                if ENERGY {
+                    sums.artifact_j += s.hist.energy();
+                }
+                if let Some(log) = log.as_deref_mut() {
+                    log.ended.push(Ended {
+                        kind: ContactKind::Bead,
+                        max_delta: s.max_delta,
+                        steps: step - s.onset_step,
+                        onset_vn: s.onset_vn,
                     });
-            }
-            // The lists in pair order; on one thread in the same pass as the flags. The
-            // touching list is written without a branch (the next slot is always written, the
-            // count moves on when the pair touches): whether a pair touches is not predictable.
+                }
+                *s = if keep {
+                    ContactState::ended_keeping(s.hist)
+                } else {
+                    ContactState::default()
+                };
+            };
             self.touching.clear();
             self.touching.reserve(np);
             self.near.clear();
-            let slots = &mut self.touching.spare_capacity_mut()[..np];
-            let (states, near) = (&mut self.states, &mut self.near);
-            let want_near = near_reach.is_some();
-            let mut nt = 0;
-            for (k, f) in self.touch.iter_mut().enumerate() {
-                if !parallel {
+            if np >= parallel_from && threads {
+                // Pass 1, per block of pairs on the rayon pool: the flags, and how many of the
+                // block's pairs touch, are near and have ended.
+                let blocks = np.div_ceil(BLOCK);
+                let counts = &mut self.block_counts;
+                counts.clear();
+                counts.resize(blocks, [0; 3]);
+                self.touch
+                    .par_chunks_mut(BLOCK)
+                    .zip(counts.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(b, (fl, count))| {
+                        let mut n = [0u32; 3];
+                        for (j, f) in fl.iter_mut().enumerate() {
+                            *f = flag(b * BLOCK + j) | ((*f & 1) << 1);
+                            n[0] += (*f & 1) as u32;
+                            n[1] += (want_near && *f & 4 != 0) as u32;
+                            n[2] += (*f & 3 == 2) as u32;
+                        }
+                        *count = n;
+                    });
+                // Each block's first place in the three lists.
+                let mut at = [0u32; 3];
+                for count in counts.iter_mut() {
+                    let n = *count;
+                    *count = at;
+                    for l in 0..3 {
+                        at[l] += n[l];
+                    }
+                }
+                let [nt, nn, ne] = at.map(|x| x as usize);
+                self.near.reserve(nn);
+                self.ended.clear();
+                self.ended.reserve(ne);
+                // Pass 2, per block on the rayon pool: the block's entries of the three lists
+                // at its places, in pair order.
+                let lists = [
+                    SyncPtr(self.touching.as_mut_ptr()),
+                    SyncPtr(self.near.as_mut_ptr()),
+                    SyncPtr(self.ended.as_mut_ptr()),
+                ];
+                self.touch
+                    .par_chunks(BLOCK)
+                    .zip(counts.par_iter())
+                    .enumerate()
+                    .for_each(|(b, (fl, first))| {
+                        let mut at = first.map(|x| x as usize);
+                        for (j, &f) in fl.iter().enumerate() {
+                            let k = (b * BLOCK + j) as u32;
+                            let put = [f & 1 != 0, want_near && f & 4 != 0, f & 3 == 2];
+                            for l in 0..3 {
+                                if put[l] {
+                                    // SAFETY: the blocks' places are disjoint ranges within
+                                    // the reserved capacity of each list.
+                                    unsafe { *lists[l].get().add(at[l]) = k };
+                                    at[l] += 1;
+                                }
+                            }
+                        }
+                    });
+                // SAFETY: every place 0..n of each list was written above.
+                unsafe {
+                    self.touching.set_len(nt);
+                    self.near.set_len(nn);
+                    self.ended.set_len(ne);
+                }
+                for &k in &self.ended {
+                    end(&mut self.states[k as usize], &mut log);
+                }
+            } else {
+                // One pass: flags and lists. The touching list is written without a branch
+                // (the next slot is always written, the count moves on when the pair touches):
+                // whether a pair touches is not predictable.
+                let slots = &mut self.touching.spare_capacity_mut()[..np];
+                let (states, near) = (&mut self.states, &mut self.near);
+                let mut nt = 0;
+                for (k, f) in self.touch.iter_mut().enumerate() {
                     *f = flag(k) | ((*f & 1) << 1);
-                }
-                let f = *f;
-                slots[nt].write(k as u32);
-                nt += (f & 1) as usize;
-                if want_near && f & 4 != 0 {
-                    near.push(k as u32);
-                }
-                if f & 3 == 2 {
-                    // Contact ended: whatever its tangential spring held is lost (unless the
-                    // law keeps it, as LIGGGHTS does).
-                    let s = states[k];
-                    if ENERGY {
-                        sums.artifact_j += s.hist.energy();
+                    let f = *f;
+                    slots[nt].write(k as u32);
+                    nt += (f & 1) as usize;
+                    if want_near && f & 4 != 0 {
+                        near.push(k as u32);
                     }
-                    if let Some(log) = log.as_deref_mut() {
-                        log.ended.push(Ended {
-                            kind: ContactKind::Bead,
-                            max_delta: s.max_delta,
-                            steps: step - s.onset_step,
-                            onset_vn: s.onset_vn,
-                        });
+                    if f & 3 == 2 {
+                        end(&mut states[k], &mut log);
                     }
-                    states[k] = if c.contact.keep_ended_history {
-                        ContactState::ended_keeping(s.hist)
-                    } else {
-                        ContactState::default()
-                    };
                 }
+                // SAFETY: slots 0..nt were written above (nt <= np <= the capacity).
+                unsafe { self.touching.set_len(nt) };
             }
-            // SAFETY: slots 0..nt were written above (nt <= np <= the capacity).
-            unsafe { self.touching.set_len(nt) };
         }
         let nt = self.touching.len();
         let touching = &self.touching;
