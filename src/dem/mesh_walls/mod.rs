@@ -122,6 +122,9 @@ pub struct MeshWalls {
     pub visits: u64,
     /// Wall contacts beyond [`MAX_WALL_CONTACTS`] that were ignored (should stay 0).
     pub dropped: u64,
+    /// Per block of beads of the parallel phase: its sums (scratch).
+    #[serde(skip)]
+    block_sums: Vec<BlockSums>,
 }
 
 impl MeshWalls {
@@ -150,6 +153,7 @@ impl MeshWalls {
             torque_z: [0.0; 2],
             visits: 0,
             dropped: 0,
+            block_sums: Vec::new(),
         }
     }
 
@@ -180,7 +184,33 @@ impl MeshWalls {
     }
 }
 
-/// The wall phase's sums over the beads, in bead order.
+/// The wall phase's sums over one block of beads (in bead order, from zero), so that the
+/// phase's totals are the blocks' sums added in block order on any thread count.
+#[derive(Debug, Clone, Copy, Default)]
+struct BlockSums {
+    torque_z: [f64; 2],
+    visits: u64,
+    dropped: u64,
+    /// A bead of the block has an onset or an end to log.
+    logged: bool,
+}
+
+impl BlockSums {
+    /// Adds the wall output of a bead (`busy` as [`WallMeta::busy`]).
+    #[inline]
+    fn add(&mut self, busy: u8, o: &BeadWallOut) {
+        self.visits += (busy > 0) as u64;
+        if busy < 2 {
+            return;
+        }
+        self.torque_z[0] += o.tz[0];
+        self.torque_z[1] += o.tz[1];
+        self.dropped += o.dropped as u64;
+        self.logged |= o.n_onsets > 0 || o.n_ended > 0;
+    }
+}
+
+/// The wall phase's totals, the blocks' sums added in block order, and its log.
 struct WallSums<'a> {
     torque_z: [f64; 2],
     visits: u64,
@@ -189,17 +219,22 @@ struct WallSums<'a> {
 }
 
 impl WallSums<'_> {
-    /// Adds the wall output of the bead in slot `bead` (`busy` as [`WallMeta::busy`];
+    /// Adds the sums of the next block.
+    #[inline]
+    fn take(&mut self, b: &BlockSums) {
+        self.torque_z[0] += b.torque_z[0];
+        self.torque_z[1] += b.torque_z[1];
+        self.visits += b.visits;
+        self.dropped += b.dropped;
+    }
+
+    /// Logs the onsets and ends of the bead in slot `bead` (`busy` as [`WallMeta::busy`];
     /// `mass_kg` its mass).
     #[inline]
-    fn add(&mut self, bead: usize, busy: u8, o: &BeadWallOut, mass_kg: f64) {
-        self.visits += (busy > 0) as u64;
+    fn log_bead(&mut self, bead: usize, busy: u8, o: &BeadWallOut, mass_kg: f64) {
         if busy < 2 {
             return;
         }
-        self.torque_z[0] += o.tz[0];
-        self.torque_z[1] += o.tz[1];
-        self.dropped += o.dropped as u64;
         if let Some(log) = self.log.as_deref_mut() {
             for &(kind, vn, vt, vs) in &o.onsets[..o.n_onsets as usize] {
                 log.onsets.push(Onset {

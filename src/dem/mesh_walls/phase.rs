@@ -250,13 +250,18 @@ impl MeshWalls {
                 log,
             };
             if n >= parallel_from && rayon::current_num_threads() > 1 {
+                self.block_sums.clear();
+                self.block_sums
+                    .resize(n.div_ceil(CHUNK), BlockSums::default());
                 self.states
                     .par_chunks_mut(CHUNK)
                     .zip(self.out.par_chunks_mut(CHUNK))
                     .zip(self.meta.par_chunks_mut(CHUNK))
                     .zip(self.lists.par_chunks_mut(CHUNK))
+                    .zip(self.block_sums.par_iter_mut())
                     .enumerate()
-                    .for_each(|(c, (((sl, ou), me), ca))| {
+                    .for_each(|(c, ((((sl, ou), me), ca), sums))| {
+                        let mut part = BlockSums::default();
                         for (j, (((s, o), m), a)) in sl
                             .iter_mut()
                             .zip(ou.iter_mut())
@@ -265,15 +270,30 @@ impl MeshWalls {
                             .enumerate()
                         {
                             per_bead(c * CHUNK + j, s, o, m, a);
+                            part.add(m.busy, o);
                         }
+                        *sums = part;
                     });
-                for (k, &mk) in mass.iter().enumerate() {
-                    acc.add(k, self.meta[k].busy, &self.out[k], mk);
+                // The blocks in order; the beads of the blocks with something to log.
+                for (c, part) in self.block_sums.iter().enumerate() {
+                    acc.take(part);
+                    if part.logged && acc.log.is_some() {
+                        let (first, last) = (c * CHUNK, n.min((c + 1) * CHUNK));
+                        let block = self.meta[first..last]
+                            .iter()
+                            .zip(&self.out[first..last])
+                            .zip(&mass[first..last]);
+                        for (j, ((m, o), &mk)) in block.enumerate() {
+                            acc.log_bead(first + j, m.busy, o, mk);
+                        }
+                    }
                 }
             } else {
-                // One thread: each bead's output is summed as soon as it is made (the same
-                // order, so the same sums), from one scratch entry that stays in cache.
+                // One thread: each bead's output is summed and logged as soon as it is made,
+                // block by block as the parallel phase sums, from one scratch entry that
+                // stays in cache.
                 let mut o = BeadWallOut::default();
+                let mut part = BlockSums::default();
                 for (k, &mk) in mass.iter().enumerate() {
                     if let Some(m) = self.meta.get(k + PREFETCH_AHEAD) {
                         let a = k + PREFETCH_AHEAD;
@@ -286,7 +306,12 @@ impl MeshWalls {
                     }
                     let m = &mut self.meta[k];
                     per_bead(k, &mut self.states[k], &mut o, m, &mut self.lists[k]);
-                    acc.add(k, m.busy, &o, mk);
+                    part.add(m.busy, &o);
+                    acc.log_bead(k, m.busy, &o, mk);
+                    if (k + 1) % CHUNK == 0 || k + 1 == n {
+                        acc.take(&part);
+                        part = BlockSums::default();
+                    }
                 }
             }
             self.torque_z = acc.torque_z;
