@@ -41,6 +41,16 @@ fn falling_pile(side: usize) -> Simulation<NoBonds> {
     sim
 }
 
+/// Air: gravity -9.81 z, no suspension, the spheres' external forces added.
+fn dry_medium() -> Medium {
+    Medium {
+        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
+        wet: None,
+        dry_restitution: 0.6,
+        external_force: true,
+    }
+}
+
 #[test]
 fn sorting_the_spheres_carries_every_state_along() {
     // The pile falls onto the plane (its bottom layer touches it from step 5820) and the layers
@@ -135,12 +145,7 @@ fn a_medium_adds_its_gravity_to_the_external_force() {
     p.external_force[0] = Vector3::new(9.81 * m, 0.0, 0.0);
     let law = HertzMindlin::new(5e7, 0.3, 0.6, 0.4);
     let mut sim = Simulation::new(p, NoBonds, law, (5e7, 0.3), 1e-5);
-    sim.medium = Some(Medium {
-        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
-        wet: None,
-        dry_restitution: 0.6,
-        external_force: true,
-    });
+    sim.medium = Some(dry_medium());
     sim.sort_every = 10;
     sim.run(1000);
     let t = sim.time;
@@ -155,12 +160,7 @@ fn a_scene_without_spheres_steps() {
     // Every part switched on, no sphere: the steps run and nothing is made up.
     let law = HertzMindlin::new(5e7, 0.3, 0.6, 0.4);
     let mut sim = Simulation::new(Particles::default(), NoBonds, law, (5e7, 0.3), 1e-6);
-    sim.medium = Some(Medium {
-        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
-        wet: None,
-        dry_restitution: 0.6,
-        external_force: true,
-    });
+    sim.medium = Some(dry_medium());
     sim.sort_every = 1;
     sim.mark_pairs = true;
     sim.log_contacts = true;

@@ -386,6 +386,20 @@ fn analytic_wet_mill_runs_and_damps() {
     assert!(sd.stirrer_torque_nm < 0.0 && sw.stirrer_torque_nm < 0.0);
 }
 
+/// A fluid at rest (no swirl) of viscosity `mu` (Pa s) and density `rho` (kg/m3), with the
+/// wet restitution and without lubrication.
+fn still_fluid(mu: f64, rho: f64) -> mill::WetModel {
+    mill::WetModel {
+        viscosity_pa_s: mu,
+        density_kg_m3: rho,
+        swirl_fraction: 0.0,
+        disc_radius_m: 0.03,
+        chamber_radius_m: 0.04,
+        wet_restitution: true,
+        lubrication: None,
+    }
+}
+
 #[test]
 fn wet_restitution_follows_the_stokes_number() {
     // A head-on bead-bead collision in a viscous fluid (drag off by a zero-swirl field is not
@@ -411,16 +425,7 @@ fn wet_restitution_follows_the_stokes_number() {
         p.dt,
         0.001,
     );
-    let wet = mill::WetModel {
-        viscosity_pa_s: mu_f,
-        density_kg_m3: rho_f,
-        swirl_fraction: 0.0,
-        disc_radius_m: 0.03,
-        chamber_radius_m: 0.04,
-        wet_restitution: true,
-        lubrication: None,
-    };
-    mill::sim::set_wet(&mut sim, Some(wet));
+    mill::sim::set_wet(&mut sim, Some(still_fluid(mu_f, rho_f)));
     sim.log_contacts = true;
     let mut v_in = None;
     let mut v_out = None;
@@ -706,16 +711,7 @@ fn a_contact_that_starts_from_a_kept_history_is_an_onset() {
             p.dt,
             10.0 * p.r,
         );
-        let wet = mill::WetModel {
-            viscosity_pa_s: 0.002,
-            density_kg_m3: 1000.0,
-            swirl_fraction: 0.0,
-            disc_radius_m: 0.03,
-            chamber_radius_m: 0.04,
-            wet_restitution: true,
-            lubrication: None,
-        };
-        mill::sim::set_wet(&mut sim, Some(wet));
+        mill::sim::set_wet(&mut sim, Some(still_fluid(0.002, 1000.0)));
         sim.log_contacts = true;
         let (mut onsets, mut ends) = (0, 0);
         let builds = sim.neighbors.builds;
