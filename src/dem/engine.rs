@@ -550,19 +550,21 @@ impl<B: BondLaw> Simulation<B> {
                 )
             })
             .fold(f64::INFINITY, f64::min);
-        let drag_s = match &self.fluid {
-            Some(f) => {
-                // Rotation relaxes at I / (8 pi mu r^3) = 0.3 m / (6 pi mu r), translation at
-                // m / (6 pi mu r c) with c the largest resistance eigenvalue (1 free-draining);
-                // explicit integration is stable below twice the faster.
-                let fastest = 0.3f64.min(1.0 / f.largest_resistance());
-                (0..n)
-                    .map(|i| {
-                        2.0 * fastest * p.mass[i]
-                            / (6.0 * std::f64::consts::PI * f.viscosity_pa_s * p.radius[i])
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            }
+        // Rotation relaxes at I / (8 pi mu r^3) = 0.3 m / (6 pi mu r), translation at
+        // m / (6 pi mu r c) with c the largest resistance eigenvalue (1 free-draining, at least
+        // 1 for a medium's drag); explicit integration is stable below twice the faster.
+        let wet = self.medium.and_then(|m| m.wet);
+        let drag = match (&self.fluid, wet) {
+            (Some(f), _) => Some((f.viscosity_pa_s, 0.3f64.min(1.0 / f.largest_resistance()))),
+            (None, Some(w)) => Some((w.viscosity_pa_s, 0.3)),
+            (None, None) => None,
+        };
+        let drag_s = match drag {
+            Some((mu, fastest)) => (0..n)
+                .map(|i| {
+                    2.0 * fastest * p.mass[i] / (6.0 * std::f64::consts::PI * mu * p.radius[i])
+                })
+                .fold(f64::INFINITY, f64::min),
             None => f64::INFINITY,
         };
         CriticalStep {

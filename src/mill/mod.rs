@@ -541,15 +541,22 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
     let mut contact = HertzMindlin::new(m.youngs_pa, m.poisson, m.restitution, m.friction);
     contact.keep_ended_history = m.keep_ended_history;
     let dt = scene.time.dt_s;
-    // Time-step check: the Rayleigh time of the smallest bead, and ten steps per collision at
-    // twice the tip speed (the fastest bead-bead or bead-stirrer impact the stirrer drives).
-    let mut rayleigh = f64::INFINITY;
+    let mut sim = sim::new_mill_sim(
+        particles,
+        contact,
+        (m.youngs_pa, m.poisson),
+        m.restitution,
+        gravity,
+        bodies,
+        dt,
+        scene.skin_m,
+    );
+    // Time-step check: the engine's critical step (the Rayleigh time of the smallest bead),
+    // and ten steps per collision at twice the tip speed (the fastest bead-bead or
+    // bead-stirrer impact the stirrer drives).
+    let rayleigh = sim.critical_time_step().rayleigh_s;
+    let particles = &sim.particles;
     let mut hertz_tenth = f64::INFINITY;
-    for k in 0..particles.len() {
-        let r = particles.radius[k];
-        let rho = particles.mass[k] / (4.0 / 3.0 * std::f64::consts::PI * r.powi(3));
-        rayleigh = rayleigh.min(HertzMindlin::rayleigh_time(m.youngs_pa, m.poisson, r, rho));
-    }
     let v_imp = (2.0 * tip.abs()).max(1.0);
     if let Some(k) =
         (0..particles.len()).min_by(|&a, &b| particles.radius[a].total_cmp(&particles.radius[b]))
@@ -570,16 +577,6 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
              Hertz contact time / 10 at {v_imp} m/s = {hertz_tenth:e} s"
         )));
     }
-    let mut sim = sim::new_mill_sim(
-        particles,
-        contact,
-        (m.youngs_pa, m.poisson),
-        m.restitution,
-        gravity,
-        bodies,
-        dt,
-        scene.skin_m,
-    );
     if let Some(f) = &scene.fluid {
         sim::set_wet(
             &mut sim,
@@ -628,18 +625,12 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
                 sim.suspension = Some(lattice_suspension(a, f, &sim.particles, tip, dt)?);
             }
         }
-        // Explicit drag is stable below 2 tau of the fastest-relaxing bead (rotation: 0.3 of
-        // the translational relaxation time).
-        let p = &sim.particles;
-        let tau = (0..p.len())
-            .map(|k| {
-                0.3 * p.mass[k] / (6.0 * std::f64::consts::PI * f.viscosity_pa_s * p.radius[k])
-            })
-            .fold(f64::INFINITY, f64::min);
-        if dt > 2.0 * tau {
+        // Explicit drag is stable below twice the relaxation time of the fastest-relaxing
+        // bead (the engine's critical step).
+        let drag_s = sim.critical_time_step().drag_s;
+        if dt > drag_s {
             return Err(Error::input(format!(
-                "time.dt_s = {dt:e} s exceeds the drag stability limit {:e} s",
-                2.0 * tau
+                "time.dt_s = {dt:e} s exceeds the drag stability limit {drag_s:e} s"
             )));
         }
     }
