@@ -105,8 +105,30 @@ impl Particles {
         (t, r)
     }
 
+    /// Reorders the spheres: slot `new` takes what slot `perm[new]` held.
+    pub fn reorder(&mut self, perm: &[u32]) {
+        permute(&mut self.pos, perm);
+        permute(&mut self.vel, perm);
+        permute(&mut self.omega, perm);
+        permute(&mut self.force, perm);
+        permute(&mut self.torque, perm);
+        permute(&mut self.external_force, perm);
+        permute(&mut self.radius, perm);
+        permute(&mut self.mass, perm);
+        permute(&mut self.motion, perm);
+    }
+
     /// Largest sphere speed (m/s).
     pub fn max_speed(&self) -> f64 {
         self.vel.iter().map(|v| v.norm()).fold(0.0, f64::max)
+    }
+}
+
+/// Reorders a per-sphere list: slot `new` takes what slot `perm[new]` held. A list of another
+/// length (not kept per sphere) is left as it is.
+pub fn permute<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+    if v.len() == perm.len() {
+        let old = std::mem::take(v);
+        v.extend(perm.iter().map(|&o| old[o as usize]));
     }
 }

@@ -2,6 +2,7 @@
 //! that neighbours sit close in memory, every per-sphere and per-pair state carried along.
 
 use super::*;
+use crate::dem::particles::permute;
 
 impl<B: BondLaw> Simulation<B> {
     /// True when a spatial sort is due at this neighbour rebuild: `sort_every` steps since the
@@ -42,26 +43,11 @@ impl<B: BondLaw> Simulation<B> {
         for (new, &old) in perm.iter().enumerate() {
             inv[old as usize] = new as u32;
         }
-        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            if v.len() == perm.len() {
-                let old = std::mem::take(v);
-                v.extend(perm.iter().map(|&o| old[o as usize]));
-            }
-        }
-        let q = &mut self.particles;
-        apply(&mut q.pos, &perm);
-        apply(&mut q.vel, &perm);
-        apply(&mut q.omega, &perm);
-        apply(&mut q.force, &perm);
-        apply(&mut q.torque, &perm);
-        apply(&mut q.external_force, &perm);
-        apply(&mut q.radius, &perm);
-        apply(&mut q.mass, &perm);
-        apply(&mut q.motion, &perm);
-        apply(&mut self.recorded_force, &perm);
-        apply(&mut self.ids, &perm);
+        self.particles.reorder(&perm);
+        permute(&mut self.recorded_force, &perm);
+        permute(&mut self.ids, &perm);
         for w in &mut self.walls {
-            apply(&mut w.history, &perm);
+            permute(&mut w.history, &perm);
         }
         if let Some(m) = &mut self.mesh_walls {
             m.reorder(&perm);

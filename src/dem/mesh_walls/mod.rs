@@ -15,6 +15,7 @@ pub use flat::FlatMesh;
 use super::contact::ContactState;
 use super::contact_log::{ContactKind, ContactLog, Ended, Onset, NO_BEAD};
 use super::mesh_grid::MeshGrid;
+use super::particles::permute;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -174,13 +175,9 @@ impl MeshWalls {
 
     /// Reorders the per-sphere states: slot `new` takes what slot `perm[new]` held.
     pub fn reorder(&mut self, perm: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            let old = std::mem::take(v);
-            v.extend(perm.iter().map(|&o| old[o as usize]));
-        }
-        apply(&mut self.states, perm);
-        apply(&mut self.meta, perm);
-        apply(&mut self.lists, perm);
+        permute(&mut self.states, perm);
+        permute(&mut self.meta, perm);
+        permute(&mut self.lists, perm);
     }
 }
 

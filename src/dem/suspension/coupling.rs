@@ -338,10 +338,7 @@ impl LatticeSuspension {
 
     /// Reorders the beads' flow records as the beads: slot `new` takes what `perm[new]` held.
     pub fn reorder(&mut self, perm: &[u32]) {
-        if self.exchange.len() == perm.len() {
-            let old = std::mem::take(&mut self.exchange);
-            self.exchange = perm.iter().map(|&o| old[o as usize]).collect();
-        }
+        crate::dem::particles::permute(&mut self.exchange, perm);
     }
 
     /// Counts one bead step; every `substeps` of them, steps the flow with the beads' averaged
