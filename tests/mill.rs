@@ -260,7 +260,7 @@ fn onset_reconstruction_recovers_the_onset_of_a_damped_collision() {
     let dn = 2.0 * p.r - d.norm();
     let vn = (q.vel[0] - q.vel[1]).dot(&(d / d.norm()));
     assert!(dn > 0.0 && vn < v);
-    let hz = mill::stats::HertzNormal {
+    let hz = mill::stats::BinaryCollision {
         y_eff: hm.y_eff,
         r_eff: 0.5 * p.r,
         m_eff: 0.5 * m,

@@ -8,7 +8,7 @@ mod common;
 
 use comminute::dem::contact::HertzMindlin;
 use comminute::mill::liggghts_deck::DeckInfo;
-use comminute::mill::stats::HertzNormal;
+use comminute::mill::stats::BinaryCollision;
 use comminute::mill::{self, MillOptions, MillScene};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -271,14 +271,14 @@ fn the_import_counts_collisions_as_the_reference_postprocessing_does() {
     // reduced radius and mass.
     let law = HertzMindlin::new(1e8, 0.3, 0.5, 0.3);
     let m = |r: f64| 6000.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-    let pair = |r1: f64, r2: f64| HertzNormal {
+    let pair = |r1: f64, r2: f64| BinaryCollision {
         y_eff: law.y_eff,
         r_eff: r1 * r2 / (r1 + r2),
         m_eff: m(r1) * m(r2) / (m(r1) + m(r2)),
         beta: law.beta,
     };
     let (h, dt) = (2e-6 / 20.0, 2e-6);
-    let e = |hz: HertzNormal, (dn, vn): (f64, f64)| {
+    let e = |hz: BinaryCollision, (dn, vn): (f64, f64)| {
         let v = hz
             .onset_velocity(dn, vn, h, 1.2 * 5.0 * dt)
             .unwrap_or_else(|| hz.elastic_estimate(dn, vn));

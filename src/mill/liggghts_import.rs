@@ -6,14 +6,14 @@
 //! mill's 5-step sampling emulation find them: a pair of beads in contact in a window's
 //! snapshot `k >= 1` and not in snapshot `k - 1` began a collision; its onset approach rate is
 //! rebuilt by integrating the isolated Hertz collision backwards from the first snapshot
-//! ([`super::stats::HertzNormal::onset_velocity`], with the pair's own reduced radius and mass),
+//! ([`super::stats::BinaryCollision::onset_velocity`], with the pair's own reduced radius and mass),
 //! or, for a contact that does not open within 1.2 snapshot intervals, estimated from the
 //! elastic energy in its overlap. A pair listed twice in one snapshot (a pair across two MPI
 //! ranks) counts once. Torques and kinetic energies are the means of `ave.txt` rows wholly in
 //! the measurement; the speed comes from the loop times of `log.liggghts`.
 
 use super::liggghts_deck::{DeckInfo, CONTACT_COLUMNS};
-use super::stats::{self, HertzNormal, LogHist};
+use super::stats::{self, BinaryCollision, LogHist};
 use super::EnergyStats;
 use crate::dem::contact::HertzMindlin;
 use crate::error::{Error, Result};
@@ -114,7 +114,7 @@ pub fn import(deck: &Path, out_dir: &Path, progress: bool) -> Result<ImportedMil
         let path = deck.join(format!("contacts_w{j}.txt"));
         let w = window_onsets(&path, &d, start, len, |i, k| {
             let (ri, rj, mi, mj) = (radius[i], radius[k], mass[i], mass[k]);
-            HertzNormal {
+            BinaryCollision {
                 y_eff: law.y_eff,
                 r_eff: ri * rj / (ri + rj),
                 m_eff: mi * mj / (mi + mj),
@@ -260,7 +260,7 @@ fn window_onsets(
     d: &DeckInfo,
     start: u64,
     len: u64,
-    model: impl Fn(usize, usize) -> HertzNormal,
+    model: impl Fn(usize, usize) -> BinaryCollision,
 ) -> Result<WindowOnsets> {
     let file = std::fs::File::open(path).map_err(|e| {
         Error::input(format!(

@@ -34,7 +34,7 @@ use lubrication::Lubrication;
 use nalgebra::Vector3;
 use serde::Serialize;
 use sim::Body;
-use stats::{HertzNormal, LogHist};
+use stats::{BinaryCollision, LogHist};
 use std::fmt::Write as _;
 use std::path::Path;
 use totals::RunTotals;
@@ -879,7 +879,7 @@ fn run_built(
     let mut frames = vtk_frames::VtkFrames::new(vtk_every, sim.particles.len());
     // Reconstruction model of the sampling emulation (bead-bead, like beads: the first bead's).
     let (r0, m0) = (sim.particles.radius[0], sim.particles.mass[0]);
-    let hz = HertzNormal {
+    let hz = BinaryCollision {
         y_eff: sim.contact.y_eff,
         r_eff: 0.5 * r0,
         m_eff: 0.5 * m0,

@@ -3,6 +3,7 @@
 //! integration of the isolated Hertz collision, the reference's `contact_model.onset_velocity`),
 //! percentiles and the Kolmogorov-Smirnov distance on binned distributions.
 
+use crate::dem::contact::hertz_mindlin::HertzNormal;
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -170,9 +171,10 @@ pub fn percentile(v: &mut [f64], q: f64) -> f64 {
     v[lo] + (pos - lo as f64) * (v[hi] - v[lo])
 }
 
-/// The isolated Hertz normal contact of the reference's `contact_model.py` (LIGGGHTS `hertz`).
+/// An isolated pair in normal Hertz contact, as the reference's `contact_model.py` models it
+/// (LIGGGHTS `hertz`): what rebuilds a sampled contact's onset velocity.
 #[derive(Debug, Clone, Copy)]
-pub struct HertzNormal {
+pub struct BinaryCollision {
     /// Y* (Pa).
     pub y_eff: f64,
     /// R* (m).
@@ -183,16 +185,14 @@ pub struct HertzNormal {
     pub beta: f64,
 }
 
-impl HertzNormal {
-    /// Normal force (repulsive > 0) at overlap `dn` (m) and approach rate `v` (m/s).
+impl BinaryCollision {
+    /// Normal force (repulsive > 0) at overlap `dn` (m) and approach rate `v` (m/s): the
+    /// engine's Hertz law ([`HertzNormal`], its normal part) without the force limit.
     #[inline]
     pub fn force(&self, dn: f64, v: f64) -> f64 {
         let dn = dn.max(0.0);
-        let sq = (self.r_eff * dn).sqrt();
-        let kn = 4.0 / 3.0 * self.y_eff * sq;
-        let sn = 2.0 * self.y_eff * sq;
-        let gn = -2.0 * (5.0f64 / 6.0).sqrt() * self.beta * (sn * self.m_eff).sqrt();
-        kn * dn + gn * v
+        let h = HertzNormal::at(self.y_eff, self.r_eff, self.m_eff, self.beta, dn);
+        h.kn * dn + h.gamma_n * v
     }
 
     /// Approach rate at contact onset rebuilt from a sampled state (overlap `dn`, approach rate
@@ -225,7 +225,9 @@ impl HertzNormal {
     /// The reference's fallback for an enduring contact: the sampled approach rate plus the
     /// elastic energy stored in the overlap, `sqrt(max(v,0)^2 + 2 U / m*)`.
     pub fn elastic_estimate(&self, dn: f64, v: f64) -> f64 {
-        let u = 8.0 / 15.0 * self.y_eff * self.r_eff.sqrt() * dn.max(0.0).powf(2.5);
+        let dn = dn.max(0.0);
+        let kn = HertzNormal::at(self.y_eff, self.r_eff, self.m_eff, self.beta, dn).kn;
+        let u = 0.4 * kn * dn * dn;
         (v.max(0.0).powi(2) + 2.0 * u / self.m_eff).sqrt()
     }
 }
@@ -404,7 +406,7 @@ mod tests {
     #[test]
     fn onset_of_an_elastic_collision_is_recovered() {
         // Undamped: the approach rate at any overlap maps back to the onset rate by energy.
-        let hz = HertzNormal {
+        let hz = BinaryCollision {
             y_eff: 5.5e7,
             r_eff: 5e-4,
             m_eff: 1.26e-5,

@@ -100,6 +100,33 @@ pub struct ContactForce {
     pub history_artifact: f64,
 }
 
+/// The normal part of a Hertz contact at overlap `delta` (m): `sqrt(R* delta)` (m), the
+/// stiffness `kn = 4/3 Y* sqrt(R* delta)` (N/m) and the damping
+/// `gamma_n = -2 sqrt(5/6) beta sqrt(2 Y* sqrt(R* delta) m*)` (kg/s; `beta <= 0`).
+#[derive(Debug, Clone, Copy)]
+pub struct HertzNormal {
+    /// `sqrt(R* delta)` (m).
+    pub sqrt_rd: f64,
+    /// Normal stiffness (N/m).
+    pub kn: f64,
+    /// Normal damping coefficient (kg/s).
+    pub gamma_n: f64,
+}
+
+impl HertzNormal {
+    /// The coefficients for Y* (Pa), R* (m), m* (kg), beta and the overlap `delta` (m).
+    #[inline(always)]
+    pub fn at(y_eff: f64, r_eff: f64, m_eff: f64, beta: f64, delta: f64) -> Self {
+        let sqrt_rd = (r_eff * delta).sqrt();
+        let sn = 2.0 * y_eff * sqrt_rd;
+        HertzNormal {
+            sqrt_rd,
+            kn: 4.0 / 3.0 * y_eff * sqrt_rd,
+            gamma_n: -2.0 * (5.0f64 / 6.0).sqrt() * beta * (sn * m_eff).sqrt(),
+        }
+    }
+}
+
 /// `beta_e = ln e / sqrt(ln^2 e + pi^2)` of a restitution coefficient `e` (LIGGGHTS; 0 for
 /// `e >= 1`, and `e` below 1e-12 taken as 1e-12).
 #[inline]
@@ -180,12 +207,9 @@ impl HertzMindlin {
         t_over_n: f64,
     ) -> ContactForce {
         let shear = &mut hist.shear;
-        let sqrt_rd = (g.r_eff * g.delta).sqrt();
-        let kn = 4.0 / 3.0 * self.y_eff * sqrt_rd;
+        let normal = HertzNormal::at(self.y_eff, g.r_eff, g.m_eff, beta, g.delta);
+        let (sqrt_rd, kn, gamma_n) = (normal.sqrt_rd, normal.kn, normal.gamma_n);
         let kt = 8.0 * self.g_eff * sqrt_rd;
-        let sn = 2.0 * self.y_eff * sqrt_rd;
-        let c = -2.0 * (5.0f64 / 6.0).sqrt() * beta;
-        let gamma_n = c * (sn * g.m_eff).sqrt();
         // St = 8 G* sqrt(R* delta) = Sn 4 G*/Y*: one square root less per contact.
         let gamma_t = gamma_n * t_over_n;
         let vn = g.v_rel.dot(&g.n);
