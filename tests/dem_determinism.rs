@@ -140,3 +140,111 @@ fn packing_broken_bonds_changes_no_number() {
         );
     }
 }
+
+/// The pair phase on two threads (forces gathered per sphere) against one (added pair by pair):
+/// 5832 spheres on a jittered cubic lattice, each paired with its 26 lattice neighbours (many
+/// pairs per sphere, 76 k pairs, touching and apart), with random histories so that contacts
+/// continue, start and end. Forces, torques, energies, states and the contact log agree to the
+/// last bit.
+#[test]
+fn the_pair_phase_gathers_per_sphere_with_the_one_thread_numbers() {
+    use comminute::dem::contact::touching::PairStep;
+    use comminute::dem::contact::{ContactHistory, ContactState, HertzMindlin};
+    use comminute::dem::contact_log::ContactLog;
+    use comminute::dem::pairs::PairContacts;
+    use comminute::dem::particles::Particles;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (side, r, a) = (18usize, 0.5e-3, 0.99e-3);
+    let mut p = Particles::default();
+    let at = |x: usize, y: usize, z: usize| (x * side + y) * side + z;
+    for x in 0..side {
+        for y in 0..side {
+            for z in 0..side {
+                let jitter = Vector3::from_fn(|_, _| rng.gen_range(-0.02e-3..0.02e-3));
+                let c = Vector3::new(x as f64, y as f64, z as f64) * a + jitter;
+                let k = p.push(c, r * rng.gen_range(0.97..1.03), 2500.0);
+                p.vel[k] = Vector3::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                p.omega[k] = Vector3::from_fn(|_, _| rng.gen_range(-3e3..3e3));
+            }
+        }
+    }
+    let mut pairs = Vec::new();
+    for x in 0..side {
+        for y in 0..side {
+            for z in 0..side {
+                for (dx, dy, dz) in (0..27).map(|d| (d / 9, d / 3 % 3, d % 3)) {
+                    let (u, v, w) = (x + dx, y + dy, z + dz);
+                    if (u, v, w) == (x, y, z) || u < 1 || v < 1 || w < 1 {
+                        continue;
+                    }
+                    let (u, v, w) = (u - 1, v - 1, w - 1);
+                    if u < side && v < side && w < side && at(x, y, z) < at(u, v, w) {
+                        pairs.push((at(x, y, z) as u32, at(u, v, w) as u32));
+                    }
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    let states: Vec<ContactState> = pairs
+        .iter()
+        .map(|_| match rng.gen_range(0..3) {
+            0 => ContactState::default(),
+            _ => ContactState {
+                hist: ContactHistory {
+                    shear: Vector3::from_fn(|_, _| rng.gen_range(-1e-7..1e-7)),
+                    kt: rng.gen_range(1e5..1e6),
+                },
+                onset_vn: 0.3,
+                ..ContactState::default()
+            },
+        })
+        .collect();
+    let contact = HertzMindlin::new(1e8, 0.3, 0.5, 0.4);
+    let c = PairStep {
+        contact,
+        t_over_n: contact.damping_ratio_t_over_n(),
+        onset: None,
+        step: 7,
+        dt: 1e-8,
+        uniform: None,
+    };
+    let run = |threads: usize, from: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (mut pc, mut q, mut log) = (PairContacts::default(), p.clone(), ContactLog::default());
+        pc.set_states(states.clone());
+        let sums =
+            pool.install(|| pc.evaluate::<true>(&pairs, &mut q, &c, None, Some(&mut log), from));
+        (pc, q, log, sums)
+    };
+    let (pc1, q1, log1, s1) = run(1, usize::MAX);
+    let (pc2, q2, log2, s2) = run(2, 0);
+    let touching = pc1.touching().len();
+    assert!(
+        touching > 3 * comminute::dem::pairs::CHUNK && touching < pairs.len(),
+        "{touching} of {} pairs touch",
+        pairs.len()
+    );
+    assert!(!log1.onsets.is_empty() && !log1.ended.is_empty());
+    assert_eq!(q1.force, q2.force);
+    assert_eq!(q1.torque, q2.torque);
+    for (x, y) in [
+        (s1.elastic_j, s2.elastic_j),
+        (s1.dissipated_j, s2.dissipated_j),
+        (s1.artifact_j, s2.artifact_j),
+    ] {
+        assert_eq!(x.to_bits(), y.to_bits());
+    }
+    for (a, b) in pc1.states.iter().zip(&pc2.states) {
+        assert_eq!((a.hist, a.onset_step), (b.hist, b.onset_step));
+        assert_eq!(a.max_delta.to_bits(), b.max_delta.to_bits());
+    }
+    assert_eq!(
+        serde_json::to_string(&log1).unwrap(),
+        serde_json::to_string(&log2).unwrap()
+    );
+}

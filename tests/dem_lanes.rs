@@ -323,7 +323,7 @@ fn bonds_at_their_strength_break_as_the_one_bond_law_says() {
 fn four_contacts_at_once_give_the_one_contact_numbers() {
     use comminute::dem::contact::touching::PairStep;
     use comminute::dem::contact::{ContactHistory, ContactState, HertzMindlin, PairGeometry};
-    use comminute::dem::pairs::PairContacts;
+    use comminute::dem::pairs::{PairContacts, CHUNK};
     use comminute::dem::Particles;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let (mut cut, mut free, mut apart, mut evaluated) = (0, 0, 0, 0);
@@ -391,10 +391,31 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
         for (a, b) in fast.states.iter().zip(&pc.states) {
             assert_eq!(a.hist, b.hist, "histories without the energies");
         }
+        // On two threads from the first pair on (the per-sphere gather): the same numbers.
+        let mut gathered = PairContacts::default();
+        gathered.set_states(states.clone());
+        let mut q_par = p.clone();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let par = pool.install(|| gathered.evaluate::<true>(&pairs, &mut q_par, &c, None, None, 0));
+        assert_eq!(q_par.force, q.force, "forces on two threads");
+        assert_eq!(q_par.torque, q.torque, "torques on two threads");
+        same(par.elastic_j, sums.elastic_j, "elastic on two threads");
+        same(
+            par.dissipated_j,
+            sums.dissipated_j,
+            "dissipated on two threads",
+        );
+        same(par.artifact_j, sums.artifact_j, "artifact on two threads");
+        for (a, b) in gathered.states.iter().zip(&pc.states) {
+            assert_eq!(a.hist, b.hist, "histories on two threads");
+        }
         // The one-pair code, sums in the phase's order: the ends first, then the touching
-        // pairs, each in pair order.
-        let (mut elastic, mut dissipated, mut lost) = (0.0, 0.0, 0.0);
-        let mut artifacts = Vec::new();
+        // pairs in chunks of `CHUNK`, each chunk summed in pair order and the chunks in order.
+        let mut lost = 0.0;
+        let (mut elastic, mut dissipated, mut artifacts) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..np {
             let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
             let mut h = states[k].hist;
@@ -433,8 +454,8 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
             same_v(&pc.states[k].hist.shear, &h.shear, "shear history");
             same(pc.states[k].hist.kt, h.kt, "kt history");
             same(pc.states[k].max_delta, rs - r, "largest overlap");
-            elastic += one.elastic_energy;
-            dissipated += one.dissipated;
+            elastic.push(one.elastic_energy);
+            dissipated.push(one.dissipated);
             artifacts.push(one.history_artifact);
             // Sliding: the tangential force sits on the Coulomb limit.
             let limit = contact.friction * one.normal.abs();
@@ -445,10 +466,13 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
             }
             evaluated += 1;
         }
-        same(sums.elastic_j, elastic, "elastic");
-        same(sums.dissipated_j, dissipated, "dissipated");
-        let artifact = artifacts.iter().fold(lost, |a, x| a + x);
-        same(sums.artifact_j, artifact, "artifact");
+        let chunked = |start: f64, x: &[f64]| {
+            x.chunks(CHUNK)
+                .fold(start, |a, c| a + c.iter().fold(0.0, |s, x| s + x))
+        };
+        same(sums.elastic_j, chunked(0.0, &elastic), "elastic");
+        same(sums.dissipated_j, chunked(0.0, &dissipated), "dissipated");
+        same(sums.artifact_j, chunked(lost, &artifacts), "artifact");
     }
     // Contacts that slide (Coulomb cut), stick, and end were all exercised.
     assert!(

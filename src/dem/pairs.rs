@@ -3,19 +3,23 @@
 //! their forces added in pair order. One thread or several, the same numbers: per-pair work in
 //! parallel, every sum in pair order.
 
+mod by_sphere;
+
 use super::contact::touching::{PairForce, PairSpheres, PairStep, TouchingPairs};
 use super::contact::ContactState;
 use super::contact_log::{ContactKind, ContactLog, Ended, Onset};
 use super::neighbor::carry_over;
 use super::particles::Particles;
 use crate::par::SyncPtr;
+use by_sphere::BlockSums;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
 type V3 = Vector3<f64>;
 
-/// Pairs per rayon task.
-const CHUNK: usize = 1024;
+/// Touching pairs per chunk: per rayon task, and the unit of the energy sums (each chunk summed
+/// in pair order, then the chunks in order, on any thread count).
+pub const CHUNK: usize = 1024;
 
 /// Pairs per block of the parallel flag and list passes.
 const BLOCK: usize = 4 * CHUNK;
@@ -57,6 +61,37 @@ pub struct PairContacts {
     /// parallel list passes).
     #[serde(skip)]
     ended: Vec<u32>,
+    /// Scratch of the parallel force sum.
+    #[serde(skip)]
+    block_sums: BlockSums,
+    /// Per chunk of touching pairs: its energies and onsets (scratch of the parallel sum).
+    #[serde(skip)]
+    chunk_sums: Vec<ChunkSums>,
+}
+
+/// The energies (J) of one chunk of touching pairs, summed in pair order, and its onsets.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChunkSums {
+    elastic: f64,
+    dissipated: f64,
+    artifact: f64,
+    onsets: u32,
+}
+
+impl ChunkSums {
+    /// The sums of the chunk `outs`; the dissipated and artifact energies only with `ENERGY`.
+    fn of<const ENERGY: bool>(outs: &[PairForce]) -> Self {
+        let mut c = ChunkSums::default();
+        for o in outs {
+            c.elastic += o.elastic;
+            if ENERGY {
+                c.dissipated += o.dissipated;
+                c.artifact += o.artifact;
+            }
+            c.onsets += o.onset as u32;
+        }
+        c
+    }
 }
 
 impl PairContacts {
@@ -280,61 +315,87 @@ impl PairContacts {
         let (radius, vel, pos, mass, omega) = (&*radius, &*vel, &*pos, &*mass, &*omega);
         // SAFETY: `touching` lists each touching pair once.
         let tp = unsafe { TouchingPairs::new(c, spheres, pairs, touching, &mut self.states) };
-        // The sums in pair order, whichever way the forces were made.
-        let mut sum = |t: usize, o: &PairForce, force: &mut [V3], torque: &mut [V3]| {
+        // The onsets of touching pairs `t0..` with contributions `outs`, logged in pair order.
+        let log_onsets = |t0: usize, outs: &[PairForce], log: &mut ContactLog| {
+            for (l, _) in outs.iter().enumerate().filter(|(_, o)| o.onset) {
+                let k = touching[t0 + l] as usize;
+                let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
+                let v_rel = vel[i] - vel[j];
+                let dd = pos[i] - pos[j];
+                let nrm = dd / dd.norm();
+                let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
+                // Surface points at the contact: -r_i n on i, +r_j n on j (n from j to i).
+                let v_surf =
+                    v_rel - radius[i] * omega[i].cross(&nrm) - radius[j] * omega[j].cross(&nrm);
+                let vs = (v_surf - v_surf.dot(&nrm) * nrm).norm();
+                log.onsets.push(Onset {
+                    kind: ContactKind::Bead,
+                    vn: tp.onset_vn(t0 + l),
+                    vt,
+                    vs,
+                    m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
+                    beads: [i as u32, j as u32],
+                });
+            }
+        };
+        // Each chunk's energies are summed in pair order, then the chunks in order; the forces
+        // and torques of each sphere are added in pair order, whichever way they were made.
+        let mut add_chunk = |t0: usize, outs: &[PairForce], cs: &ChunkSums| {
+            sums.elastic_j += cs.elastic;
+            if ENERGY {
+                sums.dissipated_j += cs.dissipated;
+                sums.artifact_j += cs.artifact;
+            }
+            if let (Some(log), true) = (log.as_deref_mut(), cs.onsets > 0) {
+                log_onsets(t0, outs, log);
+            }
+        };
+        // Touching pair `t`'s force and torques added to its spheres.
+        let add_pair = |t: usize, o: &PairForce, force: &mut [V3], torque: &mut [V3]| {
             let k = touching[t] as usize;
             let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
             force[i] += o.force;
             force[j] -= o.force;
             torque[i] -= (radius[i] - o.half_delta) * o.n_cross_ft;
             torque[j] -= (radius[j] - o.half_delta) * o.n_cross_ft;
-            sums.elastic_j += o.elastic;
-            if ENERGY {
-                sums.dissipated_j += o.dissipated;
-                sums.artifact_j += o.artifact;
-            }
-            if o.onset {
-                if let Some(log) = log.as_deref_mut() {
-                    let v_rel = vel[i] - vel[j];
-                    let dd = pos[i] - pos[j];
-                    let nrm = dd / dd.norm();
-                    let vt = (v_rel - v_rel.dot(&nrm) * nrm).norm();
-                    // Surface points at the contact: -r_i n on i, +r_j n on j (n from j to i).
-                    let v_surf =
-                        v_rel - radius[i] * omega[i].cross(&nrm) - radius[j] * omega[j].cross(&nrm);
-                    let vs = (v_surf - v_surf.dot(&nrm) * nrm).norm();
-                    log.onsets.push(Onset {
-                        kind: ContactKind::Bead,
-                        vn: tp.onset_vn(t),
-                        vt,
-                        vs,
-                        m_eff: mass[i] * mass[j] / (mass[i] + mass[j]),
-                        beads: [i as u32, j as u32],
-                    });
-                }
-            }
         };
         let out = &mut self.out;
         if nt >= parallel_from && threads {
             out.resize(nt, PairForce::default());
+            self.chunk_sums
+                .resize(nt.div_ceil(CHUNK), ChunkSums::default());
             // SAFETY: the chunks are disjoint ranges, and no onset is read meanwhile.
             out.par_chunks_mut(CHUNK)
+                .zip(self.chunk_sums.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, outs)| unsafe { tp.eval_range::<ENERGY>(c * CHUNK, outs) });
-            for (t, o) in out.iter().enumerate() {
-                sum(t, o, force, torque);
+                .for_each(|(c, (outs, cs))| {
+                    unsafe { tp.eval_range::<ENERGY>(c * CHUNK, outs) };
+                    *cs = ChunkSums::of::<ENERGY>(outs);
+                });
+            if !self
+                .block_sums
+                .add(pairs, touching, out, radius, force, torque)
+            {
+                for (t, o) in out.iter().enumerate() {
+                    add_pair(t, o, force, torque);
+                }
+            }
+            for (c, cs) in self.chunk_sums.iter().enumerate() {
+                let t0 = c * CHUNK;
+                add_chunk(t0, &out[t0..(t0 + CHUNK).min(nt)], cs);
             }
         } else {
-            // One thread: each chunk's forces are summed as soon as they are made (the same
-            // arithmetic in the same order), in a buffer of one chunk.
+            // One thread: each chunk's forces are added as soon as they are made, pair by pair
+            // (the same arithmetic in the same order as the gather), in a buffer of one chunk.
             out.resize(CHUNK.min(nt), PairForce::default());
             for t0 in (0..nt).step_by(CHUNK) {
                 let outs = &mut out[..CHUNK.min(nt - t0)];
                 // SAFETY: one range at a time, on this thread.
                 unsafe { tp.eval_range::<ENERGY>(t0, outs) };
                 for (l, o) in outs.iter().enumerate() {
-                    sum(t0 + l, o, force, torque);
+                    add_pair(t0 + l, o, force, torque);
                 }
+                add_chunk(t0, outs, &ChunkSums::of::<ENERGY>(outs));
             }
         }
         sums
