@@ -1,7 +1,9 @@
 //! The sphere-sphere contacts of the time step: which neighbour pairs touch (a flag pass over
 //! the pair list), then the touching ones four at a time ([`super::contact::touching`]), then
 //! their forces added in pair order. One thread or several, the same numbers: per-pair work in
-//! parallel, every sum in pair order.
+//! parallel, each sphere's forces added in pair order (on several threads per block of spheres,
+//! `pairs/by_sphere.rs`), the energies summed per chunk of [`CHUNK`] touching pairs in pair
+//! order and the chunks in order.
 
 mod by_sphere;
 
