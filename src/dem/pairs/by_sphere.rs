@@ -38,7 +38,6 @@ impl BlockSums {
     /// its second, and `-(r - half_delta) n x Ft` to the torque of each, on the rayon pool.
     /// `touching[t]` indexes `pairs`. Returns false, having added nothing, when the touching
     /// pairs are not in sorted order with `i < j` (the order [`crate::dem::neighbor`] makes).
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn add(
         &mut self,
         pairs: &[(u32, u32)],
