@@ -6,8 +6,8 @@ use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use std::path::Path;
 
-/// Spheres of a packing file: centres (m) and radii (m).
-pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
+/// A reader of the CSV file `path` (fields trimmed) and its header row; errors name the file.
+pub(crate) fn open_csv(path: &Path) -> Result<(csv::Reader<std::fs::File>, csv::StringRecord)> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
@@ -16,6 +16,12 @@ pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
         .headers()
         .map_err(|e| Error::input(format!("{}: {e}", path.display())))?
         .clone();
+    Ok((rdr, headers))
+}
+
+/// Spheres of a packing file: centres (m) and radii (m).
+pub fn read_spheres(path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<f64>)> {
+    let (mut rdr, headers) = open_csv(path)?;
     // Each column by its name with the unit (x_m) or bare (x); `names` as the file has them.
     let mut names = ["x", "y", "z", "r"].map(String::from);
     let mut idx = [0usize; 4];

@@ -80,13 +80,7 @@ pub struct BuiltMill {
 }
 
 fn read_beads(path: &Path) -> Result<Particles> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .from_path(path)
-        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
-    let headers = rdr
-        .headers()
-        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?
-        .clone();
+    let (mut rdr, headers) = crate::io::particles_csv::open_csv(path)?;
     let need = [
         "x_m",
         "y_m",
@@ -180,22 +174,14 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
         dropped = 0;
     } else {
         let mut d = 0;
-        chamber = match &g.chamber_stl {
-            Some(p) => {
-                let (t, k) = read_mesh(scene, "chamber_stl", p)?;
-                d += k;
-                Some(t)
-            }
-            None => None,
+        let mut mesh = |field: &str, p: &Option<String>| -> Result<Option<Vec<Triangle>>> {
+            let Some(p) = p else { return Ok(None) };
+            let (t, k) = read_mesh(scene, field, p)?;
+            d += k;
+            Ok(Some(t))
         };
-        stirrer = match &g.stirrer_stl {
-            Some(p) => {
-                let (t, k) = read_mesh(scene, "stirrer_stl", p)?;
-                d += k;
-                Some(t)
-            }
-            None => None,
-        };
+        chamber = mesh("chamber_stl", &g.chamber_stl)?;
+        stirrer = mesh("stirrer_stl", &g.stirrer_stl)?;
         dropped = d;
         tip_r = scene.stirrer.tip_radius_m.unwrap_or(1.0);
         let (mut rmax, mut zlo, mut zhi) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
