@@ -143,7 +143,7 @@ fn packing_broken_bonds_changes_no_number() {
 
 /// The pair phase on two threads (forces gathered per sphere) against one (added pair by pair):
 /// 5832 spheres on a jittered cubic lattice, each paired with its 26 lattice neighbours (many
-/// pairs per sphere, 76 k pairs, touching and apart), with random histories so that contacts
+/// pairs per sphere, 67 388 pairs, touching and apart), with random histories so that contacts
 /// continue, start and end. Forces, torques, energies, states and the contact log agree to the
 /// last bit.
 #[test]
