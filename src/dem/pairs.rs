@@ -358,8 +358,8 @@ impl PairContacts {
             let (i, j) = (pairs[k].0 as usize, pairs[k].1 as usize);
             force[i] += o.force;
             force[j] -= o.force;
-            torque[i] -= (radius[i] - o.half_delta) * o.n_cross_ft;
-            torque[j] -= (radius[j] - o.half_delta) * o.n_cross_ft;
+            torque[i] -= o.lever_torque(radius[i]);
+            torque[j] -= o.lever_torque(radius[j]);
         };
         let out = &mut self.out;
         if nt >= parallel_from && threads {

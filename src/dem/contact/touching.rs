@@ -38,6 +38,15 @@ pub struct PairForce {
     pub onset: bool,
 }
 
+impl PairForce {
+    /// What is taken from the torque of a sphere of radius `r` (m) in this contact: its lever
+    /// `r - delta/2` times `n x Ft` (N m).
+    #[inline(always)]
+    pub fn lever_torque(&self, r: f64) -> V3 {
+        (r - self.half_delta) * self.n_cross_ft
+    }
+}
+
 /// The sphere state a contact reads (m, m/s, rad/s, m, kg).
 #[derive(Debug, Clone, Copy)]
 pub struct PairSpheres<'a> {

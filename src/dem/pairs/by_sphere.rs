@@ -113,7 +113,7 @@ impl BlockSums {
                     let (t, s) = (t as usize, ends(t as usize).1 as usize);
                     let o = &out[t];
                     fs[s - s0] -= o.force;
-                    ts[s - s0] -= (radius[s] - o.half_delta) * o.n_cross_ft;
+                    ts[s - s0] -= o.lever_torque(radius[s]);
                 }
                 let first =
                     |s: usize| touching.partition_point(|&k| (pairs[k as usize].0 as usize) < s);
@@ -121,7 +121,7 @@ impl BlockSums {
                 for (&k, o) in touching[t0..t1].iter().zip(&out[t0..t1]) {
                     let s = pairs[k as usize].0 as usize;
                     fs[s - s0] += o.force;
-                    ts[s - s0] -= (radius[s] - o.half_delta) * o.n_cross_ft;
+                    ts[s - s0] -= o.lever_torque(radius[s]);
                 }
             });
         true
