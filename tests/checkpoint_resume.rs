@@ -250,6 +250,16 @@ fn wet_lattice_mill_stopped_and_resumed_is_bitwise_the_straight_run() {
     );
 }
 
+#[test]
+fn power_law_lattice_mill_stopped_and_resumed_is_bitwise_the_straight_run() {
+    // The cells' strain rates start each step's root-finding: they are part of the state.
+    stopped_and_resumed_is_the_straight_run(
+        common::small_mill()
+            + "[fluid]\nmodel = \"lattice\"\nviscosity_pa_s = 0.02\ndensity_kg_m3 = 1200.0\n\
+               [fluid.power_law]\nconsistency_pa_s_n = 0.1\nflow_index = 0.5\n",
+    );
+}
+
 fn stopped_and_resumed_is_the_straight_run(text: String) {
     let scene = MillScene::from_toml_str(&text, Path::new(".")).unwrap();
     let tmp = tempfile::tempdir().unwrap();

@@ -94,6 +94,7 @@ fn four_contacts_at_once_give_the_one_contact_numbers() {
         law.limit_force = trial % 5 == 0;
         let wet = (trial % 4 == 0).then_some(WetModel {
             viscosity_pa_s: 1e-3,
+            power_law: None,
             density_kg_m3: 1000.0,
             swirl_fraction: 0.5,
             disc_radius_m: 0.032,

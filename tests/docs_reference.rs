@@ -238,13 +238,15 @@ fn section(out: &mut String, path: &str, name: &str, defs: &Defs) {
 fn generate(root: &Path) -> String {
     let read = |p: &str| std::fs::read_to_string(root.join(p)).unwrap();
     let scene_src = read("src/pipeline/scene.rs");
-    let mill_src = read("src/mill/scene.rs") + &read("src/mill/geometry.rs");
+    let mill_src =
+        read("src/mill/scene.rs") + &read("src/mill/geometry.rs") + &read("src/dem/rheology.rs");
     let tables_src = read("src/tables/config.rs");
     let units = units(&scene_src);
     let mut out = String::from(
         "# Scene, mill and table-sweep files: every key\n\n\
          Generated from the definitions in `src/pipeline/scene.rs`, `src/mill/scene.rs`,\n\
-         `src/mill/geometry.rs` and `src/tables/config.rs` (their fields, types and doc comments) by\n\
+         `src/mill/geometry.rs`, `src/dem/rheology.rs` and `src/tables/config.rs` (their fields,\n\
+         types and doc comments) by\n\
          `tests/docs_reference.rs`, which fails when this file and the code differ; regenerate with\n\
          `UPDATE_DOCS=1 cargo test --release --test docs_reference`. An unknown key is refused\n\
          (exit status 2, naming the file, the line and the key). \"number or \\\"N unit\\\"\" takes a\n\

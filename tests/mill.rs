@@ -391,6 +391,7 @@ fn analytic_wet_mill_runs_and_damps() {
 fn still_fluid(mu: f64, rho: f64) -> mill::WetModel {
     mill::WetModel {
         viscosity_pa_s: mu,
+        power_law: None,
         density_kg_m3: rho,
         swirl_fraction: 0.0,
         disc_radius_m: 0.03,

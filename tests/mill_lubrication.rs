@@ -4,6 +4,7 @@
 
 use comminute::dem::contact::HertzMindlin;
 use comminute::dem::particles::Particles;
+use comminute::dem::rheology::PowerLaw;
 use comminute::mill;
 use comminute::mill::lubrication::Lubrication;
 use comminute::mill::wet::WetModel;
@@ -41,8 +42,14 @@ fn onset_speed(v0: f64, gap0: f64, wet: WetModel) -> Option<f64> {
 }
 
 fn wet(mu: f64, lubrication: bool) -> WetModel {
+    wet_with(mu, None, lubrication)
+}
+
+/// The suspension of viscosity `mu` (Pa s; the low-shear plateau of `power_law` if given).
+fn wet_with(mu: f64, power_law: Option<PowerLaw>, lubrication: bool) -> WetModel {
     WetModel {
         viscosity_pa_s: mu,
+        power_law,
         density_kg_m3: 1000.0,
         swirl_fraction: 0.0,
         disc_radius_m: 0.03,
@@ -50,6 +57,7 @@ fn wet(mu: f64, lubrication: bool) -> WetModel {
         wet_restitution: true,
         lubrication: lubrication.then_some(Lubrication {
             viscosity_pa_s: mu,
+            power_law,
             range_over_radius: Lubrication::DEFAULT_RANGE,
             cutoff_over_radius: Lubrication::DEFAULT_CUTOFF,
         }),
@@ -79,6 +87,48 @@ fn head_on_approach_loses_the_analytic_speed() {
     );
     // The analytic loss is a good fraction of v0 here (not a test of nothing).
     assert!(expect > 0.1 * v0);
+}
+
+#[test]
+fn head_on_approach_in_a_power_law_film_loses_the_analytic_speed() {
+    // A shear-thinning film at the apparent viscosity K (v/h)^(n - 1) of its approach speed over
+    // its gap: m_eff v dv/dh = 6 pi K R_eff^2 v^n / max(h, h_min)^n, so from h_max to contact
+    // v^(2-n) falls by (2 - n) 6 pi K R_eff^2 / m_eff ((h_max^(1-n) - h_min^(1-n)) / (1 - n)
+    // + h_min^(1-n)). n = 0.5, K = 11 Pa s^0.5 over a plateau of 0.2 Pa s that the film never
+    // reaches: v/h is 3.9e3 1/s at h_max and rises as the gap closes, above the crossover
+    // (mu0/K)^(1/(n-1)) = 3.0e3 1/s. Measured +0.24 %; tolerance 0.5 %, as for the Newtonian
+    // film.
+    let (k, n, mu0) = (11.0, 0.5, 0.2);
+    let law = PowerLaw {
+        consistency_pa_s_n: k,
+        flow_index: n,
+    };
+    let v0 = 0.3;
+    let lub = wet_with(mu0, Some(law), true).lubrication.unwrap();
+    let gap0 = 1.2 * lub.range_m(R);
+    let with = onset_speed(v0, gap0, wet_with(mu0, Some(law), true)).expect("touches");
+    let without = onset_speed(v0, gap0, wet_with(mu0, Some(law), false)).expect("touches");
+    let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    let (r_eff, m_eff) = (0.5 * R, 0.5 * m);
+    let (h_max, h_min) = (
+        lub.range_over_radius * 2.0 * r_eff,
+        lub.cutoff_over_radius * 2.0 * r_eff,
+    );
+    let drop = (2.0 - n) * 6.0 * std::f64::consts::PI * k * r_eff * r_eff / m_eff
+        * ((h_max.powf(1.0 - n) - h_min.powf(1.0 - n)) / (1.0 - n) + h_min.powf(1.0 - n));
+    let expect = (without.powf(2.0 - n) - drop).powf(1.0 / (2.0 - n));
+    assert!(
+        (with / expect - 1.0).abs() < 0.005,
+        "onset {with} m/s vs analytic {expect} m/s ({without} without the film)"
+    );
+    println!("onset {with} m/s, analytic {expect} m/s, {without} m/s without the film");
+    // The film takes a good part of the speed, and less than a Newtonian film at the plateau.
+    assert!(expect < 0.85 * without, "{expect} against {without}");
+    let newtonian = wet(mu0, true).lubrication.unwrap().approach_loss(R, m);
+    assert!(
+        newtonian > 1.5 * (without - with),
+        "the plateau's loss {newtonian}"
+    );
 }
 
 #[test]
@@ -146,4 +196,25 @@ fn bad_lubrication_settings_exit_2_naming_the_field() {
         err.contains("time.dt_s") && err.contains("cut-off gap"),
         "{err}"
     );
+}
+
+#[test]
+fn bad_power_laws_exit_2_naming_the_field() {
+    for (name, k, n, field) in [
+        ("thick", "0.1", "1.5", "fluid.power_law.flow_index"),
+        ("zero-n", "0.1", "0.0", "fluid.power_law.flow_index"),
+        ("neg-k", "-0.1", "0.5", "fluid.power_law.consistency_pa_s_n"),
+        ("nan-k", "nan", "0.5", "fluid.power_law.consistency_pa_s_n"),
+    ] {
+        let (code, err) = run_edited(name, |t| {
+            format!("{t}\n[fluid.power_law]\nconsistency_pa_s_n = {k}\nflow_index = {n}\n")
+        });
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(field), "{name}: {err}");
+    }
+    let (code, err) = run_edited("unknown", |t| {
+        format!("{t}\n[fluid.power_law]\nconsistency_pa_s_n = 0.1\nflow_index = 0.5\nk = 1\n")
+    });
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown field") && err.contains('k'), "{err}");
 }

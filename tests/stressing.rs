@@ -304,6 +304,7 @@ fn conditions(bond: f64) -> Conditions {
         df: 2.2,
         bond_strength_pa: bond,
         viscosity_pa_s: 5e-3,
+        power_law: None,
         young_product_pa: 1e8,
         young_media_pa: 2e11,
         policy: OutOfRange::Clamp,

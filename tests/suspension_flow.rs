@@ -2,6 +2,7 @@
 //! stable in the under-resolved regime of a mill, and coupled with the beads so that momentum
 //! is conserved and the numbers do not depend on the thread count.
 
+use comminute::dem::rheology::PowerLaw;
 use comminute::dem::suspension::{di_felice, Annulus, DiscMill, FlowLattice, LatticeSuspension};
 use comminute::dem::Particles;
 use comminute::mill::{self, MillOptions, MillScene};
@@ -11,13 +12,20 @@ use std::path::Path;
 type V3 = Vector3<f64>;
 
 /// Taylor-Couette flow between a turning inner cylinder (radius `r1_cells`) and a resting outer
-/// one (`r2_cells`), periodic along z, at relaxation time `tau`: the relative errors of the
-/// torque on the inner and outer cylinder against the exact `4 pi mu omega R1^2 R2^2 / (R2^2 -
-/// R1^2)` per unit length, and of the viscous dissipation against the stirrer's power.
-fn couette(r1_cells: f64, r2_cells: f64, tau: f64, steps: usize) -> [f64; 3] {
+/// one (`r2_cells`), periodic along z, two cells long, of a fluid of density 1000 kg/m3 on cells
+/// of 1 mm and steps of `dt` s with the low-shear kinematic viscosity `nu` (m2/s) and the power
+/// law `law`, the inner wall at 0.02 lattice units: after `steps` steps, the torque on the inner
+/// and the outer cylinder (N m), the viscous dissipation (W), the angular velocity (rad/s), the
+/// length (m) and the density.
+fn couette_run(
+    r1_cells: f64,
+    r2_cells: f64,
+    dt: f64,
+    nu: f64,
+    law: Option<PowerLaw>,
+    steps: usize,
+) -> ([f64; 3], f64, f64, f64) {
     let dx = 1e-3;
-    let nu = 1e-6;
-    let dt = (tau - 0.5) / 3.0 * dx * dx / nu;
     let rho = 1000.0;
     let half = (r2_cells + 1.0).ceil() * dx;
     let nz = 2.0;
@@ -37,20 +45,37 @@ fn couette(r1_cells: f64, r2_cells: f64, tau: f64, steps: usize) -> [f64; 3] {
         0.0,
     )
     .unwrap();
+    lat.set_power_law(law).unwrap();
     let omega = 0.02 * dx / dt / (r1_cells * dx);
     let mut s = lat.step(omega);
     for _ in 1..steps {
         s = lat.step(omega);
     }
+    (
+        [-s.torque_z_nm[1], s.torque_z_nm[0], s.dissipation_w],
+        omega,
+        nz * dx,
+        rho,
+    )
+}
+
+/// Taylor-Couette flow of a Newtonian fluid at relaxation time `tau` (see [`couette_run`]): the
+/// relative errors of the torque on the inner and outer cylinder against the exact
+/// `4 pi mu omega R1^2 R2^2 / (R2^2 - R1^2)` per unit length, and of the viscous dissipation
+/// against the stirrer's power.
+fn couette(r1_cells: f64, r2_cells: f64, tau: f64, steps: usize) -> [f64; 3] {
+    let dx = 1e-3;
+    let nu = 1e-6;
+    let dt = (tau - 0.5) / 3.0 * dx * dx / nu;
+    let (t, omega, len, rho) = couette_run(r1_cells, r2_cells, dt, nu, None, steps);
     let (r1, r2) = (r1_cells * dx, r2_cells * dx);
     let exact = 4.0 * std::f64::consts::PI * rho * nu * omega * r1 * r1 * r2 * r2
         / (r2 * r2 - r1 * r1)
-        * nz
-        * dx;
+        * len;
     [
-        -s.torque_z_nm[1] / exact - 1.0,
-        s.torque_z_nm[0] / exact - 1.0,
-        s.dissipation_w / (exact * omega) - 1.0,
+        t[0] / exact - 1.0,
+        t[1] / exact - 1.0,
+        t[2] / (exact * omega) - 1.0,
     ]
 }
 
@@ -75,6 +100,87 @@ fn taylor_couette_torque_within_two_percent() {
 }
 
 /// The default mill's chamber and stirrer (`data/scenes/default_mill.toml`).
+/// Taylor-Couette flow of a shear-thinning power-law fluid of flow index `n` whose apparent
+/// viscosity is 0.1 lattice units at the gap's mean strain rate and whose low-shear plateau
+/// (1 lattice unit) the gap never reaches: the relative errors of the torques on the inner and
+/// outer cylinder against the exact `2 pi K L (2 omega / (n (R1^(-2/n) - R2^(-2/n))))^n`, and of
+/// the dissipation against the power; and the apparent viscosity at the outer wall over the
+/// plateau (it must stay below 1 for the power law to hold across the gap).
+fn couette_power_law(r1_cells: f64, r2_cells: f64, n: f64, steps: usize) -> ([f64; 3], f64) {
+    let dx = 1e-3;
+    let dt = 1e-3;
+    let rho = 1000.0;
+    let nu0 = dx * dx / dt; // 1 in lattice units
+    let gamma_mean = 0.02 / (r2_cells - r1_cells); // per step
+    let k_lattice = 0.1 / gamma_mean.powf(n - 1.0);
+    let k = k_lattice * rho * dx * dx / dt.powf(2.0 - n);
+    let law = PowerLaw {
+        consistency_pa_s_n: k,
+        flow_index: n,
+    };
+    let (t, omega, len, _) = couette_run(r1_cells, r2_cells, dt, nu0, Some(law), steps);
+    let (r1, r2) = (r1_cells * dx, r2_cells * dx);
+    let exact = 2.0
+        * std::f64::consts::PI
+        * k
+        * len
+        * (2.0 * omega / (n * (r1.powf(-2.0 / n) - r2.powf(-2.0 / n)))).powf(n);
+    let gamma_outer = (exact / (2.0 * std::f64::consts::PI * len * k * r2 * r2)).powf(1.0 / n);
+    let mu_outer = law.viscosity_pa_s(rho * nu0, gamma_outer);
+    (
+        [
+            t[0] / exact - 1.0,
+            t[1] / exact - 1.0,
+            t[2] / (exact * omega) - 1.0,
+        ],
+        mu_outer / (rho * nu0),
+    )
+}
+
+#[test]
+fn power_law_taylor_couette_torque_within_two_percent() {
+    // The exact torque of a power-law fluid between cylinders (the shear stress T / (2 pi r^2 L)
+    // = K gamma^n integrated across the gap); flow indices 0.5 and 0.75, 11.4 cells across the
+    // gap, each cell relaxing at its own strain rate. 2 %: the Newtonian test's target on the
+    // same lattice. The apparent viscosity must stay below the low-shear plateau at the outer
+    // wall (the slowest shear), so that the whole gap follows the power law.
+    for n in [0.5, 0.75] {
+        let (e, plateau) = couette_power_law(10.3, 21.7, n, 12000);
+        println!(
+            "n {n}: inner {:+.3} %, outer {:+.3} %, dissipation {:+.3} %, mu(R2)/mu0 {plateau:.3}",
+            100.0 * e[0],
+            100.0 * e[1],
+            100.0 * e[2]
+        );
+        assert!(
+            plateau < 1.0,
+            "the outer wall reaches the plateau: {plateau}"
+        );
+        assert!(e[0].abs() < 0.02 && e[1].abs() < 0.02, "torque {e:?}");
+        assert!(e[2].abs() < 0.02, "dissipation against power {e:?}");
+    }
+}
+
+#[test]
+fn a_power_law_of_index_one_is_the_newtonian_fluid() {
+    // n = 1 with K below the plateau is a Newtonian fluid of viscosity K: the same torques as
+    // that fluid to round-off (the relaxation time is solved per cell, not read).
+    let dx = 1e-3;
+    let dt = 1e-3;
+    let nu0 = dx * dx / dt;
+    let k = 1000.0 * 0.1 * dx * dx / dt;
+    let law = PowerLaw {
+        consistency_pa_s_n: k,
+        flow_index: 1.0,
+    };
+    let (a, ..) = couette_run(10.3, 21.7, dt, nu0, Some(law), 400);
+    let (b, ..) = couette_run(10.3, 21.7, dt, 0.1 * nu0, None, 400);
+    for w in 0..3 {
+        // 1e-9: the root-finding stops at a relative step of 1e-13 per cell, over 400 steps.
+        assert!((a[w] / b[w] - 1.0).abs() < 1e-9, "{a:?} against {b:?}");
+    }
+}
+
 fn default_mill_shape() -> DiscMill {
     DiscMill {
         chamber_radius_m: 0.025,
@@ -227,16 +333,30 @@ fn lattice_scene(extra: &str) -> comminute::Result<MillScene> {
 
 #[test]
 fn coupled_mill_is_deterministic_over_thread_counts() {
-    // 300 bead steps (60 lattice steps) of the default wet mill with the lattice flow, on one
-    // thread and on two: bead for bead, bit for bit, the same state and fluid torque.
-    let scene = lattice_scene("").unwrap();
+    // 300 bead steps (60 lattice steps) of the default wet mill with the lattice flow, Newtonian
+    // and shear-thinning, on one thread and on two: bead for bead, bit for bit, the same state
+    // and fluid torque.
+    let newtonian = lattice_scene("").unwrap();
+    let text = include_str!("../data/scenes/default_mill.toml")
+        .replace("[fluid]\n", "[fluid]\nmodel = \"lattice\"\n")
+        .replace("viscosity_pa_s = 0.005", "viscosity_pa_s = 0.02")
+        + "\n[fluid.power_law]\nconsistency_pa_s_n = 0.1\nflow_index = 0.5\n";
+    let power_law = MillScene::from_toml_str(&text, Path::new("default_mill.toml")).unwrap();
+    assert!(power_law.fluid.as_ref().unwrap().power_law.is_some());
+    for scene in [newtonian, power_law] {
+        deterministic_over_thread_counts(&scene);
+    }
+}
+
+/// Runs 300 bead steps of `scene` on one thread and on two and asserts the same bits.
+fn deterministic_over_thread_counts(scene: &MillScene) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let mut sim = mill::build(&scene, &MillOptions::default()).unwrap().sim;
+            let mut sim = mill::build(scene, &MillOptions::default()).unwrap().sim;
             sim.run(300);
             let fl = sim.suspension.as_ref().unwrap();
             (

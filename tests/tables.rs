@@ -589,6 +589,7 @@ mod pbe_from_tables {
             df: 2.2,
             bond_strength_pa: 1e7,
             viscosity_pa_s: 1e-3,
+            power_law: None,
             young_product_pa: 7e10,
             young_media_pa: 2.1e11,
             policy: OutOfRange::Error,

@@ -13,6 +13,7 @@
 //! falls with viscosity.
 
 use super::particles::Particles;
+use super::rheology::PowerLaw;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -20,8 +21,13 @@ use serde::{Deserialize, Serialize};
 /// Lubrication range and cut-off as fractions of a pair's mean radius `2 R_eff` (-).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Lubrication {
-    /// Dynamic viscosity of the fluid (Pa s).
+    /// Dynamic viscosity of the fluid (Pa s): of a Newtonian suspension, or the low-shear
+    /// plateau of a power-law one.
     pub viscosity_pa_s: f64,
+    /// Shear-thinning power law above `viscosity_pa_s` (`None`: Newtonian). The film then
+    /// resists at its apparent viscosity at the approach speed over the gap, `|v_n| / h`.
+    #[serde(default)]
+    pub power_law: Option<PowerLaw>,
     /// Gap below which the force acts, over the mean radius (-).
     pub range_over_radius: f64,
     /// Gap below which the force stays at its value at that gap, over the mean radius (-).
@@ -51,7 +57,11 @@ impl Lubrication {
         let inv = 1.0 / r;
         let n = [d[0] * inv, d[1] * inv, d[2] * inv];
         let vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
-        let c = 6.0 * std::f64::consts::PI * self.viscosity_pa_s * reff * reff / h;
+        let mu = match &self.power_law {
+            None => self.viscosity_pa_s,
+            Some(p) => p.viscosity_pa_s(self.viscosity_pa_s, vn.abs() / h),
+        };
+        let c = 6.0 * std::f64::consts::PI * mu * reff * reff / h;
         let f = -c * vn;
         Some([f * n[0], f * n[1], f * n[2]])
     }
@@ -64,6 +74,7 @@ impl Lubrication {
     /// Explicit-update stability number `c_max dt / m_eff` of the stiffest pair (cut-off gap) for
     /// beads of radius `r` (m) and mass `m` (kg): the relative normal velocity is damped by
     /// `1 - that` per step, so it must stay well below 1 (the scene check refuses above 0.5).
+    /// At the low-shear viscosity, which a shear-thinning film never exceeds.
     pub fn stability_number(&self, r: f64, m: f64, dt: f64) -> f64 {
         let reff = 0.5 * r;
         let h = self.cutoff_over_radius * r;
@@ -73,7 +84,8 @@ impl Lubrication {
 
     /// Normal relative speed (m/s) that a head-on approach from `h_max` loses before contact,
     /// `K (ln(h_max/h_min) + 1)`, for two beads of radius `r` (m) and mass `m` (kg), when it is
-    /// smaller than the approach speed (otherwise the beads stop before touching).
+    /// smaller than the approach speed (otherwise the beads stop before touching); Newtonian, at
+    /// `viscosity_pa_s`.
     pub fn approach_loss(&self, r: f64, m: f64) -> f64 {
         let reff = 0.5 * r;
         let k = 6.0 * std::f64::consts::PI * self.viscosity_pa_s * reff * reff / (0.5 * m);

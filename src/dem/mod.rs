@@ -25,6 +25,7 @@ pub mod mesh_walls;
 pub mod neighbor;
 pub mod pairs;
 pub mod particles;
+pub mod rheology;
 pub mod shielding;
 pub mod simd;
 pub mod suspension;

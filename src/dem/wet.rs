@@ -7,6 +7,7 @@ use super::contact::touching::OnsetBeta;
 use super::contact::wet::{bead_stokes, wet_restitution};
 use super::lubrication::Lubrication;
 use super::particles::Particles;
+use super::rheology::{PowerLaw, Viscosity};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -16,8 +17,13 @@ type V3 = Vector3<f64>;
 /// lubrication.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct WetModel {
-    /// Dynamic viscosity (Pa s).
+    /// Dynamic viscosity (Pa s): of a Newtonian suspension, or the low-shear plateau of a
+    /// power-law one.
     pub viscosity_pa_s: f64,
+    /// Shear-thinning power law above `viscosity_pa_s` (`None`: Newtonian; see
+    /// [`crate::dem::rheology`]).
+    #[serde(default)]
+    pub power_law: Option<PowerLaw>,
     /// Fluid density (kg/m3).
     pub density_kg_m3: f64,
     /// Fluid angular velocity inside the disc radius as a fraction of the stirrer's (-): the
@@ -35,6 +41,15 @@ pub struct WetModel {
 }
 
 impl WetModel {
+    /// The suspension's viscosity law.
+    #[inline]
+    pub fn viscosity(&self) -> Viscosity {
+        Viscosity {
+            low_shear_pa_s: self.viscosity_pa_s,
+            power_law: self.power_law,
+        }
+    }
+
     /// Modelled fluid velocity at `x` for a stirrer at `omega` (rad/s about +z) (m/s).
     #[inline]
     pub fn fluid_velocity(&self, x: &V3, omega: f64) -> V3 {
@@ -55,25 +70,34 @@ impl WetModel {
     /// Force and torque of the suspension on a sphere of radius `r` (m) and mass `m` (kg) at
     /// `x` (m) moving at `v` (m/s) and spinning at `w` (rad/s), a stirrer turning at `omega`
     /// (rad/s about +z) and gravity `g` (m/s^2): weight less buoyancy, Schiller-Naumann drag
-    /// toward the modelled flow (Re < 800) and rotational Stokes drag (N, N m).
+    /// toward the modelled flow (Re < 800) and rotational Stokes drag (N, N m). A power-law
+    /// suspension drags at its apparent viscosity at the slip speed over the diameter, and
+    /// resists the spin at its viscosity at the spin rate.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn force(&self, x: &V3, v: &V3, w: &V3, r: f64, m: f64, omega: f64, g: &V3) -> (V3, V3) {
         let vol = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        let mu = self.viscosity_pa_s;
         let d = 2.0 * r;
         let du = self.fluid_velocity(x, omega) - v;
+        let (mu, mu_spin) = match &self.power_law {
+            None => (self.viscosity_pa_s, self.viscosity_pa_s),
+            Some(p) => (
+                p.viscosity_pa_s(self.viscosity_pa_s, du.norm() / d),
+                p.viscosity_pa_s(self.viscosity_pa_s, w.norm()),
+            ),
+        };
         let re = self.density_kg_m3 * du.norm() * d / mu;
         let c = 3.0 * std::f64::consts::PI * mu * d * (1.0 + 0.15 * re.powf(0.687));
         let f = (m - self.density_kg_m3 * vol) * g + c * du;
-        (f, -8.0 * std::f64::consts::PI * mu * r.powi(3) * w)
+        (f, -8.0 * std::f64::consts::PI * mu_spin * r.powi(3) * w)
     }
 
     /// Collision Stokes number `(rho_b + rho_f/2) v d / (9 mu)` of a bead of density `rho_b`,
-    /// diameter `d` hitting at normal speed `v`.
+    /// diameter `d` hitting at normal speed `v` (a power-law suspension at its apparent
+    /// viscosity at `v / d`).
     #[inline]
     pub fn stokes(&self, rho_b: f64, d: f64, v: f64) -> f64 {
-        bead_stokes(rho_b, self.density_kg_m3, v, d, self.viscosity_pa_s)
+        bead_stokes(rho_b, self.density_kg_m3, v, d, self.viscosity().at(v / d))
     }
 }
 

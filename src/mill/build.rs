@@ -49,6 +49,7 @@ fn lattice_suspension(
         f.viscosity_pa_s,
         f.smagorinsky,
     )?;
+    s.set_power_law(f.power_law)?;
     s.update_solid_fraction(beads);
     s.read_flow(beads);
     Ok(s)
@@ -295,6 +296,7 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
             &mut sim,
             Some(WetModel {
                 viscosity_pa_s: f.viscosity_pa_s,
+                power_law: f.power_law,
                 density_kg_m3: f.density_kg_m3,
                 swirl_fraction: f.swirl_fraction,
                 disc_radius_m: tip_r,
@@ -302,6 +304,7 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
                 wet_restitution: f.wet_restitution_on(),
                 lubrication: f.lubrication.then_some(Lubrication {
                     viscosity_pa_s: f.viscosity_pa_s,
+                    power_law: f.power_law,
                     range_over_radius: f.lubrication_range_over_radius,
                     cutoff_over_radius: f.lubrication_cutoff_over_radius,
                 }),

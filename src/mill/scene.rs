@@ -2,6 +2,7 @@
 //! to the repository root (the nearest ancestor of the scene file holding a `Cargo.toml`).
 
 use super::geometry::AnalyticGeometry;
+use crate::dem::rheology::PowerLaw;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -173,8 +174,14 @@ impl FluidModel {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
-    /// Dynamic viscosity (Pa s).
+    /// Dynamic viscosity (Pa s): of a Newtonian suspension, or the low-shear plateau of a
+    /// power-law one.
     pub viscosity_pa_s: f64,
+    /// A shear-thinning suspension: the power law `min(viscosity_pa_s, K gamma^(n - 1))`
+    /// (`[fluid.power_law] consistency_pa_s_n, flow_index`; see `src/dem/rheology.rs`). Absent:
+    /// Newtonian.
+    #[serde(default)]
+    pub power_law: Option<PowerLaw>,
     /// Density (kg/m3).
     pub density_kg_m3: f64,
     /// How the flow is obtained (default: the imposed swirl; `"lattice"` solves it).
@@ -438,6 +445,9 @@ impl MillScene {
         if let Some(f) = &self.fluid {
             pos("fluid.viscosity_pa_s", f.viscosity_pa_s)?;
             pos("fluid.density_kg_m3", f.density_kg_m3)?;
+            if let Some(p) = &f.power_law {
+                p.check("fluid.power_law")?;
+            }
             if f.model == FluidModel::Lattice {
                 if f.wet_restitution == Some(true) && f.lubrication {
                     return Err(Error::input(

@@ -167,6 +167,8 @@ pub struct MillSummary {
     pub wet: bool,
     /// The suspension's flow: `none` (dry), the imposed swirl or the lattice flow.
     pub fluid_model: String,
+    /// The suspension's viscosity: its low-shear value and its power law, if any (`None`: dry).
+    pub fluid_viscosity: Option<crate::dem::rheology::Viscosity>,
     /// The lattice flow's figures over the measurement (lattice model only).
     pub fluid: Option<FluidSummary>,
     /// Seconds in neighbours, bead-bead, walls, integration + external forces.

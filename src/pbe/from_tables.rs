@@ -32,14 +32,30 @@ pub struct Conditions {
     pub df: f64,
     /// Bond strength of the product (Pa).
     pub bond_strength_pa: f64,
-    /// Fluid viscosity (Pa s).
+    /// Fluid viscosity (Pa s): of a Newtonian suspension, or the low-shear plateau of a
+    /// power-law one.
     pub viscosity_pa_s: f64,
+    /// Shear-thinning power law above `viscosity_pa_s` (`None`: Newtonian).
+    pub power_law: Option<crate::dem::rheology::PowerLaw>,
     /// Young's modulus of the product (Pa), for `SE_P`.
     pub young_product_pa: f64,
     /// Young's modulus of the grinding media (Pa), for `SE_P`.
     pub young_media_pa: f64,
     /// Policy outside the tables' axes.
     pub policy: OutOfRange,
+}
+
+impl Conditions {
+    /// The viscosity (Pa s) at which the capture table is read for an aggregate of size
+    /// `size_m` (m) between beads closing at `v_m_s` (m/s): a power-law suspension at its
+    /// apparent viscosity at the closing speed over the aggregate's size.
+    #[inline]
+    pub fn capture_viscosity_pa_s(&self, v_m_s: f64, size_m: f64) -> f64 {
+        match &self.power_law {
+            None => self.viscosity_pa_s,
+            Some(p) => p.viscosity_pa_s(self.viscosity_pa_s, v_m_s / size_m),
+        }
+    }
 }
 
 /// The tables and the mill run behind a table-driven rate.
@@ -102,12 +118,13 @@ impl Sources {
 
     /// `P_S` of an aggregate of volume `x_m3` in stress-energy bin `k`.
     pub fn p_s(&self, x_m3: f64, k: usize, c: &Conditions) -> Result<f64> {
+        let (v, size) = (self.stress.velocity_m_s(k), self.size_m(x_m3, c.df));
         Ok(self.capture.p_s(
-            self.stress.velocity_m_s(k),
+            v,
             self.stress.bead_diameter_m,
-            self.size_m(x_m3, c.df),
+            size,
             c.df,
-            c.viscosity_pa_s,
+            c.capture_viscosity_pa_s(v, size),
             c.policy,
         )?)
     }
@@ -682,7 +699,13 @@ pub fn stressing_rates(
                             v,
                             OutOfRange::Clamp,
                         )?;
-                        let q = [v, g.capture_diameter_m, size, c.df, c.viscosity_pa_s];
+                        let q = [
+                            v,
+                            g.capture_diameter_m,
+                            size,
+                            c.df,
+                            c.capture_viscosity_pa_s(v, size),
+                        ];
                         // P_S over the bin's sliding distribution (head-on without one; a
                         // head-on table gives every ratio its head-on P_S), and the part from
                         // sliding ratios above 1.

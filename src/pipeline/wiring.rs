@@ -193,6 +193,7 @@ pub fn conditions(scene: &Scene) -> Result<crate::pbe::from_tables::Conditions> 
         })
     };
     let ms = super::mill_stage::mill_scene(scene)?;
+    let power_law = ms.fluid.as_ref().and_then(|f| f.power_law);
     let viscosity_pa_s = ms.fluid.as_ref().map(|f| f.viscosity_pa_s).ok_or_else(|| {
         Error::input(format!(
             "{}: the mill scene is dry (no [fluid]); the capture table is indexed by the fluid \
@@ -207,6 +208,7 @@ pub fn conditions(scene: &Scene) -> Result<crate::pbe::from_tables::Conditions> 
             "bond_strength_pa",
         )?,
         viscosity_pa_s,
+        power_law,
         young_product_pa: m.young_modulus_pa.value,
         young_media_pa: m
             .media_young_modulus_pa

@@ -10,6 +10,7 @@
 use super::lattice::{FlowLattice, StepSums};
 use super::shape::FlowShape;
 use crate::dem::particles::Particles;
+use crate::dem::rheology::PowerLaw;
 use crate::error::Result;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -77,6 +78,9 @@ struct BeadExchange {
     u: V3,
     /// Voidage at the bead (-).
     eps: f64,
+    /// The flow's strain rate at the bead (1/s; read for a power-law suspension only).
+    #[serde(default)]
+    shear_rate_1_s: f64,
     /// Pressure-gradient force `-V grad p` on the bead (N).
     f_pressure: V3,
     /// Sum over the bead steps since the last lattice step of the bead's force on the fluid (N).
@@ -92,7 +96,8 @@ struct BeadExchange {
 pub struct LatticeSuspension {
     /// The flow.
     pub lattice: FlowLattice,
-    /// Dynamic viscosity (Pa s).
+    /// Dynamic viscosity (Pa s): of a Newtonian suspension, or the low-shear plateau of a
+    /// power-law one ([`Self::set_power_law`]).
     pub viscosity_pa_s: f64,
     /// Bead steps per lattice step.
     pub substeps: u32,
@@ -229,6 +234,7 @@ impl LatticeSuspension {
         exchange.resize(p.len(), BeadExchange::default());
         let this = &*self;
         let dx = this.lattice.dx_m;
+        let power_law = this.lattice.power_law().is_some();
         exchange
             .par_chunks_mut(CHUNK)
             .enumerate()
@@ -248,6 +254,7 @@ impl LatticeSuspension {
                     let mut phi = 0.0;
                     let mut pc = [0.0; 8];
                     let mut p_mean = 0.0;
+                    let mut shear = 0.0;
                     for (cn, &wc) in w.iter().enumerate() {
                         let cell = this.corner(base, cn);
                         let uc = this.lattice.velocity_m_s[cell];
@@ -255,7 +262,11 @@ impl LatticeSuspension {
                         phi += wc * this.solid_fraction[cell];
                         pc[cn] = this.lattice.pressure_pa[cell];
                         p_mean += wc * pc[cn];
+                        if power_law {
+                            shear += wc * this.lattice.shear_rate_1_s[cell];
+                        }
                     }
+                    e.shear_rate_1_s = shear;
                     // Solid corners take the mean of the fluid ones: no gradient across a wall.
                     for (cn, &wc) in w.iter().enumerate() {
                         if wc == 0.0 {
@@ -288,6 +299,14 @@ impl LatticeSuspension {
         self.exchange = exchange;
     }
 
+    /// Makes the suspension shear-thinning (`None`: Newtonian): the lattice's cells relax at
+    /// their own strain rate's viscosity, and each bead's drag takes the apparent viscosity at
+    /// its slip speed over its diameter, or at the flow's strain rate around it when that is
+    /// larger (its spin: at its spin rate or the flow's). Errors name `fluid.power_law`.
+    pub fn set_power_law(&mut self, power_law: Option<PowerLaw>) -> Result<()> {
+        self.lattice.set_power_law(power_law)
+    }
+
     /// Sets the force and torque of every bead of `p` to gravity `g` (m/s2), buoyancy and the
     /// flow's forces (drag toward the flow read by [`Self::read_flow`], pressure gradient,
     /// rotational drag), and adds the reaction to the bead's sums. Per bead on the rayon pool.
@@ -298,7 +317,8 @@ impl LatticeSuspension {
         }
         let t0 = std::time::Instant::now();
         let rho_f = self.lattice.density_kg_m3;
-        let mu = self.viscosity_pa_s;
+        let mu0 = self.viscosity_pa_s;
+        let law = self.lattice.power_law();
         let Particles {
             vel,
             omega,
@@ -321,9 +341,16 @@ impl LatticeSuspension {
                     let r = radius[k];
                     let vol = 4.0 / 3.0 * PI * r * r * r;
                     let mut f = (mass[k] - rho_f * vol) * g;
-                    ts[j] = -8.0 * PI * mu * r * r * r * omega[k];
+                    let du = e.u - vel[k];
+                    let (mu, mu_spin) = match &law {
+                        None => (mu0, mu0),
+                        Some(l) => (
+                            l.viscosity_pa_s(mu0, (du.norm() / (2.0 * r)).max(e.shear_rate_1_s)),
+                            l.viscosity_pa_s(mu0, omega[k].norm().max(e.shear_rate_1_s)),
+                        ),
+                    };
+                    ts[j] = -8.0 * PI * mu_spin * r * r * r * omega[k];
                     if e.weights.iter().any(|&w| w != 0.0) {
-                        let du = e.u - vel[k];
                         let fx = di_felice(2.0 * r, rho_f, mu, e.eps, &du) + e.f_pressure;
                         f += fx;
                         e.reaction -= fx;

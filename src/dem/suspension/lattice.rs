@@ -18,6 +18,7 @@
 //! chunk order, so the numbers do not depend on the thread count.
 
 use super::shape::{FlowShape, Wall};
+use crate::dem::rheology::PowerLaw;
 use crate::drag::lattice::{C, OPP, Q, W};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
@@ -109,6 +110,10 @@ pub struct FlowLattice {
     pub viscosity_m2_s: f64,
     /// Smagorinsky constant (-), 0 = no eddy viscosity.
     pub smagorinsky: f64,
+    /// Shear-thinning power law above the low-shear viscosity `viscosity_m2_s` (`None`:
+    /// Newtonian); set with [`Self::set_power_law`].
+    #[serde(default)]
+    power_law: Option<PowerLaw>,
     tau0: f64,
     is_fluid: Vec<bool>,
     src: Vec<u32>,
@@ -128,6 +133,10 @@ pub struct FlowLattice {
     pub velocity_m_s: Vec<[f64; 3]>,
     /// Pressure deviation per cell after the last step (Pa; zero in solid cells).
     pub pressure_pa: Vec<f64>,
+    /// Strain rate `sqrt(2 S:S)` per cell after the last step (1/s), kept for a power-law
+    /// suspension only (zero in solid cells, and everywhere when Newtonian).
+    #[serde(default)]
+    pub shear_rate_1_s: Vec<f64>,
     /// Steps taken.
     pub steps: u64,
 }
@@ -251,6 +260,7 @@ impl FlowLattice {
             density_kg_m3,
             viscosity_m2_s,
             smagorinsky,
+            power_law: None,
             tau0,
             is_fluid,
             src,
@@ -263,6 +273,7 @@ impl FlowLattice {
             force_n_m3: vec![[0.0; 3]; cells],
             velocity_m_s: vec![[0.0; 3]; cells],
             pressure_pa: vec![0.0; cells],
+            shear_rate_1_s: vec![0.0; cells],
             steps: 0,
         })
     }
@@ -303,9 +314,39 @@ impl FlowLattice {
         }
     }
 
-    /// Molecular relaxation time (lattice units, > 1/2).
+    /// Molecular relaxation time (lattice units, > 1/2), at the low-shear viscosity.
     pub fn tau(&self) -> f64 {
         self.tau0
+    }
+
+    /// Makes the fluid a shear-thinning power law `min(mu0, K gamma^(n - 1))` above its
+    /// low-shear viscosity `mu0 = density viscosity_m2_s` (`None`: Newtonian). Each cell relaxes
+    /// at the viscosity of its own strain rate, found with the eddy viscosity's from the cell's
+    /// non-equilibrium stress. Errors name the law's field (`fluid.power_law`).
+    pub fn set_power_law(&mut self, power_law: Option<PowerLaw>) -> Result<()> {
+        if let Some(p) = &power_law {
+            p.check("fluid.power_law")?;
+        }
+        self.power_law = power_law;
+        Ok(())
+    }
+
+    /// The power law of the fluid, if any.
+    pub fn power_law(&self) -> Option<PowerLaw> {
+        self.power_law
+    }
+
+    /// The power law in lattice units: `nu = k gamma^(n - 1)` for strain rates above `gamma_c`
+    /// (per step), below which the fluid relaxes at `tau0`.
+    fn lattice_power_law(&self) -> Option<LatticePowerLaw> {
+        let p = self.power_law?;
+        let (dx, dt, rho) = (self.dx_m, self.dt_s, self.density_kg_m3);
+        let n = p.flow_index;
+        Some(LatticePowerLaw {
+            k: p.consistency_pa_s_n / rho * dt.powf(2.0 - n) / (dx * dx),
+            n,
+            gamma_c: p.crossover_shear_rate_1_s(rho * self.viscosity_m2_s) * dt,
+        })
     }
 
     /// Centre of cell `k` (m).
@@ -340,6 +381,10 @@ impl FlowLattice {
             &self.force_n_m3,
         );
         let extrapolate = tau0 < INTERPOLATED_MOVING_TAU;
+        let law = self.lattice_power_law();
+        if self.shear_rate_1_s.len() != self.cells() {
+            self.shear_rate_1_s = vec![0.0; self.cells()];
+        }
         if self.moments.len() != self.cells() {
             self.moments = vec![[1.0, 0.0, 0.0, 0.0]; self.cells()];
         }
@@ -352,8 +397,10 @@ impl FlowLattice {
             .zip(self.velocity_m_s.par_chunks_mut(CHUNK))
             .zip(self.pressure_pa.par_chunks_mut(CHUNK))
             .zip(next.par_chunks_mut(CHUNK))
+            .zip(self.shear_rate_1_s.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, (((out, vel), pres), mom))| {
+            .map(|(c, ((((out, vel), pres), mom), shear))| {
+                let mut shear = law.is_some().then_some(shear);
                 let mut s = StepSums::default();
                 let (mut diss, mut fu, mut ke, mut umax2) = (0.0, 0.0, 0.0, 0.0_f64);
                 for j in 0..vel.len() {
@@ -361,6 +408,9 @@ impl FlowLattice {
                     if !is_fluid[k] {
                         vel[j] = [0.0; 3];
                         pres[j] = 0.0;
+                        if let Some(sr) = shear.as_deref_mut() {
+                            sr[j] = 0.0;
+                        }
                         continue;
                     }
                     let mut g = [0.0; Q];
@@ -422,7 +472,15 @@ impl FlowLattice {
                         s.torque_z_nm[w] += l.rx * fy - l.ry * fx;
                     }
                     let fl = force[k].map(|x| x * force_scale);
-                    let cell = collide(&mut g, fl, tau0, cs2_smag);
+                    let cell = match shear.as_deref_mut() {
+                        None => collide(&mut g, fl, tau0, cs2_smag, None),
+                        Some(sr) => {
+                            let law = law.map(|l| (l, sr[j] * dt));
+                            let cell = collide(&mut g, fl, tau0, cs2_smag, law.as_ref());
+                            sr[j] = cell.shear_rate / dt;
+                            cell
+                        }
+                    };
                     let u = cell.u;
                     let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
                     diss += cell.dissipation;
@@ -458,9 +516,17 @@ impl FlowLattice {
 /// `fl`: regularised BGK (the non-equilibrium part projected on its second moment) with the
 /// relaxation time `tau0` raised by the Smagorinsky eddy viscosity (`cs2` = the constant squared,
 /// cell size 1; the strain rate read from the non-equilibrium stress, Hou et al. 1996) and Guo's
-/// forcing. Returns the cell's moments and dissipation `2 rho nu S:S` (lattice units).
+/// forcing; with a power law and the cell's strain rate of the step before, `law`, the molecular
+/// part follows the cell's strain rate too ([`relaxation_time`]). Returns the cell's moments,
+/// strain rate and dissipation `2 rho nu S:S` (lattice units).
 #[inline]
-fn collide(g: &mut [f64; Q], fl: [f64; 3], tau0: f64, cs2: f64) -> CellMoments {
+fn collide(
+    g: &mut [f64; Q],
+    fl: [f64; 3],
+    tau0: f64,
+    cs2: f64,
+    law: Option<&(LatticePowerLaw, f64)>,
+) -> CellMoments {
     let rho: f64 = g.iter().sum();
     let mut j = [0.5 * fl[0], 0.5 * fl[1], 0.5 * fl[2]];
     for (i, gi) in g.iter().enumerate() {
@@ -498,11 +564,11 @@ fn collide(g: &mut [f64; Q], fl: [f64; 3], tau0: f64, cs2: f64) -> CellMoments {
         + ps[1] * ps[1]
         + ps[2] * ps[2]
         + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5]);
-    let tau = if cs2 > 0.0 {
-        let q = 18.0 * std::f64::consts::SQRT_2 * cs2 * pp.sqrt() / rho;
-        0.5 * (tau0 + (tau0 * tau0 + q).sqrt())
-    } else {
-        tau0
+    // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
+    let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() / rho;
+    let tau = match law {
+        None => newtonian_relaxation_time(tau0, cs2, pp, rho),
+        Some((l, before)) => relaxation_time(tau0, cs2, a, pp, rho, l, *before),
     };
     // S = -3 Pi / (2 rho tau); dissipation 2 rho nu S:S with nu = (tau - 1/2)/3.
     let ss = 9.0 * pp / (4.0 * rho * rho * tau * tau);
@@ -525,8 +591,83 @@ fn collide(g: &mut [f64; Q], fl: [f64; 3], tau0: f64, cs2: f64) -> CellMoments {
     CellMoments {
         rho,
         u,
+        shear_rate: a / tau,
         dissipation: 2.0 * rho * (tau - 0.5) / 3.0 * ss,
     }
+}
+
+/// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
+/// stress has `Pi:Pi = pp`: `tau = tau0 + 3 C^2 |S|` with `|S| = 3 sqrt(2 pp) / (2 rho tau)`,
+/// the positive root of `tau^2 - tau0 tau - 9 sqrt(2) C^2 sqrt(pp) / (2 rho) = 0`
+/// (`cs2 = C^2`).
+#[inline]
+fn newtonian_relaxation_time(tau0: f64, cs2: f64, pp: f64, rho: f64) -> f64 {
+    if cs2 > 0.0 {
+        let q = 18.0 * std::f64::consts::SQRT_2 * cs2 * pp.sqrt() / rho;
+        0.5 * (tau0 + (tau0 * tau0 + q).sqrt())
+    } else {
+        tau0
+    }
+}
+
+/// A power law in lattice units: kinematic viscosity `k gamma^(n - 1)` above the strain rate
+/// `gamma_c` (per step), the low-shear relaxation time below it.
+#[derive(Debug, Clone, Copy)]
+struct LatticePowerLaw {
+    k: f64,
+    n: f64,
+    gamma_c: f64,
+}
+
+/// Relaxation time of a power-law cell (lattice units) whose non-equilibrium stress gives
+/// `a = |S| tau`. The strain rate `gamma = a / tau` solves `gamma (1/2 + 3 nu(gamma) +
+/// 3 C^2 gamma) = a`, whose left side rises strictly with `gamma` (the stress of a shear-thinning
+/// fluid still rises with its strain rate), so the root is unique: on the plateau when the
+/// low-shear root lies below `gamma_c`, otherwise on the power-law branch between that root and
+/// `2 a`, by Newton's method from the cell's strain rate of the step before, `before` (which
+/// changes little from step to step), kept inside the bracket (bisection when a step leaves
+/// it), to a relative step of 1e-10.
+#[inline]
+fn relaxation_time(
+    tau0: f64,
+    cs2: f64,
+    a: f64,
+    pp: f64,
+    rho: f64,
+    l: &LatticePowerLaw,
+    before: f64,
+) -> f64 {
+    let tau_plateau = newtonian_relaxation_time(tau0, cs2, pp, rho);
+    let g_plateau = a / tau_plateau;
+    if g_plateau <= l.gamma_c || a <= 0.0 {
+        return tau_plateau;
+    }
+    let (mut lo, mut hi) = (g_plateau, 2.0 * a);
+    let mut g = if before > lo && before < hi {
+        before
+    } else {
+        g_plateau
+    };
+    for _ in 0..100 {
+        let gn = g.powf(l.n);
+        let f = 0.5 * g + 3.0 * l.k * gn + 3.0 * cs2 * g * g - a;
+        if f > 0.0 {
+            hi = g;
+        } else {
+            lo = g;
+        }
+        let df = 0.5 + 3.0 * l.k * l.n * gn / g + 6.0 * cs2 * g;
+        let mut next = g - f / df;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let done = (next - g).abs() <= 1e-10 * g;
+        g = next;
+        if done {
+            break;
+        }
+    }
+    a / g
 }
 
 /// Equilibrium population `i` at density `rho` and velocity `u` (lattice units).
@@ -545,6 +686,8 @@ struct CellMoments {
     rho: f64,
     /// Velocity (with half the force, Guo).
     u: [f64; 3],
+    /// Strain rate `sqrt(2 S:S)` per step.
+    shear_rate: f64,
     /// Viscous dissipation per cell and step.
     dissipation: f64,
 }
