@@ -16,6 +16,7 @@ pub mod from_tables;
 pub mod grid;
 pub mod integrate;
 pub mod kernels;
+pub mod mill_contacts;
 pub mod plot;
 pub mod psd;
 pub mod scheme;
