@@ -1,7 +1,7 @@
 //! The lubrication model with the start velocity of the resolved run: a small Monte Carlo
-//! driver on the model's own pieces ([`GapFlow`], [`drag_step`], [`BeadPath`]), so that the
-//! resolved and the model `P_S` can be compared with the same start convention and only the
-//! flow differs.
+//! driver on the model's own pieces ([`crate::capture::squeeze::GapFlow`],
+//! [`crate::capture::particle::drag_step`], [`crate::capture::BeadPath`]), so that the resolved
+//! and the model `P_S` can be compared with the same start convention and only the flow differs.
 //!
 //! [`super::super::estimate_with`] starts each aggregate with the drag-filtered fluid history
 //! of a gap that closed at the speed it has at `x` for ever before (6-point Gauss-Laguerre over
