@@ -18,8 +18,12 @@ pub mod hasimoto;
 pub mod images;
 pub mod kr;
 pub mod lattice;
+mod rows;
 pub mod rpy;
 pub mod solver;
+mod steady;
+mod storage;
+mod wall_link;
 
 use crate::error::{Error, Result};
 use geometry::{count_solid, voxelise, Dims, Sphere};
