@@ -6,6 +6,7 @@
 //!   (format and fits in crate `reduced_models`).
 //! - [`show`]: a summary of a table directory and its plots.
 
+mod assemble;
 pub mod cases;
 pub mod config;
 pub mod show;
