@@ -19,6 +19,7 @@ pub use crate::dem::lubrication;
 pub mod scene;
 pub mod sim;
 pub mod stats;
+pub mod stress_events;
 mod summary;
 mod totals;
 pub mod vtk_frames;
@@ -305,6 +306,14 @@ fn run_built(
     let grid = outputs::ProfileGrid::new(rc, lc, 2.0 * sim.particles.radius[0]);
     let (dr, nrb, nzb) = (grid.dr_m, grid.radial_bins(), grid.axial_bins());
     let mut tot = RunTotals::new(nrb, nzb);
+    tot.events = stress_events::StressEvents::new(
+        scene
+            .fluid
+            .as_ref()
+            .map_or(crate::dem::lubrication::Lubrication::DEFAULT_RANGE, |f| {
+                f.lubrication_range_over_radius
+            }),
+    );
     let pb = if opts.progress {
         crate::output::Output {
             json: false,
@@ -334,12 +343,18 @@ fn run_built(
         sim.log_contacts = win.is_some() || frames.enabled();
         sim.step();
         frames.record_onsets(&sim);
-        if let Some(_w) = win {
+        if let Some(w) = win {
+            if s == w.start + 1 {
+                // Between windows the gaps are not followed: a window starts with an empty film.
+                tot.events.clear_film();
+            }
             for o in &sim.log.onsets {
                 let en = 0.5 * o.m_eff * o.vn * o.vn;
                 tot.h_slide[o.kind as usize].add(en, o.vs / o.vn);
                 match o.kind {
                     ContactKind::Bead => {
+                        let ids = [o.beads[0], o.beads[1]].map(|b| sim.ids[b as usize]);
+                        tot.events.onset(ids[0], ids[1], en);
                         let et = 0.5 * o.m_eff * o.vt * o.vt;
                         tot.e_on.push(en);
                         tot.e_tan.push(et);
@@ -360,6 +375,10 @@ fn run_built(
                     tot.ended_steps += e.steps;
                 }
             }
+        }
+        if win.is_some() {
+            let p = &sim.particles;
+            tot.events.release(&sim.ids, &p.pos, &p.radius);
         }
         // 5-step sampling emulation: snapshots at start + k nc, k = 0..
         if l.sample_every > 0 {
@@ -509,6 +528,8 @@ fn run_built(
     let tc_mean = tot.m_tc / (tot.m_n[0] + tot.m_n[1]).max(1) as f64;
     let cps = tot.e_on.len() as f64 / counting_time;
     let cps_s = tot.e_samp.len() as f64 / counting_time;
+    let events_per_s = tot.events.events() as f64 / counting_time;
+    let st_events = EnergyStats::of(&mut tot.events.first_onset_energy_j);
     let st_on = EnergyStats::of(&mut tot.e_on);
     let st_samp = EnergyStats::of(&mut tot.e_samp);
     let st_tan = EnergyStats::of(&mut tot.e_tan);
@@ -575,6 +596,9 @@ fn run_built(
     let summary = MillSummary {
         collisions_per_s: cps,
         collisions_per_s_sampled: cps_s,
+        stress_events_per_s: events_per_s,
+        stress_event_range_over_radius: tot.events.range_over_radius,
+        stress_event_energy: st_events,
         profile_snapshots: tot.prof_samples,
         stress_frequency_per_bead_per_s: 2.0 * cps / n as f64,
         stress_frequency_per_m3_s: 2.0 * cps / vfree,

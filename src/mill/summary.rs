@@ -80,6 +80,15 @@ pub struct MillSummary {
     pub collisions_per_s: f64,
     /// The same from the 5-step sampling emulation (the reference's method).
     pub collisions_per_s_sampled: f64,
+    /// Bead-bead stress events per second: a pair's contacts counted once until its gap opens
+    /// beyond `stress_event_range_over_radius` of the pair's mean radius (the lubrication
+    /// range). Unlike `collisions_per_s` it does not grow with the DEM modulus
+    /// (docs/stressing_model.md, section 10).
+    pub stress_events_per_s: f64,
+    /// The range of `stress_events_per_s` (gap over the pair's mean radius, -).
+    pub stress_event_range_over_radius: f64,
+    /// Normal onset energies of the stress events' first contacts (J).
+    pub stress_event_energy: EnergyStats,
     /// Stress events per bead and second (2 x collisions / beads).
     pub stress_frequency_per_bead_per_s: f64,
     /// Bead-bead stress events per second and m3 of free volume.

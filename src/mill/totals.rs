@@ -82,6 +82,9 @@ pub(super) struct RunTotals {
     /// kinetic energy, work of the beads on the fluid (at the beads, at the cells).
     #[serde(default)]
     pub fluid_at_start: Option<[f64; 6]>,
+    /// The bead-bead stress events of the counting windows.
+    #[serde(default)]
+    pub events: super::stress_events::StressEvents,
 }
 
 impl RunTotals {
@@ -123,6 +126,7 @@ impl RunTotals {
             snap_id: 10,
             m_fluid_tq: [0.0; 2],
             fluid_at_start: None,
+            events: Default::default(),
         }
     }
 }
