@@ -13,7 +13,7 @@
 //! falls with viscosity.
 
 use super::particles::Particles;
-use super::rheology::PowerLaw;
+use super::rheology::{PowerLaw, Viscosity};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -57,10 +57,11 @@ impl Lubrication {
         let inv = 1.0 / r;
         let n = [d[0] * inv, d[1] * inv, d[2] * inv];
         let vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
-        let mu = match &self.power_law {
-            None => self.viscosity_pa_s,
-            Some(p) => p.viscosity_pa_s(self.viscosity_pa_s, vn.abs() / h),
-        };
+        let mu = Viscosity {
+            low_shear_pa_s: self.viscosity_pa_s,
+            power_law: self.power_law,
+        }
+        .at(vn.abs() / h);
         let c = 6.0 * std::f64::consts::PI * mu * reff * reff / h;
         let f = -c * vn;
         Some([f * n[0], f * n[1], f * n[2]])

@@ -81,14 +81,6 @@ pub struct Viscosity {
 }
 
 impl Viscosity {
-    /// A Newtonian suspension of viscosity `mu_pa_s` (Pa s).
-    pub fn newtonian(mu_pa_s: f64) -> Self {
-        Self {
-            low_shear_pa_s: mu_pa_s,
-            power_law: None,
-        }
-    }
-
     /// Apparent viscosity (Pa s) at shear rate `shear_rate_1_s` (1/s).
     #[inline]
     pub fn at(&self, shear_rate_1_s: f64) -> f64 {
@@ -96,11 +88,5 @@ impl Viscosity {
             None => self.low_shear_pa_s,
             Some(p) => p.viscosity_pa_s(self.low_shear_pa_s, shear_rate_1_s),
         }
-    }
-
-    /// True for a Newtonian suspension.
-    #[inline]
-    pub fn is_newtonian(&self) -> bool {
-        self.power_law.is_none()
     }
 }

@@ -79,13 +79,8 @@ impl WetModel {
         let vol = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         let d = 2.0 * r;
         let du = self.fluid_velocity(x, omega) - v;
-        let (mu, mu_spin) = match &self.power_law {
-            None => (self.viscosity_pa_s, self.viscosity_pa_s),
-            Some(p) => (
-                p.viscosity_pa_s(self.viscosity_pa_s, du.norm() / d),
-                p.viscosity_pa_s(self.viscosity_pa_s, w.norm()),
-            ),
-        };
+        let visc = self.viscosity();
+        let (mu, mu_spin) = (visc.at(du.norm() / d), visc.at(w.norm()));
         let re = self.density_kg_m3 * du.norm() * d / mu;
         let c = 3.0 * std::f64::consts::PI * mu * d * (1.0 + 0.15 * re.powf(0.687));
         let f = (m - self.density_kg_m3 * vol) * g + c * du;

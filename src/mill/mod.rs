@@ -644,13 +644,7 @@ fn run_built(
         dropped_wall_contacts: sim::bodies(&sim).dropped,
         wet: sim::wet(&sim).is_some(),
         fluid_model,
-        fluid_viscosity: scene
-            .fluid
-            .as_ref()
-            .map(|f| crate::dem::rheology::Viscosity {
-                low_shear_pa_s: f.viscosity_pa_s,
-                power_law: f.power_law,
-            }),
+        fluid_viscosity: scene.fluid.as_ref().map(scene::FluidSpec::viscosity),
         fluid,
         timing_s: sim::phase_seconds(&sim.timing),
         reference,

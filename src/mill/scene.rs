@@ -232,6 +232,14 @@ fn default_smagorinsky() -> f64 {
 }
 
 impl FluidSpec {
+    /// The suspension's viscosity law.
+    pub fn viscosity(&self) -> crate::dem::rheology::Viscosity {
+        crate::dem::rheology::Viscosity {
+            low_shear_pa_s: self.viscosity_pa_s,
+            power_law: self.power_law,
+        }
+    }
+
     /// Whether the wet restitution is on (see `wet_restitution`).
     pub fn wet_restitution_on(&self) -> bool {
         self.wet_restitution

@@ -51,10 +51,11 @@ impl Conditions {
     /// apparent viscosity at the closing speed over the aggregate's size.
     #[inline]
     pub fn capture_viscosity_pa_s(&self, v_m_s: f64, size_m: f64) -> f64 {
-        match &self.power_law {
-            None => self.viscosity_pa_s,
-            Some(p) => p.viscosity_pa_s(self.viscosity_pa_s, v_m_s / size_m),
+        crate::dem::rheology::Viscosity {
+            low_shear_pa_s: self.viscosity_pa_s,
+            power_law: self.power_law,
         }
+        .at(v_m_s / size_m)
     }
 }
 

@@ -10,7 +10,7 @@
 use super::lattice::{FlowLattice, StepSums};
 use super::shape::FlowShape;
 use crate::dem::particles::Particles;
-use crate::dem::rheology::PowerLaw;
+use crate::dem::rheology::{PowerLaw, Viscosity};
 use crate::error::Result;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -317,8 +317,10 @@ impl LatticeSuspension {
         }
         let t0 = std::time::Instant::now();
         let rho_f = self.lattice.density_kg_m3;
-        let mu0 = self.viscosity_pa_s;
-        let law = self.lattice.power_law();
+        let visc = Viscosity {
+            low_shear_pa_s: self.viscosity_pa_s,
+            power_law: self.lattice.power_law(),
+        };
         let Particles {
             vel,
             omega,
@@ -342,13 +344,8 @@ impl LatticeSuspension {
                     let vol = 4.0 / 3.0 * PI * r * r * r;
                     let mut f = (mass[k] - rho_f * vol) * g;
                     let du = e.u - vel[k];
-                    let (mu, mu_spin) = match &law {
-                        None => (mu0, mu0),
-                        Some(l) => (
-                            l.viscosity_pa_s(mu0, (du.norm() / (2.0 * r)).max(e.shear_rate_1_s)),
-                            l.viscosity_pa_s(mu0, omega[k].norm().max(e.shear_rate_1_s)),
-                        ),
-                    };
+                    let mu = visc.at((du.norm() / (2.0 * r)).max(e.shear_rate_1_s));
+                    let mu_spin = visc.at(omega[k].norm().max(e.shear_rate_1_s));
                     ts[j] = -8.0 * PI * mu_spin * r * r * r * omega[k];
                     if e.weights.iter().any(|&w| w != 0.0) {
                         let fx = di_felice(2.0 * r, rho_f, mu, e.eps, &du) + e.f_pressure;
