@@ -183,9 +183,7 @@ impl MillContacts {
     /// and stirrer the same material.
     pub fn read(mill_dir: &Path, media_youngs_pa: f64, media_poisson: f64) -> Result<Self> {
         let p = mill_dir.join("summary.json");
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
-                .map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+        let v = crate::io::read_json(&p)?;
         let get = |k: &str| {
             v[k].as_f64()
                 .filter(|x| x.is_finite() && *x > 0.0)

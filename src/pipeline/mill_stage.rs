@@ -108,9 +108,7 @@ pub fn product_mass_kg(scene: &Scene, mill_dir: &std::path::Path) -> Result<Opti
         return Ok(None);
     };
     let p = mill_dir.join("summary.json");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
-            .map_err(|e| Error::input(format!("{}: {e}", p.display())))?;
+    let v = crate::io::read_json(&p)?;
     let get = |k: &str| {
         v[k].as_f64()
             .ok_or_else(|| Error::input(format!("{}: no number {k}", p.display())))

@@ -215,11 +215,7 @@ pub fn run_case(
     tables: Option<&TablesOverride>,
 ) -> Result<StudyResult> {
     run_pass(run_toml, mill_toml, base_dir, case, 1.0, 2, out_dir, tables)?;
-    let read = |p: PathBuf| -> Result<serde_json::Value> {
-        serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
-            .map_err(|e| Error::input(format!("{}: {e}", p.display())))
-    };
-    let summary = read(out_dir.join("summary.json"))?;
+    let summary = crate::io::read_json(&out_dir.join("summary.json"))?;
     let specific_power = summary["stirrer_power_w"].as_f64().unwrap_or(f64::NAN)
         / summary["product_mass_kg"].as_f64().unwrap_or(f64::NAN);
     let e_max = energies_kj_kg.iter().copied().fold(0.0, f64::max);
@@ -344,11 +340,7 @@ fn collect(
     let parse = |s: &str, what: &str| -> Result<toml::Table> {
         toml::from_str(s).map_err(|e| Error::input(format!("{what}: {e}")))
     };
-    let read = |p: PathBuf| -> Result<serde_json::Value> {
-        serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?)
-            .map_err(|e| Error::input(format!("{}: {e}", p.display())))
-    };
-    let summary = read(out_dir.join("summary.json"))?;
+    let summary = crate::io::read_json(&out_dir.join("summary.json"))?;
     let mill = &summary["mill"];
     let num = |v: &serde_json::Value, what: &str| {
         v.as_f64()
