@@ -300,6 +300,8 @@ fn stopped_and_resumed_is_the_straight_run(text: String) {
         "stress_energy.csv",
         "stress_energy_detail.csv",
         "wall_stress_energy.csv",
+        "stress_events.csv",
+        "stress_events_sliding.csv",
         "timeseries.csv",
         "radial_profile.csv",
         "axial_profile.csv",

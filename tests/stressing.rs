@@ -4,7 +4,7 @@
 //! limit (one primary) through the PBE.
 
 use comminute::pbe::from_tables::{
-    capture_size_m, stressing_rates, ClassBreakage, Conditions, ContactClass, MillContacts,
+    capture_size_m, stressing_rates, ClassBreakage, Conditions, ContactClass, Counted, MillContacts,
 };
 use comminute::pbe::stressing::{hertz_gap, receive, ContactGeometry, OFFSET_POINTS};
 use comminute::pbe::{self, Grid, Scheme, Settings};
@@ -296,6 +296,7 @@ fn mill(v_susp: f64) -> MillContacts {
         ],
         suspension_volume_m3: v_susp,
         bead_diameter_m: d,
+        counted: Counted::StressEvents,
     }
 }
 
@@ -634,6 +635,7 @@ fn rate_per_power(comp: &Compression, cap: &CaptureProbability, n_feed: f64, med
         }],
         suspension_volume_m3: 1e-5,
         bead_diameter_m: 1e-3,
+        counted: Counted::StressEvents,
     };
     let v_p = 4.0 / 3.0 * std::f64::consts::PI * comp.primary_radius_m.powi(3);
     let g = Grid::geometric(v_p, 256.0 * v_p, 2f64.powf(0.25)).unwrap();

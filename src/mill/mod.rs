@@ -5,7 +5,8 @@
 //!
 //! [`run`] writes into an output folder (atomically): `stress_energy.csv` (bead-bead onsets,
 //! `e_lo_j,e_hi_j,count,rate_per_s`), `stress_energy_detail.csv` (also the 5-step sampling
-//! emulation and the tangential part), `wall_stress_energy.csv`, `summary.json`,
+//! emulation and the tangential part), `wall_stress_energy.csv`, `stress_events.csv` (the
+//! stress events of every contact kind, [`stress_events`]), `summary.json`,
 //! `timeseries.csv`, `radial_profile.csv`, `axial_profile.csv`, `stress_energy.svg`,
 //! `velocity_profile.svg` and, on request, ParaView frames in `vtk/` ([`vtk_frames`]).
 
@@ -350,11 +351,13 @@ fn run_built(
             }
             for o in &sim.log.onsets {
                 let en = 0.5 * o.m_eff * o.vn * o.vn;
-                tot.h_slide[o.kind as usize].add(en, o.vs / o.vn);
+                let sliding = o.vs / o.vn;
+                tot.h_slide[o.kind as usize].add(en, sliding);
+                let id = sim.ids[o.beads[0] as usize];
                 match o.kind {
                     ContactKind::Bead => {
-                        let ids = [o.beads[0], o.beads[1]].map(|b| sim.ids[b as usize]);
-                        tot.events.onset(ids[0], ids[1], en);
+                        tot.events
+                            .onset(id, sim.ids[o.beads[1] as usize], en, sliding);
                         let et = 0.5 * o.m_eff * o.vt * o.vt;
                         tot.e_on.push(en);
                         tot.e_tan.push(et);
@@ -362,6 +365,11 @@ fn run_built(
                         tot.h_tan.add(et);
                     }
                     k => {
+                        if let Some(body) =
+                            sim::bodies(&sim).bodies.iter().position(|b| b.kind == k)
+                        {
+                            tot.events.onset_wall(id, body, k, en, sliding);
+                        }
                         let b = if k == ContactKind::Stirrer { 0 } else { 1 };
                         tot.e_wall[b].push(en);
                         tot.h_wall[b].add(en);
@@ -378,7 +386,9 @@ fn run_built(
         }
         if win.is_some() {
             let p = &sim.particles;
-            tot.events.release(&sim.ids, &p.pos, &p.radius);
+            let walls = Some(sim::bodies(&sim));
+            tot.events
+                .release(&sim.ids, &p.pos, &p.vel, &p.radius, walls, sim.dt);
         }
         // 5-step sampling emulation: snapshots at start + k nc, k = 0..
         if l.sample_every > 0 {
@@ -528,8 +538,18 @@ fn run_built(
     let tc_mean = tot.m_tc / (tot.m_n[0] + tot.m_n[1]).max(1) as f64;
     let cps = tot.e_on.len() as f64 / counting_time;
     let cps_s = tot.e_samp.len() as f64 / counting_time;
-    let events_per_s = tot.events.events() as f64 / counting_time;
-    let st_events = EnergyStats::of(&mut tot.events.first_onset_energy_j);
+    let events_per_s = tot.events.count(ContactKind::Bead) as f64 / counting_time;
+    let wall_events_per_s = [ContactKind::Stirrer, ContactKind::Chamber]
+        .map(|k| tot.events.count(k) as f64 / counting_time);
+    let bead_events = || {
+        tot.events
+            .events
+            .iter()
+            .filter(|e| e.kind == ContactKind::Bead as u8)
+    };
+    let contacts_per_event =
+        bead_events().map(|e| e.contacts as f64).sum::<f64>() / bead_events().count().max(1) as f64;
+    let st_events = EnergyStats::of(&mut bead_events().map(|e| e.energy_j).collect::<Vec<_>>());
     let st_on = EnergyStats::of(&mut tot.e_on);
     let st_samp = EnergyStats::of(&mut tot.e_samp);
     let st_tan = EnergyStats::of(&mut tot.e_tan);
@@ -599,6 +619,8 @@ fn run_built(
         stress_events_per_s: events_per_s,
         stress_event_range_over_radius: tot.events.range_over_radius,
         stress_event_energy: st_events,
+        contacts_per_stress_event: contacts_per_event,
+        wall_stress_events_per_s: wall_events_per_s,
         profile_snapshots: tot.prof_samples,
         stress_frequency_per_bead_per_s: 2.0 * cps / n as f64,
         stress_frequency_per_m3_s: 2.0 * cps / vfree,

@@ -54,7 +54,7 @@ impl ProfileGrid {
 }
 
 /// `stress_energy.csv`, `stress_energy_detail.csv`, `wall_stress_energy.csv`,
-/// `stress_energy_sliding.csv`, `timeseries.csv`, `radial_profile.csv` and `axial_profile.csv`
+/// `stress_energy_sliding.csv`, `stress_events.csv`, `stress_events_sliding.csv`, `timeseries.csv`, `radial_profile.csv` and `axial_profile.csv`
 /// from the totals of a run counted over `counting_time` (s) at tip speed `tip` (m/s).
 pub(super) fn write_tables(
     dir: &AtomicDir,
@@ -102,6 +102,29 @@ pub(super) fn write_tables(
     dir.write(
         "stress_energy_sliding.csv",
         sliding_csv(&tot.h_slide, counting_time).as_bytes(),
+    )?;
+    // The stress events by kind (bead-bead, bead-stirrer, bead-chamber).
+    let mut h_ev: [LogHist; 3] = Default::default();
+    let mut h_ev_slide: [stats::SlidingHist; 3] = Default::default();
+    for e in &tot.events.events {
+        h_ev[e.kind as usize].add(e.energy_j);
+        h_ev_slide[e.kind as usize].add(e.energy_j, e.sliding_ratio);
+    }
+    let mut sev = String::from(
+        "e_lo_j,e_hi_j,count_bead_bead,rate_bead_bead_per_s,count_stirrer,rate_stirrer_per_s,count_chamber,rate_chamber_per_s\n",
+    );
+    for k in 0..stats::N_BINS {
+        let _ = write!(sev, "{:.4e},{:.4e}", stats::edge(k), stats::edge(k + 1));
+        for h in &h_ev {
+            let c = h.counts[k];
+            let _ = write!(sev, ",{c},{:.6e}", c as f64 / counting_time);
+        }
+        sev.push('\n');
+    }
+    dir.write("stress_events.csv", sev.as_bytes())?;
+    dir.write(
+        "stress_events_sliding.csv",
+        sliding_csv(&h_ev_slide, counting_time).as_bytes(),
     )?;
     dir.write("timeseries.csv", tot.ts.as_bytes())?;
     let pi = std::f64::consts::PI;

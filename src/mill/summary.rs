@@ -85,10 +85,16 @@ pub struct MillSummary {
     /// range). Unlike `collisions_per_s` it does not grow with the DEM modulus
     /// (docs/stressing_model.md, section 10).
     pub stress_events_per_s: f64,
-    /// The range of `stress_events_per_s` (gap over the pair's mean radius, -).
+    /// The range of the stress events (gap over the pair's mean radius, over the bead radius
+    /// against a wall, -).
     pub stress_event_range_over_radius: f64,
-    /// Normal onset energies of the stress events' first contacts (J).
+    /// Bead-bead stress events: the largest normal onset energy of each event's contacts (J).
     pub stress_event_energy: EnergyStats,
+    /// Bead-bead contacts per bead-bead stress event (-).
+    pub contacts_per_stress_event: f64,
+    /// Bead-stirrer and bead-chamber stress events per second (the order of
+    /// `wall_collisions_per_s`).
+    pub wall_stress_events_per_s: [f64; 2],
     /// Stress events per bead and second (2 x collisions / beads).
     pub stress_frequency_per_bead_per_s: f64,
     /// Bead-bead stress events per second and m3 of free volume.

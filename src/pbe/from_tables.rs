@@ -209,7 +209,7 @@ pub fn rates_on(rate: &dyn SelectionRate, grid: &Grid) -> Vec<f64> {
 // The strain-indexed rates of the mill regime (DESIGN 3.5a, 3.6; docs/stressing_model.md).
 // ---------------------------------------------------------------------------------------------
 
-pub use super::mill_contacts::{ContactClass, MillContacts};
+pub use super::mill_contacts::{ContactClass, Counted, MillContacts};
 use super::stressing::receive;
 use reduced_models::Compression;
 
@@ -224,8 +224,9 @@ pub struct RateTerm {
     pub se_j: f64,
     /// Normal onset velocity (m/s).
     pub velocity_m_s: f64,
-    /// Contacts per second in the whole mill.
-    pub contacts_per_s: f64,
+    /// Stresses (stress events, or collisions for a run without events) per second in the
+    /// whole mill.
+    pub stresses_per_s: f64,
     /// Active volume (m^3).
     pub active_volume_m3: f64,
     /// Capture probability (1).
@@ -509,7 +510,7 @@ pub fn stressing_rates(
                             contact: ci,
                             se_j: se,
                             velocity_m_s: v,
-                            contacts_per_s: f,
+                            stresses_per_s: f,
                             active_volume_m3: v_act,
                             p_s,
                             p_b: rec.p_b,

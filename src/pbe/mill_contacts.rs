@@ -1,7 +1,8 @@
 //! The contacts of a mill run as the stressing rates read them: for each kind of logged contact
-//! (bead-bead, bead-chamber, bead-stirrer) its geometry, the histogram of its normal onset
-//! energies (`stress_energy.csv`, `wall_stress_energy.csv`) and, per energy bin, the shares of
-//! its surface sliding ratios (`stress_energy_sliding.csv`).
+//! (bead-bead, bead-chamber, bead-stirrer) its geometry, the histogram of its stress events'
+//! energies (`stress_events.csv`; a run without events: of its collisions' normal onset
+//! energies, `stress_energy.csv`, `wall_stress_energy.csv`) and, per energy bin, the shares of
+//! their surface sliding ratios (`stress_events_sliding.csv`, `stress_energy_sliding.csv`).
 
 use super::stressing::ContactGeometry;
 use crate::error::{Error, Result};
@@ -14,8 +15,8 @@ pub struct ContactClass {
     pub kind: &'static str,
     /// Radius, mass and modulus of the contact.
     pub geometry: ContactGeometry,
-    /// `(SE_j, contacts per second in the whole mill)` of the non-empty bins; SE the geometric
-    /// bin centre of the normal onset energy `1/2 m* v_n^2` (J).
+    /// `(SE_j, stresses per second in the whole mill)` of the non-empty bins; SE the geometric
+    /// bin centre of the normal onset energy `1/2 m* v_n^2` (J; of an event, its largest).
     pub bins: Vec<(f64, f64)>,
     /// Per bin of `bins` (empty: not logged, taken head-on): `(sliding ratio, share of the
     /// bin's contacts)`, the ratio the centre of its bin of surface sliding speed over normal
@@ -120,6 +121,27 @@ pub struct MillContacts {
     pub suspension_volume_m3: f64,
     /// Bead diameter (m).
     pub bead_diameter_m: f64,
+    /// What the rates of `classes` count.
+    pub counted: Counted,
+}
+
+/// What a mill run's contact rates count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Counted {
+    /// Stress events (`stress_events.csv`): a pair's contacts once until it leaves the film.
+    StressEvents,
+    /// Every contact (`stress_energy.csv`, `wall_stress_energy.csv`): a run without events.
+    Collisions,
+}
+
+impl Counted {
+    /// Its name in the outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Counted::StressEvents => "stress events",
+            Counted::Collisions => "collisions",
+        }
+    }
 }
 
 fn csv_column(path: &Path, header: &csv::StringRecord, name: &str) -> Result<usize> {
@@ -178,7 +200,7 @@ fn read_bins(path: &Path, pairs: &[(&str, &str)]) -> Result<Vec<Vec<(f64, f64)>>
 }
 
 impl MillContacts {
-    /// Reads `stress_energy.csv`, `wall_stress_energy.csv` and `summary.json` of a mill run;
+    /// Reads the contact histograms (see the module) and `summary.json` of a mill run;
     /// the contact moduli are the real ones: beads `media_youngs_pa`, `media_poisson`, chamber
     /// and stirrer the same material.
     pub fn read(mill_dir: &Path, media_youngs_pa: f64, media_poisson: f64) -> Result<Self> {
@@ -204,17 +226,34 @@ impl MillContacts {
                 p.display()
             )));
         }
-        let bb = read_bins(
-            &mill_dir.join("stress_energy.csv"),
-            &[("count", "rate_per_s")],
-        )?;
-        let wall = read_bins(
-            &mill_dir.join("wall_stress_energy.csv"),
-            &[
+        // The stress events where the run counted them; the collisions of a run that did not
+        // (an imported LIGGGHTS run).
+        let events = mill_dir.join("stress_events.csv");
+        let (counted, bins, sliding_file) = if events.exists() {
+            let cols = [
+                ("count_bead_bead", "rate_bead_bead_per_s"),
                 ("count_chamber", "rate_chamber_per_s"),
                 ("count_stirrer", "rate_stirrer_per_s"),
-            ],
-        )?;
+            ];
+            let bins = read_bins(&events, &cols)?;
+            (Counted::StressEvents, bins, "stress_events_sliding.csv")
+        } else {
+            let mut bins = read_bins(
+                &mill_dir.join("stress_energy.csv"),
+                &[("count", "rate_per_s")],
+            )?;
+            bins.extend(read_bins(
+                &mill_dir.join("wall_stress_energy.csv"),
+                &[
+                    ("count_chamber", "rate_chamber_per_s"),
+                    ("count_stirrer", "rate_stirrer_per_s"),
+                ],
+            )?);
+            (Counted::Collisions, bins, "stress_energy_sliding.csv")
+        };
+        let [bb, chamber, stirrer]: [Vec<(f64, f64)>; 3] = bins
+            .try_into()
+            .map_err(|_| Error::Internal("three contact columns".into()))?;
         let bw = ContactGeometry::bead_wall(
             d,
             rho,
@@ -223,11 +262,7 @@ impl MillContacts {
             media_youngs_pa,
             media_poisson,
         );
-        let [chamber, stirrer]: [Vec<(f64, f64)>; 2] = wall
-            .try_into()
-            .map_err(|_| Error::Internal("two wall columns".into()))?;
-        let bb = bb.into_iter().next().unwrap_or_default();
-        let sp = mill_dir.join("stress_energy_sliding.csv");
+        let sp = mill_dir.join(sliding_file);
         let rows = if sp.exists() {
             read_sliding(&sp)?
         } else {
@@ -256,6 +291,7 @@ impl MillContacts {
             ],
             suspension_volume_m3: v_susp,
             bead_diameter_m: d,
+            counted,
         })
     }
 }

@@ -375,10 +375,15 @@ pub fn strain_rates(
     Ok((
         sr,
         format!(
-            "compression tables x capture table x mill contacts (bead-bead, bead-chamber, \
+            "compression tables x capture table x mill {} (bead-bead, bead-chamber, \
              bead-stirrer; per suspension volume {:.4e} m3): Df {}, bond strength {} Pa, \
              viscosity {} Pa s, media modulus {} Pa",
-            mill.suspension_volume_m3, c.df, c.bond_strength_pa, c.viscosity_pa_s, c.young_media_pa
+            mill.counted.name(),
+            mill.suspension_volume_m3,
+            c.df,
+            c.bond_strength_pa,
+            c.viscosity_pa_s,
+            c.young_media_pa
         ),
         head_on,
         warnings,
@@ -406,7 +411,7 @@ pub fn write_strain_outputs(
     };
     w("breakage.csv", b.as_bytes())?;
     let mut t = String::from(
-        "class,d_um,contact,contact_index,se_j,velocity_m_s,contacts_per_s,active_volume_m3,p_s,\
+        "class,d_um,contact,contact_index,se_j,velocity_m_s,stresses_per_s,active_volume_m3,p_s,\
          p_b,mean_strain,energy_limited_share,rate_per_s,rate_outside_tables_per_s\n",
     );
     let kinds = ["bead-bead", "bead-chamber", "bead-stirrer"];
@@ -420,7 +425,7 @@ pub fn write_strain_outputs(
             r.contact,
             r.se_j,
             r.velocity_m_s,
-            r.contacts_per_s,
+            r.stresses_per_s,
             r.active_volume_m3,
             r.p_s,
             r.p_b,

@@ -150,6 +150,14 @@ impl FlatMesh {
         Some(n)
     }
 
+    /// True when a triangle of `list` (flat indices) lies within `q` (m) of `x` (body frame).
+    pub fn any_within(&self, x: &V3, q: f64, list: &[u32]) -> bool {
+        list.iter().any(|&t| {
+            let (cp, _) = closest_point_on_triangle(x, &self.tris[t as usize].tri);
+            (x - cp).norm_squared() < q * q
+        })
+    }
+
     /// A lower bound (m) of the distance from a point at distance `rho` from the z axis and at
     /// height `z` (m, body frame) to every triangle, from the mesh's profile about the axis, up
     /// to `cap` (m; returned when the mesh is farther). It does not change when the mesh turns

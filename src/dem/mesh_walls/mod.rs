@@ -173,6 +173,37 @@ impl MeshWalls {
         }
     }
 
+    /// True when the sphere in slot `k`, at `x` (m) with radius `r` (m), having moved at
+    /// velocity `v` (m/s) over the step `dt` (s) since the last wall phase, lies within the gap
+    /// `q` (m, at most the wall skin) of body `b`. The sphere's candidate list answers while it
+    /// still holds every triangle within `r + q`, its clearance when that keeps it farther;
+    /// otherwise the body's grid does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn within(&self, k: usize, b: usize, x: &V3, v: &V3, r: f64, q: f64, dt: f64) -> bool {
+        let body = &self.bodies[b];
+        let meta = &self.meta[k];
+        let keys = &self.lists[k].keys[..meta.held as usize];
+        if keys.iter().any(|&w| (w >> 24) as usize == b) {
+            // Touching the body now.
+            return true;
+        }
+        let rho = (x.x * x.x + x.y * x.y).sqrt();
+        // How far the sphere may have come, relative to the body, since its clearance was set.
+        let moved = dt * (v.norm() + body.omega_z.abs() * rho) + 1e-12;
+        let spare = meta.clear[b] - moved - q;
+        let nc = meta.n_cand[b];
+        if nc == 0 && spare > 0.0 {
+            return false;
+        }
+        let (s, c) = body.angle.sin_cos();
+        let xb = V3::new(c * x.x + s * x.y, -s * x.x + c * x.y, x.z);
+        if nc != u8::MAX && nc > 0 && spare > 0.0 {
+            return self.flat[b].any_within(&xb, r + q, &self.lists[k].cand[b][..nc as usize]);
+        }
+        let mut found = [0u32; WALL_CANDIDATES];
+        self.flat[b].gather(&xb, r + q, &mut found) != Some(0)
+    }
+
     /// Reorders the per-sphere states: slot `new` takes what slot `perm[new]` held.
     pub fn reorder(&mut self, perm: &[u32]) {
         permute(&mut self.states, perm);

@@ -190,42 +190,63 @@ fn write_report(ctx: &Ctx, up: Upstream, earlier: &[StageLine], work: &Path) -> 
             col(&h, &c, "e_hi_j", &se)?,
             col(&h, &c, "rate_per_s", &se)?,
         );
-        let total: f64 = rate.iter().sum();
-        // A step per bin; an empty bin leaves a gap on the log axis.
-        let density =
-            step_curve((0..lo.len()).map(|i| (lo[i], hi[i], rate[i] / (hi[i] / lo[i]).ln())));
-        let mut acc = 0.0;
-        let cumulative: Vec<(f64, f64)> = (0..lo.len())
-            .map(|i| {
-                acc += rate[i];
-                (hi[i], acc / total)
-            })
-            .collect();
+        // The collisions and, where the run counted them, the stress events (the rates read
+        // these), both bead-bead.
+        let mut series = vec![("collisions", lo.to_vec(), hi.to_vec(), rate.to_vec())];
+        let sev = m.dir.join("stress_events.csv");
+        if sev.exists() {
+            let (h, c) = read_columns(&sev)?;
+            series.push((
+                "stress events",
+                col(&h, &c, "e_lo_j", &sev)?.to_vec(),
+                col(&h, &c, "e_hi_j", &sev)?.to_vec(),
+                col(&h, &c, "rate_bead_bead_per_s", &sev)?.to_vec(),
+            ));
+        }
+        let (mut density, mut cumulative) = (Vec::new(), Vec::new());
+        for (name, lo, hi, rate) in &series {
+            let total: f64 = rate.iter().sum();
+            // A step per bin; an empty bin leaves a gap on the log axis.
+            density.push((
+                name.to_string(),
+                step_curve((0..lo.len()).map(|i| (lo[i], hi[i], rate[i] / (hi[i] / lo[i]).ln()))),
+            ));
+            let mut acc = 0.0;
+            let cum: Vec<(f64, f64)> = (0..lo.len())
+                .map(|i| {
+                    acc += rate[i];
+                    (hi[i], acc / total)
+                })
+                .collect();
+            cumulative.push((name.to_string(), cum));
+        }
         figures.push(figure(
             "se",
             "Stress energy distribution of the bead-bead contacts (onset normal energy 1/2 m_eff \
-             v_n^2, log bins, drawn as steps; a gap is an empty bin): collision frequency per ln \
-             SE.",
+             v_n^2, log bins, drawn as steps; a gap is an empty bin), per second and ln SE: every \
+             collision, and the stress events (a pair's contacts counted once until its gap opens \
+             beyond the lubrication range, at the largest of their energies), which the \
+             breakage rates read.",
             &PlotSpec {
                 title: "Stress energy distribution",
                 x_label: "stress energy SE (J)",
-                y_label: "collisions per s per ln SE",
+                y_label: "per s per ln SE",
                 x_scale: Scale::Log,
                 y_scale: Scale::Log,
             },
-            &[("dN/dt dlnSE".into(), density)],
+            &density,
         )?);
         figures.push(figure(
             "se-cumulative",
-            "Cumulative share of the collision frequency below SE.",
+            "Cumulative share of the collisions and of the stress events below SE.",
             &PlotSpec {
                 title: "Stress energy: cumulative",
                 x_label: "stress energy SE (J)",
-                y_label: "share of collisions below SE",
+                y_label: "share below SE",
                 x_scale: Scale::Log,
                 y_scale: Scale::Linear,
             },
-            &[("F(SE)".into(), cumulative)],
+            &cumulative,
         )?);
         fs::copy(&se, work.join("stress_energy.csv")).map_err(|e| Error::io(&se, e))?;
     }
@@ -480,7 +501,7 @@ fn needs_figure(terms: &Path, psd: &Path) -> Result<Figure> {
     let (class, se, f, p_b, rate) = (
         col(&h, &c, "class", terms)?,
         col(&h, &c, "se_j", terms)?,
-        col(&h, &c, "contacts_per_s", terms)?,
+        col(&h, &c, "stresses_per_s", terms)?,
         col(&h, &c, "p_b", terms)?,
         col(&h, &c, "rate_per_s", terms)?,
     );
@@ -548,8 +569,8 @@ fn needs_figure(terms: &Path, psd: &Path) -> Result<Figure> {
         "needs",
         &format!(
             "Where the product's breakage lies on the mill's distribution: against the normal \
-             onset energy SE of the contacts (bead-bead, bead-chamber, bead-stirrer), the \
-             cumulative share of the contacts, the cumulative share of the breakage rate \
+             onset energy SE of the stresses (bead-bead, bead-chamber, bead-stirrer; the \
+             run's stress events), the cumulative share of the stresses, of the breakage rate \
              (weighted by the start PSD's mass), and the mean P_B over the offsets in the gap \
              for class {top} (the class carrying most of the rate)."
         ),
@@ -561,7 +582,7 @@ fn needs_figure(terms: &Path, psd: &Path) -> Result<Figure> {
             y_scale: Scale::Linear,
         },
         &[
-            ("contacts below SE".into(), contacts),
+            ("stresses below SE".into(), contacts),
             ("breakage rate below SE".into(), rates),
             (format!("mean P_B, class {top}"), pb),
         ],
