@@ -213,3 +213,47 @@ fn the_events_of_the_default_mill_do_not_grow_with_the_dem_modulus() {
     assert!(e > c, "event mean {e} J, collision mean {c} J");
     assert!(a["contacts_per_stress_event"].as_f64().unwrap() > 1.0);
 }
+
+#[test]
+fn a_beads_wall_film_is_what_the_distance_to_every_triangle_says() {
+    // The default mill stepped for 3000 steps (the stirrer turns 4.5 rad): at every 300th step,
+    // for every bead and both bodies, `MeshWalls::within` (candidate lists, clearances, grid)
+    // against the distance to each of the body's triangles, in its frame.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("data/scenes/default_mill.toml");
+    let scene =
+        comminute::mill::MillScene::from_toml_str(&std::fs::read_to_string(&path).unwrap(), &path)
+            .unwrap();
+    let mut sim = comminute::mill::build(&scene, &Default::default())
+        .unwrap()
+        .sim;
+    let (mut near, mut checked) = (0, 0);
+    for s in 1..=3000 {
+        sim.step();
+        if s % 300 != 0 {
+            continue;
+        }
+        let walls = comminute::mill::sim::bodies(&sim);
+        let p = &sim.particles;
+        for (b, body) in walls.bodies.iter().enumerate() {
+            let (sn, cs) = body.angle.sin_cos();
+            for k in 0..p.len() {
+                let (x, r) = (p.pos[k], p.radius[k]);
+                let q = 0.05 * r;
+                let xb = V3::new(cs * x.x + sn * x.y, -sn * x.x + cs * x.y, x.z);
+                let brute = body.grid.regions.iter().any(|g| {
+                    g.triangles.iter().any(|t| {
+                        let (cp, _) = comminute::dem::mesh::closest_point_on_triangle(&xb, t);
+                        (xb - cp).norm() < r + q
+                    })
+                });
+                let fast = walls.within(k, b, &x, &p.vel[k], r, q, sim.dt);
+                assert_eq!(fast, brute, "step {s}, bead slot {k}, body {b}");
+                near += brute as usize;
+                checked += 1;
+            }
+        }
+    }
+    // Beads lie in both bodies' films (the test is not empty).
+    assert!(near > 100 && near < checked, "{near} of {checked}");
+}
