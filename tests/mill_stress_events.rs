@@ -257,3 +257,55 @@ fn a_beads_wall_film_is_what_the_distance_to_every_triangle_says() {
     // Beads lie in both bodies' films (the test is not empty).
     assert!(near > 100 && near < checked, "{near} of {checked}");
 }
+
+#[test]
+fn the_rates_read_a_runs_stress_events_and_a_run_without_them_by_its_collisions() {
+    use comminute::pbe::from_tables::{Counted, MillContacts};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let w = |name: &str, text: &str| std::fs::write(d.join(name), text).unwrap();
+    w(
+        "summary.json",
+        r#"{"chamber_volume_m3": 1e-4, "n_beads": 1000, "bead_diameter_m": 1e-3, "bead_density_kg_m3": 6000}"#,
+    );
+    w(
+        "stress_energy.csv",
+        "e_lo_j,e_hi_j,count,rate_per_s\n1e-8,1.2589e-8,50,5e3\n1e-7,1.2589e-7,0,0\n",
+    );
+    w(
+        "wall_stress_energy.csv",
+        "e_lo_j,e_hi_j,count_stirrer,rate_stirrer_per_s,count_chamber,rate_chamber_per_s\n\
+         1e-8,1.2589e-8,7,700,9,900\n",
+    );
+    let collisions = MillContacts::read(d, 2e11, 0.3).unwrap();
+    assert_eq!(collisions.counted, Counted::Collisions);
+    w(
+        "stress_events.csv",
+        "e_lo_j,e_hi_j,count_bead_bead,rate_bead_bead_per_s,count_stirrer,rate_stirrer_per_s,count_chamber,rate_chamber_per_s\n\
+         1e-8,1.2589e-8,0,0,2,200,3,300\n1e-7,1.2589e-7,10,1e3,0,0,0,0\n",
+    );
+    let events = MillContacts::read(d, 2e11, 0.3).unwrap();
+    assert_eq!(events.counted, Counted::StressEvents);
+    let bins = |m: &MillContacts, kind: &str| -> Vec<(f64, f64)> {
+        let c = m.classes.iter().find(|c| c.kind == kind).unwrap();
+        c.bins.clone()
+    };
+    // Bin centres sqrt(lo hi); only the non-empty bins.
+    let (c8, c7) = ((1e-8f64 * 1.2589e-8).sqrt(), (1e-7f64 * 1.2589e-7).sqrt());
+    assert_eq!(bins(&collisions, "bead-bead"), vec![(c8, 5e3)]);
+    assert_eq!(bins(&collisions, "bead-stirrer"), vec![(c8, 700.0)]);
+    assert_eq!(bins(&collisions, "bead-chamber"), vec![(c8, 900.0)]);
+    assert_eq!(bins(&events, "bead-bead"), vec![(c7, 1e3)]);
+    assert_eq!(bins(&events, "bead-stirrer"), vec![(c8, 200.0)]);
+    assert_eq!(bins(&events, "bead-chamber"), vec![(c8, 300.0)]);
+    // A malformed event file is an error naming it.
+    w(
+        "stress_events.csv",
+        "e_lo_j,e_hi_j,count_bead_bead\n1e-8,1.2589e-8,1\n",
+    );
+    let e = MillContacts::read(d, 2e11, 0.3).unwrap_err().to_string();
+    assert!(
+        e.contains("stress_events.csv") && e.contains("rate_bead_bead_per_s"),
+        "{e}"
+    );
+}
