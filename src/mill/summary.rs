@@ -95,9 +95,11 @@ pub struct MillSummary {
     /// Bead-stirrer and bead-chamber stress events per second (the order of
     /// `wall_collisions_per_s`).
     pub wall_stress_events_per_s: [f64; 2],
-    /// Stress events per bead and second (2 x collisions / beads).
+    /// Bead-bead collisions per bead and second (2 x collisions / beads; the LIGGGHTS
+    /// reference's stress frequency).
     pub stress_frequency_per_bead_per_s: f64,
-    /// Bead-bead stress events per second and m3 of free volume.
+    /// Bead-bead collisions per second and m3 of free volume, twice counted as the reference
+    /// does (2 x collisions / free volume).
     pub stress_frequency_per_m3_s: f64,
     /// Mean translational kinetic energy per bead over the measurement (J).
     pub mean_kinetic_energy_j: f64,

@@ -37,17 +37,23 @@ fn summary_table(
     if let Some(e) = x50.last().and_then(|r| r.specific_energy_kj_kg) {
         rows.push(("specific energy at the end (kJ/kg)", num(e)));
     }
-    if let Some(v) = f("/stress_frequency_per_bead_per_s") {
-        rows.push(("stress frequency (per bead and second)", num(v)));
+    if let Some(v) = f("/collisions_per_s") {
+        rows.push(("bead-bead collisions per second", num(v)));
     }
-    if let Some(v) = f("/stress_frequency_per_m3_s") {
-        rows.push(("stress frequency (per m^3 and second)", num(v)));
+    if let Some(v) = f("/stress_events_per_s") {
+        rows.push((
+            "bead-bead stress events per second (what the rates read)",
+            num(v),
+        ));
     }
     if let Some(v) = f("/stress_energy/mean_j") {
-        rows.push(("mean bead-bead stress energy (J)", num(v)));
+        rows.push(("mean bead-bead collision energy (J)", num(v)));
     }
-    if let Some(v) = f("/stress_energy/median_j") {
-        rows.push(("median bead-bead stress energy (J)", num(v)));
+    if let Some(v) = f("/stress_event_energy/mean_j") {
+        rows.push(("mean bead-bead stress event energy (J)", num(v)));
+    }
+    if let Some(v) = f("/stress_event_energy/median_j") {
+        rows.push(("median bead-bead stress event energy (J)", num(v)));
     }
     if let (Some(a), Some(b)) = (x50.first(), x50.last()) {
         rows.push((
