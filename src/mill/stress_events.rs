@@ -9,6 +9,7 @@
 use crate::dem::contact_log::ContactKind;
 use crate::dem::mesh_walls::MeshWalls;
 use nalgebra::Vector3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, DefaultHasher};
@@ -37,39 +38,27 @@ pub struct StressEvents {
     /// which the two have left the film (-).
     pub range_over_radius: f64,
     /// The pairs in the film: key (bead ids, the smaller first; a bead id and
-    /// `u32::MAX - body` for a wall body of [`MeshWalls::bodies`]), and their event's index.
-    /// A map with a fixed hasher, written to a checkpoint in key order, so that its contents
-    /// and their bytes do not depend on the run (what is done with it never depends on its
-    /// order).
-    #[serde(with = "sorted")]
-    in_film: FilmMap,
+    /// `u32::MAX - body` for a wall body of [`MeshWalls::bodies`]) and their event's index,
+    /// in an order fixed by the run's history.
+    in_film: Vec<((u32, u32), u32)>,
+    /// Position of each key in `in_film` (rebuilt from it when read back).
+    #[serde(skip)]
+    position: FilmMap,
     /// The events counted so far.
     pub events: Vec<StressEvent>,
     /// Slot of each bead id (scratch of [`Self::release`]).
     #[serde(skip)]
     slot_of: Vec<u32>,
+    /// Per pair in the film: still in it (scratch of [`Self::release`]).
+    #[serde(skip)]
+    keep: Vec<bool>,
 }
 
-/// The pairs in the film and their events' indices.
+/// Positions of the pairs in the film, by key (a fixed hasher: the same on every run).
 type FilmMap = HashMap<(u32, u32), u32, BuildHasherDefault<DefaultHasher>>;
 
-/// A [`FilmMap`] (de)serialised as its entries in key order.
-mod sorted {
-    use super::FilmMap;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(m: &FilmMap, s: S) -> Result<S::Ok, S::Error> {
-        let mut v: Vec<((u32, u32), u32)> = m.iter().map(|(&k, &e)| (k, e)).collect();
-        v.sort_unstable();
-        v.serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<FilmMap, D::Error> {
-        Ok(Vec::<((u32, u32), u32)>::deserialize(d)?
-            .into_iter()
-            .collect())
-    }
-}
+/// Pairs in the film from which [`StressEvents::release`] checks them on the rayon pool.
+const PARALLEL_FROM: usize = 4096;
 
 /// The key of a bead and wall body `body`.
 fn wall_key(id: u32, body: usize) -> (u32, u32) {
@@ -104,6 +93,17 @@ impl StressEvents {
     /// Forgets which pairs are in the film (their next contacts are new events).
     pub fn clear_film(&mut self) {
         self.in_film.clear();
+        self.position.clear();
+    }
+
+    /// The positions of the pairs in the film, again after a read back from a checkpoint
+    /// (which does not hold them).
+    fn index_positions(&mut self) {
+        if self.position.len() != self.in_film.len() {
+            self.position = (self.in_film.iter().enumerate())
+                .map(|(i, &(k, _))| (k, i as u32))
+                .collect();
+        }
     }
 
     fn onset_key(
@@ -113,8 +113,10 @@ impl StressEvents {
         energy_j: f64,
         sliding: f64,
     ) -> bool {
-        match self.in_film.get(&key) {
-            Some(&e) => {
+        self.index_positions();
+        match self.position.get(&key) {
+            Some(&i) => {
+                let e = self.in_film[i as usize].1;
                 let ev = &mut self.events[e as usize];
                 ev.contacts += 1;
                 if energy_j > ev.energy_j {
@@ -124,7 +126,8 @@ impl StressEvents {
                 false
             }
             None => {
-                self.in_film.insert(key, self.events.len() as u32);
+                self.position.insert(key, self.in_film.len() as u32);
+                self.in_film.push((key, self.events.len() as u32));
                 self.events.push(StressEvent {
                     kind: kind as u8,
                     first_energy_j: energy_j,
@@ -173,13 +176,14 @@ impl StressEvents {
         if self.in_film.is_empty() {
             return;
         }
+        self.index_positions();
         self.slot_of.resize(ids.len(), 0);
         for (slot, &id) in ids.iter().enumerate() {
             self.slot_of[id as usize] = slot as u32;
         }
         let (slot_of, range) = (&self.slot_of, self.range_over_radius);
         let n_bodies = walls.map_or(0, |w| w.bodies.len());
-        self.in_film.retain(|&(a, b), _| {
+        let stays = |&((a, b), _): &((u32, u32), u32)| -> bool {
             let i = slot_of[a as usize] as usize;
             match wall_of(b) {
                 Some(body) => walls.is_some_and(|w| {
@@ -193,6 +197,26 @@ impl StressEvents {
                     (pos[i] - pos[j]).norm() - rs <= range * mean_radius
                 }
             }
-        });
+        };
+        if self.in_film.len() >= PARALLEL_FROM && rayon::current_num_threads() > 1 {
+            self.in_film
+                .par_iter()
+                .map(stays)
+                .collect_into_vec(&mut self.keep);
+        } else {
+            self.keep.clear();
+            self.keep.extend(self.in_film.iter().map(stays));
+        }
+        // The pairs that left, from the last: each takes the last pair's place.
+        for i in (0..self.in_film.len()).rev() {
+            if self.keep[i] {
+                continue;
+            }
+            let (key, _) = self.in_film.swap_remove(i);
+            self.position.remove(&key);
+            if let Some(&(moved, _)) = self.in_film.get(i) {
+                self.position.insert(moved, i as u32);
+            }
+        }
     }
 }
