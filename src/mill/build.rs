@@ -6,18 +6,59 @@ use super::*;
 /// Lattice speed of the stirrer's tip (lattice units): low enough for a small Mach number.
 const LATTICE_TIP_SPEED: f64 = 0.08;
 
-/// The suspension's flow on a lattice over the analytic mill `a`: cells of `fluid.cell_size_m`
-/// (default two thirds of the largest bead's diameter), one lattice step every `n` bead steps of
-/// `dt` with `n` the most that keeps the tip speed `tip` (m/s) at [`LATTICE_TIP_SPEED`] lattice
-/// units or below.
-fn lattice_suspension(
-    a: &geometry::AnalyticGeometry,
-    f: &scene::FluidSpec,
-    beads: &Particles,
-    tip: f64,
-    dt: f64,
-) -> Result<crate::dem::suspension::LatticeSuspension> {
-    use crate::dem::suspension::{DiscMill, LatticeSuspension};
+/// The walls of a mill for its suspension's lattice, and the box around them (m).
+struct LatticeWalls {
+    shape: Box<dyn crate::dem::suspension::FlowShape>,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+}
+
+impl LatticeWalls {
+    /// The analytic mill `a` on cells of `dx` (m): whole cells around the chamber (the walls
+    /// lie inside the box, found by the links).
+    fn analytic(a: &geometry::AnalyticGeometry, dx: f64) -> Self {
+        let rc = 0.5 * a.chamber_diameter_m;
+        let half = 0.5 * (2.0 * rc / dx).ceil() * dx;
+        let top = (a.chamber_length_m / dx).ceil() * dx;
+        Self {
+            shape: Box::new(crate::dem::suspension::DiscMill {
+                chamber_radius_m: rc,
+                length_m: a.chamber_length_m,
+                shaft_radius_m: 0.5 * a.shaft_diameter_m,
+                disc_radius_m: 0.5 * a.disc_diameter_m,
+                disc_half_thickness_m: 0.5 * a.disc_thickness_m,
+                disc_z_m: a.disc_z_m.clone(),
+            }),
+            lo: Vector3::new(-half, -half, 0.0),
+            hi: Vector3::new(half, half, top),
+        }
+    }
+
+    /// A mill of meshes on cells of `dx` (m): the chamber's and the stirrer's profiles
+    /// ([`crate::dem::suspension::RevolvedMill`]; errors name the scene's mesh field).
+    fn meshes(chamber: &[Triangle], stirrer: Option<&[Triangle]>, dx: f64) -> Result<Self> {
+        use crate::dem::suspension::{Profile, RevolvedMill};
+        let chamber = Profile::of_mesh(chamber, "geometry.chamber_stl")?;
+        let stirrer = stirrer
+            .map(|t| Profile::of_mesh(t, "geometry.stirrer_stl"))
+            .transpose()?;
+        let (z0, z1) = chamber.z_range();
+        let rc = (0..=64)
+            .map(|k| chamber.radius_at(z0 + (z1 - z0) * k as f64 / 64.0))
+            .fold(0.0, f64::max);
+        let half = 0.5 * (2.0 * rc / dx).ceil() * dx;
+        let top = z0 + ((z1 - z0) / dx).ceil() * dx;
+        Ok(Self {
+            shape: Box::new(RevolvedMill { chamber, stirrer }),
+            lo: Vector3::new(-half, -half, z0),
+            hi: Vector3::new(half, half, top),
+        })
+    }
+}
+
+/// The cell size of a mill's lattice (m): `fluid.cell_size_m`, or two thirds of the largest
+/// bead's diameter.
+fn lattice_cell(f: &scene::FluidSpec, beads: &Particles) -> Result<f64> {
     let r_max = beads.radius.iter().copied().fold(0.0, f64::max);
     let dx = f.cell_size_m.unwrap_or(4.0 / 3.0 * r_max);
     if dx.is_nan() || dx <= 0.0 {
@@ -25,23 +66,25 @@ fn lattice_suspension(
             "fluid.cell_size_m: give it when there are no beads",
         ));
     }
+    Ok(dx)
+}
+
+/// The suspension's flow on a lattice of cells of `dx` (m) inside `walls`, one lattice step
+/// every `n` bead steps of `dt` with `n` the most that keeps the tip speed `tip` (m/s) at
+/// [`LATTICE_TIP_SPEED`] lattice units or below.
+fn lattice_suspension(
+    walls: &LatticeWalls,
+    dx: f64,
+    f: &scene::FluidSpec,
+    beads: &Particles,
+    tip: f64,
+    dt: f64,
+) -> Result<crate::dem::suspension::LatticeSuspension> {
     let substeps = ((LATTICE_TIP_SPEED * dx / (tip.abs().max(1e-9) * dt)).floor() as u32).max(1);
-    let rc = 0.5 * a.chamber_diameter_m;
-    let shape = DiscMill {
-        chamber_radius_m: rc,
-        length_m: a.chamber_length_m,
-        shaft_radius_m: 0.5 * a.shaft_diameter_m,
-        disc_radius_m: 0.5 * a.disc_diameter_m,
-        disc_half_thickness_m: 0.5 * a.disc_thickness_m,
-        disc_z_m: a.disc_z_m.clone(),
-    };
-    // The box: whole cells around the chamber (the walls lie inside it, found by the links).
-    let half = 0.5 * (2.0 * rc / dx).ceil() * dx;
-    let top = (a.chamber_length_m / dx).ceil() * dx;
-    let mut s = LatticeSuspension::new(
-        &shape,
-        Vector3::new(-half, -half, 0.0),
-        Vector3::new(half, half, top),
+    let mut s = crate::dem::suspension::LatticeSuspension::new(
+        walls.shape.as_ref(),
+        walls.lo,
+        walls.hi,
         dx,
         dt,
         substeps,
@@ -337,9 +380,18 @@ pub fn build(scene: &MillScene, opts: &MillOptions) -> Result<BuiltMill> {
             }
         }
         if f.model == scene::FluidModel::Lattice {
-            if let Some(a) = &scene.geometry.analytic {
-                sim.suspension = Some(lattice_suspension(a, f, &sim.particles, tip, dt)?);
-            }
+            let dx = lattice_cell(f, &sim.particles)?;
+            let walls = match (&scene.geometry.analytic, &chamber) {
+                (Some(a), _) => LatticeWalls::analytic(a, dx),
+                (None, Some(c)) => LatticeWalls::meshes(c, stirrer.as_deref(), dx)?,
+                (None, None) => {
+                    return Err(Error::input(
+                        "fluid.model = \"lattice\": the flow needs a chamber \
+                         (geometry.analytic or geometry.chamber_stl)",
+                    ))
+                }
+            };
+            sim.suspension = Some(lattice_suspension(&walls, dx, f, &sim.particles, tip, dt)?);
         }
         // Explicit drag is stable below twice the relaxation time of the fastest-relaxing
         // bead (the engine's critical step).

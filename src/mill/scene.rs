@@ -471,12 +471,6 @@ impl MillScene {
                         f.smagorinsky
                     )));
                 }
-                if g.analytic.is_none() {
-                    return Err(Error::input(
-                        "fluid.model = \"lattice\": needs geometry.analytic (the lattice's walls \
-                         of STL meshes are not built); use fluid.model = \"swirl\"",
-                    ));
-                }
             }
             if !(f.swirl_fraction >= 0.0 && f.swirl_fraction <= 1.0) {
                 return Err(Error::input(format!(

@@ -1,12 +1,15 @@
 //! The suspension of a wet mill solved on a lattice and coupled both ways with the beads: the
-//! flow ([`lattice`]) inside the walls of a [`shape`], driven by the stirrer's moving walls and by
+//! flow ([`lattice`]) inside the walls of a [`shape`] (an analytic one, or mesh bodies of
+//! revolution, [`revolved`]), driven by the stirrer's moving walls and by
 //! the beads' reaction, and the beads' drag, pressure-gradient force and buoyancy from it
 //! ([`coupling`]).
 
 pub mod coupling;
 pub mod lattice;
+pub mod revolved;
 pub mod shape;
 
 pub use coupling::{di_felice, LatticeSuspension};
 pub use lattice::{FlowLattice, StepSums};
+pub use revolved::{Profile, RevolvedMill};
 pub use shape::{Annulus, DiscMill, FlowShape, Wall};
