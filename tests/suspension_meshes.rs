@@ -196,21 +196,7 @@ fn taylor_couette_between_meshed_cylinders_within_two_percent() {
 }
 
 fn write_stl(path: &Path, tris: &[Triangle]) {
-    let mut s = String::from("solid mesh\n");
-    for t in tris {
-        let n = (t[1] - t[0]).cross(&(t[2] - t[0])).normalize();
-        let _ = writeln!(
-            s,
-            " facet normal {:e} {:e} {:e}\n  outer loop",
-            n.x, n.y, n.z
-        );
-        for v in t {
-            let _ = writeln!(s, "   vertex {:e} {:e} {:e}", v.x, v.y, v.z);
-        }
-        s.push_str("  endloop\n endfacet\n");
-    }
-    s.push_str("endsolid mesh\n");
-    std::fs::write(path, s).unwrap();
+    std::fs::write(path, comminute::dem::mesh::ascii_stl("mesh", tris)).unwrap();
 }
 
 /// A wet STL mill scene on the lattice: `chamber` and `stirrer` STL files, 40 beads of 3 mm.

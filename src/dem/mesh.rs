@@ -105,6 +105,28 @@ pub fn read_stl_dropping_degenerate(path: &Path) -> Result<(Vec<Triangle>, usize
     Ok((check(path, kept)?, dropped))
 }
 
+/// An ASCII STL of `tris` named `name`, vertices to full precision, normals from the vertex
+/// order.
+pub fn ascii_stl(name: &str, tris: &[Triangle]) -> Vec<u8> {
+    use std::fmt::Write as _;
+    let mut s = format!("solid {name}\n");
+    for t in tris {
+        let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
+        let n = if n.norm() > 0.0 { n.normalize() } else { n };
+        let _ = writeln!(
+            s,
+            " facet normal {:.17e} {:.17e} {:.17e}\n  outer loop",
+            n.x, n.y, n.z
+        );
+        for v in t {
+            let _ = writeln!(s, "   vertex {:.17e} {:.17e} {:.17e}", v.x, v.y, v.z);
+        }
+        s.push_str("  endloop\n endfacet\n");
+    }
+    let _ = writeln!(s, "endsolid {name}");
+    s.into_bytes()
+}
+
 fn parse_stl(path: &Path) -> Result<Vec<Triangle>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     if bytes.len() >= 84 {

@@ -124,7 +124,7 @@ pub fn export(
     let mut meshes: Vec<(String, Vec<u8>, Vec<Triangle>)> = Vec::new();
     if let Some(a) = &g.analytic {
         for (name, tris) in [("chamber", a.chamber()), ("stirrer", a.stirrer())] {
-            meshes.push((name.into(), ascii_stl(name, &tris), tris));
+            meshes.push((name.into(), crate::dem::mesh::ascii_stl(name, &tris), tris));
         }
     } else {
         for (name, field, p) in [
@@ -418,25 +418,4 @@ fn input_script(d: &DeckInfo) -> String {
         w(&mut s, format!("run {}", d.n_total - at));
     }
     s
-}
-
-/// An ASCII STL of `tris` named `name`, vertices to full precision, normals from the vertex
-/// order.
-fn ascii_stl(name: &str, tris: &[Triangle]) -> Vec<u8> {
-    let mut s = format!("solid {name}\n");
-    for t in tris {
-        let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
-        let n = if n.norm() > 0.0 { n.normalize() } else { n };
-        let _ = writeln!(
-            s,
-            " facet normal {:.17e} {:.17e} {:.17e}\n  outer loop",
-            n.x, n.y, n.z
-        );
-        for v in t {
-            let _ = writeln!(s, "   vertex {:.17e} {:.17e} {:.17e}", v.x, v.y, v.z);
-        }
-        s.push_str("  endloop\n endfacet\n");
-    }
-    let _ = writeln!(s, "endsolid {name}");
-    s.into_bytes()
 }
