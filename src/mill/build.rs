@@ -43,9 +43,7 @@ impl LatticeWalls {
             .map(|t| Profile::of_mesh(t, "geometry.stirrer_stl"))
             .transpose()?;
         let (z0, z1) = chamber.z_range();
-        let rc = (0..=64)
-            .map(|k| chamber.radius_at(z0 + (z1 - z0) * k as f64 / 64.0))
-            .fold(0.0, f64::max);
+        let rc = chamber.max_radius();
         let half = 0.5 * (2.0 * rc / dx).ceil() * dx;
         let top = z0 + ((z1 - z0) / dx).ceil() * dx;
         Ok(Self {

@@ -315,6 +315,13 @@ fn run_built(
                 f.lubrication_range_over_radius
             }),
     );
+    // The wall body of each contact kind, for the stress events.
+    let body_of = |k: ContactKind| sim::bodies(&sim).bodies.iter().position(|b| b.kind == k);
+    let wall_body = [
+        None,
+        body_of(ContactKind::Stirrer),
+        body_of(ContactKind::Chamber),
+    ];
     let pb = if opts.progress {
         crate::output::Output {
             json: false,
@@ -365,9 +372,7 @@ fn run_built(
                         tot.h_tan.add(et);
                     }
                     k => {
-                        if let Some(body) =
-                            sim::bodies(&sim).bodies.iter().position(|b| b.kind == k)
-                        {
+                        if let Some(body) = wall_body[k as usize] {
                             tot.events.onset_wall(id, body, k, en, sliding);
                         }
                         let b = if k == ContactKind::Stirrer { 0 } else { 1 };

@@ -54,8 +54,8 @@ impl ProfileGrid {
 }
 
 /// `stress_energy.csv`, `stress_energy_detail.csv`, `wall_stress_energy.csv`,
-/// `stress_energy_sliding.csv`, `stress_events.csv`, `stress_events_sliding.csv`, `timeseries.csv`, `radial_profile.csv` and `axial_profile.csv`
-/// from the totals of a run counted over `counting_time` (s) at tip speed `tip` (m/s).
+/// `stress_energy_sliding.csv`, `stress_events.csv`, `stress_events_sliding.csv`,
+/// `timeseries.csv`, `radial_profile.csv` and `axial_profile.csv` from the totals of a run counted over `counting_time` (s) at tip speed `tip` (m/s).
 pub(super) fn write_tables(
     dir: &AtomicDir,
     tot: &RunTotals,

@@ -104,6 +104,12 @@ impl Profile {
         (self.z[0], self.z[self.z.len() - 1])
     }
 
+    /// The largest `R` (m): the profile is linear between its heights, so its largest value is
+    /// one of those held at or beside them.
+    pub fn max_radius(&self) -> f64 {
+        (self.at.iter().chain(&self.above).chain(&self.below)).fold(0.0, |a, &b| a.max(b))
+    }
+
     /// `R(z)` (m; 0 outside the mesh's heights).
     pub fn radius_at(&self, z: f64) -> f64 {
         let (lo, hi) = self.z_range();
