@@ -271,6 +271,52 @@ fn di_felice_drag_limits() {
 }
 
 #[test]
+fn a_force_density_enters_the_flow_in_full_at_any_relaxation_time() {
+    // A periodic box of fluid at rest under a uniform force density: the velocity of the n-th
+    // step's collision (Guo's, the momentum of n - 1 steps' forces and half of this one's) is
+    // exactly (n - 1/2) dt f / rho, at a relaxation time near 1/2 (the mill's) as at 1.
+    // Populations of order one round at 1e-16 a step: 1e-13 of the lattice's unit of velocity
+    // after 200 steps (the velocity is 4e-5 of it).
+    let open = Annulus {
+        inner_radius_m: -1.0,
+        outer_radius_m: 1e9,
+    };
+    let (dx, rho, f) = (1e-3, 1000.0, [30.0, -20.0, 10.0]);
+    for nu_over in [0.003, 0.5] {
+        let dt = 1e-4;
+        let nu = nu_over * dx * dx / (3.0 * dt);
+        let mut lat = FlowLattice::new(
+            &open,
+            V3::zeros(),
+            V3::repeat(4.0 * dx),
+            [true; 3],
+            dx,
+            dt,
+            rho,
+            nu,
+            0.25,
+        )
+        .unwrap();
+        lat.force_n_m3.iter_mut().for_each(|c| *c = f);
+        let n = 200;
+        for _ in 0..n {
+            lat.step(0.0);
+        }
+        for a in 0..3 {
+            let want = (n as f64 - 0.5) * dt * f[a] / rho;
+            for u in &lat.velocity_m_s {
+                assert!(
+                    (u[a] - want).abs() < 1e-13 * dx / dt,
+                    "tau {}: u[{a}] = {} m/s, exact {want} m/s",
+                    lat.tau(),
+                    u[a]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn bead_reaction_conserves_momentum() {
     // Beads moving through the default mill's suspension: what the flow does to them (drag and
     // pressure-gradient force; gravity off) and what the cells receive sum to zero, to round-off.

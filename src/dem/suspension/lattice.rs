@@ -17,6 +17,7 @@
 //! processed in chunks on the rayon pool; the sums of a step (torques, dissipation) are added in
 //! chunk order, so the numbers do not depend on the thread count.
 
+use super::collision::{collide, feq_i, LatticePowerLaw};
 use super::shape::{FlowShape, Wall};
 use crate::dem::rheology::PowerLaw;
 use crate::drag::lattice::{C, OPP, Q, W};
@@ -127,6 +128,9 @@ pub struct FlowLattice {
     moments: Vec<[f64; 4]>,
     #[serde(skip)]
     moments_next: Vec<[f64; 4]>,
+    /// The sums of each chunk of cells in a step (scratch).
+    #[serde(skip)]
+    parts: Vec<StepSums>,
     /// Force density on the fluid per cell (N/m3), set by the coupling before a step.
     pub force_n_m3: Vec<[f64; 3]>,
     /// Fluid velocity per cell after the last step (m/s; zero in solid cells).
@@ -269,6 +273,7 @@ impl FlowLattice {
             f_next: f.clone(),
             moments: vec![[1.0, 0.0, 0.0, 0.0]; cells],
             moments_next: Vec::new(),
+            parts: Vec::new(),
             f,
             force_n_m3: vec![[0.0; 3]; cells],
             velocity_m_s: vec![[0.0; 3]; cells],
@@ -391,8 +396,8 @@ impl FlowLattice {
         let mut next = std::mem::take(&mut self.moments_next);
         next.resize(self.cells(), [1.0, 0.0, 0.0, 0.0]);
         let prev = &self.moments;
-        let parts: Vec<StepSums> = self
-            .f_next
+        let mut parts = std::mem::take(&mut self.parts);
+        self.f_next
             .par_chunks_mut(CHUNK * Q)
             .zip(self.velocity_m_s.par_chunks_mut(CHUNK))
             .zip(self.pressure_pa.par_chunks_mut(CHUNK))
@@ -504,190 +509,12 @@ impl FlowLattice {
                 s.max_speed_m_s = umax2.sqrt() * u_unit;
                 s
             })
-            .collect();
+            .collect_into_vec(&mut parts);
         std::mem::swap(&mut self.f, &mut self.f_next);
         self.moments_next = std::mem::replace(&mut self.moments, next);
         self.steps += 1;
-        parts.iter().fold(StepSums::default(), |a, b| a.add(b))
+        let sums = parts.iter().fold(StepSums::default(), |a, b| a.add(b));
+        self.parts = parts;
+        sums
     }
-}
-
-/// Collides the streamed populations `g` of one cell in place under the lattice force density
-/// `fl`: regularised BGK (the non-equilibrium part projected on its second moment) with the
-/// relaxation time `tau0` raised by the Smagorinsky eddy viscosity (`cs2` = the constant squared,
-/// cell size 1; the strain rate read from the non-equilibrium stress, Hou et al. 1996) and Guo's
-/// forcing; with a power law and the cell's strain rate of the step before, `law`, the molecular
-/// part follows the cell's strain rate too ([`relaxation_time`]). Returns the cell's moments,
-/// strain rate and dissipation `2 rho nu S:S` (lattice units).
-#[inline]
-fn collide(
-    g: &mut [f64; Q],
-    fl: [f64; 3],
-    tau0: f64,
-    cs2: f64,
-    law: Option<&(LatticePowerLaw, f64)>,
-) -> CellMoments {
-    let rho: f64 = g.iter().sum();
-    let mut j = [0.5 * fl[0], 0.5 * fl[1], 0.5 * fl[2]];
-    for (i, gi) in g.iter().enumerate() {
-        for a in 0..3 {
-            j[a] += C[i][a] as f64 * gi;
-        }
-    }
-    let u = j.map(|x| x / rho);
-    let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    let mut feq = [0.0; Q];
-    // Non-equilibrium second moment (xx, yy, zz, xy, xz, yz).
-    let mut p = [0.0; 6];
-    for i in 0..Q {
-        let c = [C[i][0] as f64, C[i][1] as f64, C[i][2] as f64];
-        let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-        feq[i] = W[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * usq);
-        let ne = g[i] - feq[i];
-        p[0] += c[0] * c[0] * ne;
-        p[1] += c[1] * c[1] * ne;
-        p[2] += c[2] * c[2] * ne;
-        p[3] += c[0] * c[1] * ne;
-        p[4] += c[0] * c[2] * ne;
-        p[5] += c[1] * c[2] * ne;
-    }
-    // The strain rate reads the second moment with the forcing's part removed (Guo).
-    let ps = [
-        p[0] + fl[0] * u[0],
-        p[1] + fl[1] * u[1],
-        p[2] + fl[2] * u[2],
-        p[3] + 0.5 * (fl[0] * u[1] + fl[1] * u[0]),
-        p[4] + 0.5 * (fl[0] * u[2] + fl[2] * u[0]),
-        p[5] + 0.5 * (fl[1] * u[2] + fl[2] * u[1]),
-    ];
-    let pp = ps[0] * ps[0]
-        + ps[1] * ps[1]
-        + ps[2] * ps[2]
-        + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5]);
-    // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
-    let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() / rho;
-    let tau = match law {
-        None => newtonian_relaxation_time(tau0, cs2, pp, rho),
-        Some((l, before)) => relaxation_time(tau0, cs2, a, pp, rho, l, *before),
-    };
-    // S = -3 Pi / (2 rho tau); dissipation 2 rho nu S:S with nu = (tau - 1/2)/3.
-    let ss = 9.0 * pp / (4.0 * rho * rho * tau * tau);
-    let tr = (p[0] + p[1] + p[2]) / 3.0;
-    let relax = 1.0 - 1.0 / tau;
-    let forcing = 1.0 - 0.5 / tau;
-    for i in 0..Q {
-        let c = [C[i][0] as f64, C[i][1] as f64, C[i][2] as f64];
-        let qp = c[0] * c[0] * p[0]
-            + c[1] * c[1] * p[1]
-            + c[2] * c[2] * p[2]
-            + 2.0 * (c[0] * c[1] * p[3] + c[0] * c[2] * p[4] + c[1] * c[2] * p[5])
-            - tr;
-        let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-        let cf = c[0] * fl[0] + c[1] * fl[1] + c[2] * fl[2];
-        let uf = u[0] * fl[0] + u[1] * fl[1] + u[2] * fl[2];
-        let s = W[i] * (3.0 * (cf - uf) + 9.0 * cu * cf);
-        g[i] = feq[i] + relax * 4.5 * W[i] * qp + forcing * s;
-    }
-    CellMoments {
-        rho,
-        u,
-        shear_rate: a / tau,
-        dissipation: 2.0 * rho * (tau - 0.5) / 3.0 * ss,
-    }
-}
-
-/// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
-/// stress has `Pi:Pi = pp`: `tau = tau0 + 3 C^2 |S|` with `|S| = 3 sqrt(2 pp) / (2 rho tau)`,
-/// the positive root of `tau^2 - tau0 tau - 9 sqrt(2) C^2 sqrt(pp) / (2 rho) = 0`
-/// (`cs2 = C^2`).
-#[inline]
-fn newtonian_relaxation_time(tau0: f64, cs2: f64, pp: f64, rho: f64) -> f64 {
-    if cs2 > 0.0 {
-        let q = 18.0 * std::f64::consts::SQRT_2 * cs2 * pp.sqrt() / rho;
-        0.5 * (tau0 + (tau0 * tau0 + q).sqrt())
-    } else {
-        tau0
-    }
-}
-
-/// A power law in lattice units: kinematic viscosity `k gamma^(n - 1)` above the strain rate
-/// `gamma_c` (per step), the low-shear relaxation time below it.
-#[derive(Debug, Clone, Copy)]
-struct LatticePowerLaw {
-    k: f64,
-    n: f64,
-    gamma_c: f64,
-}
-
-/// Relaxation time of a power-law cell (lattice units) whose non-equilibrium stress gives
-/// `a = |S| tau`. The strain rate `gamma = a / tau` solves `gamma (1/2 + 3 nu(gamma) +
-/// 3 C^2 gamma) = a`, whose left side rises strictly with `gamma` (the stress of a shear-thinning
-/// fluid still rises with its strain rate), so the root is unique: on the plateau when the
-/// low-shear root lies below `gamma_c`, otherwise on the power-law branch between that root and
-/// `2 a`, by Newton's method from the cell's strain rate of the step before, `before` (which
-/// changes little from step to step), kept inside the bracket (bisection when a step leaves
-/// it), to a relative step of 1e-10.
-#[inline]
-fn relaxation_time(
-    tau0: f64,
-    cs2: f64,
-    a: f64,
-    pp: f64,
-    rho: f64,
-    l: &LatticePowerLaw,
-    before: f64,
-) -> f64 {
-    let tau_plateau = newtonian_relaxation_time(tau0, cs2, pp, rho);
-    let g_plateau = a / tau_plateau;
-    if g_plateau <= l.gamma_c || a <= 0.0 {
-        return tau_plateau;
-    }
-    let (mut lo, mut hi) = (g_plateau, 2.0 * a);
-    let mut g = if before > lo && before < hi {
-        before
-    } else {
-        g_plateau
-    };
-    for _ in 0..100 {
-        let gn = g.powf(l.n);
-        let f = 0.5 * g + 3.0 * l.k * gn + 3.0 * cs2 * g * g - a;
-        if f > 0.0 {
-            hi = g;
-        } else {
-            lo = g;
-        }
-        let df = 0.5 + 3.0 * l.k * l.n * gn / g + 6.0 * cs2 * g;
-        let mut next = g - f / df;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        let done = (next - g).abs() <= 1e-10 * g;
-        g = next;
-        if done {
-            break;
-        }
-    }
-    a / g
-}
-
-/// Equilibrium population `i` at density `rho` and velocity `u` (lattice units).
-#[inline]
-fn feq_i(i: usize, rho: f64, u: [f64; 3]) -> f64 {
-    let c = C[i];
-    let cu = c[0] as f64 * u[0] + c[1] as f64 * u[1] + c[2] as f64 * u[2];
-    let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    W[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * usq)
-}
-
-/// What a collision leaves of a cell (lattice units).
-#[derive(Debug, Clone, Copy)]
-struct CellMoments {
-    /// Density.
-    rho: f64,
-    /// Velocity (with half the force, Guo).
-    u: [f64; 3],
-    /// Strain rate `sqrt(2 S:S)` per step.
-    shear_rate: f64,
-    /// Viscous dissipation per cell and step.
-    dissipation: f64,
 }

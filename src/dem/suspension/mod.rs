@@ -4,6 +4,7 @@
 //! the beads' reaction, and the beads' drag, pressure-gradient force and buoyancy from it
 //! ([`coupling`]).
 
+mod collision;
 pub mod coupling;
 pub mod lattice;
 pub mod revolved;
