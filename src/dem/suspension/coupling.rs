@@ -33,23 +33,44 @@ fn corner_cell(n: [usize; 3], base: [usize; 3], c: usize) -> usize {
     m[0] + n[0] * (m[1] + n[1] * m[2])
 }
 
-/// Spreads each cell's value of `src` evenly over the fluid cells of the 27 around it (itself
-/// included) into `dst`: the sum is kept, peaks are smoothed over about two beads.
-fn spread_box(lat: &FlowLattice, src: &[[f64; 3]], dst: &mut [[f64; 3]]) {
-    dst.iter_mut().for_each(|d| *d = [0.0; 3]);
-    for (k, v) in src.iter().enumerate() {
-        if v == &[0.0; 3] {
-            continue;
-        }
-        let mut count = 0usize;
-        lat.for_fluid_around(k, |_| count += 1);
-        let share = 1.0 / count as f64;
-        lat.for_fluid_around(k, |m| {
-            for a in 0..3 {
-                dst[m][a] += share * v[a];
+/// Sums of `m`-component values over the 27 cells around each cell (itself included, clipped
+/// at the lattice's faces): three passes of three cells, along x, y and z, each adding whole
+/// rows or planes shifted by one cell. `src` and `dst` hold `m` values per cell; `tmp` is
+/// scratch of the same length.
+fn box_sum(n: [usize; 3], m: usize, src: &[f64], dst: &mut [f64], tmp: &mut [f64]) {
+    let row = m * n[0];
+    let plane = row * n[1];
+    // `to = from`, then `to += from` shifted by one stride either way, within each block of
+    // `block` values (a row or a plane: the shift stops at its faces).
+    let pass = |block: usize, stride: usize, from: &[f64], to: &mut [f64]| {
+        for (f, t) in from.chunks(block).zip(to.chunks_mut(block)) {
+            t.copy_from_slice(f);
+            let len = f.len();
+            if len > stride {
+                for (a, b) in t[stride..].iter_mut().zip(&f[..len - stride]) {
+                    *a += b;
+                }
+                for (a, b) in t[..len - stride].iter_mut().zip(&f[stride..]) {
+                    *a += b;
+                }
             }
-        });
-    }
+        }
+    };
+    pass(row, m, src, tmp);
+    pass(plane, row, tmp, dst);
+    tmp.copy_from_slice(dst);
+    pass(src.len(), plane, tmp, dst);
+}
+
+/// The number of fluid cells among the 27 around each cell of `lat` (itself included).
+fn fluid_counts(lat: &FlowLattice) -> Vec<f64> {
+    let mask: Vec<f64> = (0..lat.cells())
+        .map(|k| lat.is_fluid(k) as u8 as f64)
+        .collect();
+    let mut counts = vec![0.0; mask.len()];
+    let mut tmp = vec![0.0; mask.len()];
+    box_sum(lat.n, 1, &mask, &mut counts, &mut tmp);
+    counts
 }
 
 /// Di Felice's drag force on a sphere of diameter `d` (m) in a fluid of density `rho` (kg/m3)
@@ -58,13 +79,18 @@ fn spread_box(lat: &FlowLattice, src: &[[f64; 3]], dst: &mut [[f64; 3]]) {
 /// d / mu`, `chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2)` (N). Linear in `du` below Re 1e-8
 /// (the Stokes-like limit of the same formula).
 pub fn di_felice(d: f64, rho: f64, mu: f64, eps: f64, du: &V3) -> V3 {
-    let speed = du.norm();
+    di_felice_coefficient(d, rho, mu, eps, du.norm()) * du
+}
+
+/// The coefficient `beta` (N s/m) of Di Felice's drag `beta du` ([`di_felice`]) at the slip
+/// speed `speed` (m/s).
+pub fn di_felice_coefficient(d: f64, rho: f64, mu: f64, eps: f64, speed: f64) -> f64 {
     let re = (rho * eps * speed * d / mu).max(1e-8);
     // C_D Re = (0.63 sqrt(Re) + 4.8)^2: finite in the creeping-flow limit.
     let cd_re = (0.63 * re.sqrt() + 4.8).powi(2);
     let chi = 3.7 - 0.65 * (-(1.5 - re.log10()).powi(2) / 2.0).exp();
     // 1/2 C_D rho A |du| du = 1/2 (C_D Re) mu A du / (eps d).
-    0.5 * cd_re * mu * (PI * d * d / 4.0) / (eps * d) * eps.powf(2.0 - chi) * du
+    0.5 * cd_re * mu * (PI * d * d / 4.0) / (eps * d) * eps.powf(2.0 - chi)
 }
 
 /// The flow at one bead as of the last lattice step, and what the bead gave back since.
@@ -83,6 +109,14 @@ struct BeadExchange {
     shear_rate_1_s: f64,
     /// Pressure-gradient force `-V grad p` on the bead (N).
     f_pressure: V3,
+    /// Drag coefficient `beta` (N s/m) of the translational drag `beta (u - v)`: Di Felice's at
+    /// the slip of the lattice step.
+    #[serde(default)]
+    beta_n_s_m: f64,
+    /// Coefficient (N m s) of the rotational drag `-c omega`: `8 pi mu r^3` at the spin of the
+    /// lattice step.
+    #[serde(default)]
+    spin_drag_n_m_s: f64,
     /// Sum over the bead steps since the last lattice step of the bead's force on the fluid (N).
     reaction: V3,
     /// Sum of the exchange's dissipation `(F_drag + F_p) . (u - v)` (W).
@@ -110,6 +144,12 @@ pub struct LatticeSuspension {
     /// The beads' reaction on the cells before it is spread (scratch).
     #[serde(skip)]
     deposit: Vec<[f64; 3]>,
+    /// Per cell: the fluid cells among the 27 around it (made when first needed).
+    #[serde(skip)]
+    fluid_around: Vec<f64>,
+    /// Scratch of the box sums, three values per cell.
+    #[serde(skip)]
+    box_tmp: Vec<f64>,
     exchange: Vec<BeadExchange>,
     /// The sums of the last lattice step.
     pub last: StepSums,
@@ -166,6 +206,8 @@ impl LatticeSuspension {
             solid_fraction: vec![0.0; n],
             scratch: vec![0.0; n],
             deposit: Vec::new(),
+            fluid_around: Vec::new(),
+            box_tmp: Vec::new(),
             exchange: Vec::new(),
             last: StepSums::default(),
             exchange_dissipated_j: 0.0,
@@ -230,11 +272,40 @@ impl LatticeSuspension {
     /// voidage, pressure-gradient force), kept until the next lattice step: a bead moves a small
     /// part of a cell between two (the lattice's tip speed is below 0.1 cell per step).
     pub fn read_flow(&mut self, p: &Particles) {
+        self.locate(p);
+        self.read_located(p);
+    }
+
+    /// Finds every bead's interpolation stencil (corner cell and fluid weights; all weights zero
+    /// outside the fluid).
+    fn locate(&mut self, p: &Particles) {
         let mut exchange = std::mem::take(&mut self.exchange);
         exchange.resize(p.len(), BeadExchange::default());
         let this = &*self;
+        exchange
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, ex)| {
+                for (j, e) in ex.iter_mut().enumerate() {
+                    (e.base, e.weights) = this
+                        .stencil(&p.pos[c * CHUNK + j])
+                        .unwrap_or(([0; 3], [0.0; 8]));
+                }
+            });
+        self.exchange = exchange;
+    }
+
+    /// [`Self::read_flow`] at the stencils [`Self::locate`] found.
+    fn read_located(&mut self, p: &Particles) {
+        let mut exchange = std::mem::take(&mut self.exchange);
+        let this = &*self;
         let dx = this.lattice.dx_m;
         let power_law = this.lattice.power_law().is_some();
+        let rho_f = this.lattice.density_kg_m3;
+        let visc = Viscosity {
+            low_shear_pa_s: this.viscosity_pa_s,
+            power_law: this.lattice.power_law(),
+        };
         exchange
             .par_chunks_mut(CHUNK)
             .enumerate()
@@ -242,14 +313,20 @@ impl LatticeSuspension {
                 for (j, e) in ex.iter_mut().enumerate() {
                     let k = c * CHUNK + j;
                     let keep = (e.reaction, e.dissipation_w, e.to_fluid_w);
+                    let (base, w) = (e.base, e.weights);
                     *e = BeadExchange {
                         eps: 1.0,
+                        base,
+                        weights: w,
                         ..Default::default()
                     };
                     (e.reaction, e.dissipation_w, e.to_fluid_w) = keep;
-                    let Some((base, w)) = this.stencil(&p.pos[k]) else {
+                    let r = p.radius[k];
+                    let spin = p.omega[k].norm();
+                    e.spin_drag_n_m_s = 8.0 * PI * visc.at(spin) * r * r * r;
+                    if w.iter().all(|&wc| wc == 0.0) {
                         continue;
-                    };
+                    }
                     let mut u = V3::zeros();
                     let mut phi = 0.0;
                     let mut pc = [0.0; 8];
@@ -267,6 +344,9 @@ impl LatticeSuspension {
                         }
                     }
                     e.shear_rate_1_s = shear;
+                    if power_law {
+                        e.spin_drag_n_m_s = 8.0 * PI * visc.at(spin.max(shear)) * r * r * r;
+                    }
                     // Solid corners take the mean of the fluid ones: no gradient across a wall.
                     for (cn, &wc) in w.iter().enumerate() {
                         if wc == 0.0 {
@@ -288,12 +368,14 @@ impl LatticeSuspension {
                             grad[a] += d * pv / dx;
                         }
                     }
-                    let vol = 4.0 / 3.0 * PI * p.radius[k].powi(3);
-                    e.base = base;
-                    e.weights = w;
+                    let r = p.radius[k];
+                    let vol = 4.0 / 3.0 * PI * r.powi(3);
                     e.u = u;
                     e.eps = 1.0 - phi.min(MAX_SOLID_FRACTION);
                     e.f_pressure = -vol * grad;
+                    let du = (u - p.vel[k]).norm();
+                    let mu = visc.at((du / (2.0 * r)).max(shear));
+                    e.beta_n_s_m = di_felice_coefficient(2.0 * r, rho_f, mu, e.eps, du);
                 }
             });
         self.exchange = exchange;
@@ -310,17 +392,15 @@ impl LatticeSuspension {
     /// Sets the force and torque of every bead of `p` to gravity `g` (m/s2), buoyancy and the
     /// flow's forces (drag toward the flow read by [`Self::read_flow`], pressure gradient,
     /// rotational drag), and adds the reaction to the bead's sums. Per bead on the rayon pool.
-    /// With `external` each bead's external force is added.
+    /// With `external` each bead's external force is added. The drag coefficients are those of
+    /// the lattice step (Di Felice's at that step's slip, [`Self::read_flow`]); the force follows
+    /// the bead's velocity every bead step.
     pub fn bead_forces(&mut self, p: &mut Particles, g: &V3, external: bool) {
         if self.exchange.len() != p.len() {
             self.read_flow(p);
         }
         let t0 = std::time::Instant::now();
         let rho_f = self.lattice.density_kg_m3;
-        let visc = Viscosity {
-            low_shear_pa_s: self.viscosity_pa_s,
-            power_law: self.lattice.power_law(),
-        };
         let Particles {
             vel,
             omega,
@@ -343,12 +423,10 @@ impl LatticeSuspension {
                     let r = radius[k];
                     let vol = 4.0 / 3.0 * PI * r * r * r;
                     let mut f = (mass[k] - rho_f * vol) * g;
-                    let du = e.u - vel[k];
-                    let mu = visc.at((du.norm() / (2.0 * r)).max(e.shear_rate_1_s));
-                    let mu_spin = visc.at(omega[k].norm().max(e.shear_rate_1_s));
-                    ts[j] = -8.0 * PI * mu_spin * r * r * r * omega[k];
-                    if e.weights.iter().any(|&w| w != 0.0) {
-                        let fx = di_felice(2.0 * r, rho_f, mu, e.eps, &du) + e.f_pressure;
+                    ts[j] = -e.spin_drag_n_m_s * omega[k];
+                    if e.beta_n_s_m != 0.0 {
+                        let du = e.u - vel[k];
+                        let fx = e.beta_n_s_m * du + e.f_pressure;
                         f += fx;
                         e.reaction -= fx;
                         e.dissipation_w += fx.dot(&du);
@@ -399,8 +477,27 @@ impl LatticeSuspension {
         }
         self.exchange_dissipated_j += diss * dt_bead;
         self.beads_to_fluid_j += to_fluid * dt_bead;
+        // Each cell's deposit evenly over the fluid cells around it: the box sum of deposit /
+        // count, kept in the fluid cells (the deposits lie in fluid cells only).
+        self.prepare_box();
+        for (d, &c) in dep.iter_mut().zip(&self.fluid_around) {
+            if c > 0.0 {
+                d.iter_mut().for_each(|v| *v /= c);
+            }
+        }
         let mut out = std::mem::take(&mut self.lattice.force_n_m3);
-        spread_box(&self.lattice, &dep, &mut out);
+        box_sum(
+            self.lattice.n,
+            3,
+            dep.as_flattened(),
+            out.as_flattened_mut(),
+            &mut self.box_tmp,
+        );
+        for (k, o) in out.iter_mut().enumerate() {
+            if !self.lattice.is_fluid(k) {
+                *o = [0.0; 3];
+            }
+        }
         self.lattice.force_n_m3 = out;
         self.deposit = dep;
         let t0 = std::time::Instant::now();
@@ -412,44 +509,53 @@ impl LatticeSuspension {
         self.viscous_dissipated_j += self.last.dissipation_w * dt;
         self.stirrer_work_j += self.last.torque_z_nm[1] * omega_rad_s * dt;
         self.update_solid_fraction(p);
-        self.read_flow(p);
+        self.read_located(p);
         self.timing_s[2] += t1.elapsed().as_secs_f64();
         true
     }
 
-    /// Spreads the beads' volume on the cells and averages it over the 27 cells around each.
+    /// Makes the counts of fluid cells around each cell and the box sums' scratch when missing.
+    fn prepare_box(&mut self) {
+        let cells = self.lattice.cells();
+        if self.fluid_around.len() != cells {
+            self.fluid_around = fluid_counts(&self.lattice);
+        }
+        self.box_tmp.resize(3 * cells, 0.0);
+    }
+
+    /// Spreads the beads' volume on the cells and averages it over the fluid cells of the 27
+    /// around each.
     pub fn update_solid_fraction(&mut self, p: &Particles) {
+        self.locate(p);
         self.scratch.clear();
         self.scratch.resize(self.lattice.cells(), 0.0);
         let dx3 = self.lattice.dx_m.powi(3);
-        for (x, &r) in p.pos.iter().zip(&p.radius) {
-            if let Some((base, w)) = self.stencil(x) {
-                let v = 4.0 / 3.0 * PI * r.powi(3) / dx3;
-                for (cn, &wc) in w.iter().enumerate() {
-                    if wc != 0.0 {
-                        let cell = self.corner(base, cn);
-                        self.scratch[cell] += wc * v;
-                    }
+        for (e, &r) in self.exchange.iter().zip(&p.radius) {
+            let v = 4.0 / 3.0 * PI * r.powi(3) / dx3;
+            for (cn, &wc) in e.weights.iter().enumerate() {
+                if wc != 0.0 {
+                    let cell = corner_cell(self.lattice.n, e.base, cn);
+                    self.scratch[cell] += wc * v;
                 }
             }
         }
-        let lat = &self.lattice;
-        let raw = &self.scratch;
-        self.solid_fraction
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, out)| {
-                *out = 0.0;
-                if !lat.is_fluid(k) {
-                    return;
-                }
-                let (mut sum, mut cnt) = (0.0, 0.0);
-                lat.for_fluid_around(k, |m| {
-                    sum += raw[m];
-                    cnt += 1.0;
-                });
-                *out = sum / cnt;
-            });
+        self.prepare_box();
+        let cells = self.lattice.cells();
+        box_sum(
+            self.lattice.n,
+            1,
+            &self.scratch,
+            &mut self.solid_fraction,
+            &mut self.box_tmp[..cells],
+        );
+        for (k, out) in self.solid_fraction.iter_mut().enumerate() {
+            let c = self.fluid_around[k];
+            *out = if self.lattice.is_fluid(k) {
+                *out / c
+            } else {
+                0.0
+            };
+        }
     }
 
     /// The energy tallies since the start (J): viscous dissipation, exchange dissipation, work of
@@ -469,5 +575,63 @@ impl LatticeSuspension {
     /// Kinetic energy of the fluid (J), as of the last lattice step.
     pub fn kinetic_energy(&self) -> f64 {
         self.last.kinetic_energy_j
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::suspension::DiscMill;
+
+    /// The box sums of the solid fraction's average and the reaction's spread equal the sums
+    /// over the fluid cells of the 27 around each cell, on the default mill's lattice (cells
+    /// against walls, the shaft and the disc, and the lattice's faces).
+    #[test]
+    fn box_sums_are_the_sums_over_the_27_cells_around() {
+        let shape = DiscMill {
+            chamber_radius_m: 0.025,
+            length_m: 0.03,
+            shaft_radius_m: 0.006,
+            disc_radius_m: 0.02,
+            disc_half_thickness_m: 0.002,
+            disc_z_m: vec![0.015],
+        };
+        let lat = FlowLattice::new(
+            &shape,
+            V3::new(-0.026, -0.026, 0.0),
+            V3::new(0.026, 0.026, 0.03),
+            [false; 3],
+            2e-3,
+            2.5e-5,
+            1200.0,
+            5e-6,
+            0.25,
+        )
+        .unwrap();
+        let cells = lat.cells();
+        let value = |k: usize| {
+            if lat.is_fluid(k) {
+                ((k * 7919) % 1000) as f64 / 999.0
+            } else {
+                0.0
+            }
+        };
+        let src: Vec<f64> = (0..cells).map(value).collect();
+        let counts = fluid_counts(&lat);
+        let mut sums = vec![0.0; cells];
+        let mut tmp = vec![0.0; cells];
+        box_sum(lat.n, 1, &src, &mut sums, &mut tmp);
+        let mut worst = 0.0_f64;
+        for k in 0..cells {
+            let (mut sum, mut count) = (0.0, 0.0);
+            lat.for_fluid_around(k, |m| {
+                sum += src[m];
+                count += 1.0;
+            });
+            assert_eq!(counts[k], count, "cell {k}");
+            worst = worst.max((sums[k] - sum).abs());
+        }
+        // 27 values below one summed in another order.
+        assert!(worst < 1e-13, "largest difference {worst:e}");
     }
 }
