@@ -1,7 +1,8 @@
 //! `comminute bench mill`: the LIGGGHTS disc-mill reference case at several tip speeds
 //! (stress-energy KS distance, collision rate, kinetic energy, torque against the reference's
-//! summary), throughput at 1 and 2 threads, and cost against the bead count on generated
-//! analytic mills.
+//! summary), throughput at 1 and 2 threads, cost against the bead count on generated
+//! analytic mills, and what the suspension's model costs on one mill (dry, imposed swirl,
+//! lattice flow).
 
 use crate::error::{Error, Result};
 use crate::mill::{self, MillOptions, MillScene, MillSummary};
@@ -112,6 +113,120 @@ pub fn throughput(scene: &MillScene, steps: u64, threads: usize) -> Result<Throu
             },
         })
     })
+}
+
+/// The fluid models of [`fluid_cost`].
+pub const FLUID_MODELS: [&str; 3] = ["dry", "swirl", "lattice"];
+
+/// One run of [`fluid_cost`].
+#[derive(Debug, Clone, Serialize)]
+pub struct FluidCostRow {
+    /// `dry` (no fluid), `swirl` (imposed) or `lattice` (solved, two-way coupled).
+    pub model: String,
+    /// Repeat (0-based; the models alternate within a repeat).
+    pub repeat: usize,
+    /// Wall seconds of the run (build excluded).
+    pub wall_seconds: f64,
+    /// Wall seconds per simulated second.
+    pub wall_seconds_per_simulated_s: f64,
+    /// Seconds in the phases: neighbours, bead-bead, walls, integration + fluid (wall clock).
+    pub phase_seconds: [f64; 4],
+    /// Of the lattice's: bead forces, lattice steps, solid fraction and reading the flow (s).
+    pub fluid_seconds: Option<[f64; 3]>,
+    /// Bead-bead collisions per second.
+    pub collisions_per_s: f64,
+}
+
+/// Runs `scene` with each model of `models` ([`FLUID_MODELS`]; the scene's `[fluid]` table with
+/// its `model` set, or without the table for `dry`), `repeats` times in turn, on the current
+/// thread pool, outputs under `out`.
+pub fn fluid_cost(
+    scene: &MillScene,
+    models: &[String],
+    repeats: usize,
+    out: &Path,
+) -> Result<Vec<FluidCostRow>> {
+    let fluid = scene.fluid.clone().ok_or_else(|| {
+        Error::input(format!(
+            "bench mill --fluids: the scene {} has no [fluid] table",
+            scene.origin.display()
+        ))
+    })?;
+    let mut rows = Vec::new();
+    for repeat in 0..repeats {
+        for m in models {
+            let mut s = scene.clone();
+            s.fluid = match m.as_str() {
+                "dry" => None,
+                "swirl" | "lattice" => {
+                    let mut f = fluid.clone();
+                    f.model = if m == "swirl" {
+                        crate::mill::scene::FluidModel::Swirl
+                    } else {
+                        crate::mill::scene::FluidModel::Lattice
+                    };
+                    Some(f)
+                }
+                other => {
+                    return Err(Error::input(format!(
+                        "bench mill --fluids: unknown model {other:?} (dry, swirl, lattice)"
+                    )))
+                }
+            };
+            let summary = mill::run(&s, &out.join(m), &MillOptions::default())?;
+            let simulated = summary.steps as f64 * summary.dt_s;
+            rows.push(FluidCostRow {
+                model: m.clone(),
+                repeat,
+                wall_seconds: summary.wall_seconds,
+                wall_seconds_per_simulated_s: summary.wall_seconds / simulated,
+                phase_seconds: summary.timing_s,
+                fluid_seconds: summary.fluid.as_ref().map(|f| f.timing_s),
+                collisions_per_s: summary.collisions_per_s,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The human table of [`fluid_cost`]: per model the fastest repeat, its phases, and its cost
+/// against the fastest dry run.
+pub fn fluid_table(rows: &[FluidCostRow]) -> String {
+    let best = |m: &str| {
+        rows.iter()
+            .filter(|r| r.model == m)
+            .min_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds))
+    };
+    let dry = best("dry").map(|r| r.wall_seconds_per_simulated_s);
+    let mut t = format!(
+        "{:>8} {:>8} {:>10} {:>8} {:>34} {:>26}\n",
+        "model",
+        "wall s",
+        "s per s",
+        "x dry",
+        "phases s (nbr, pairs, walls, int+fl)",
+        "fluid s (beads, lattice, read)"
+    );
+    for m in FLUID_MODELS {
+        let Some(r) = best(m) else { continue };
+        let ph = r.phase_seconds;
+        t += &format!(
+            "{:>8} {:>8.2} {:>10.1} {:>8} {:>34} {:>26}\n",
+            m,
+            r.wall_seconds,
+            r.wall_seconds_per_simulated_s,
+            dry.map_or("-".into(), |d| format!(
+                "{:.2}",
+                r.wall_seconds_per_simulated_s / d
+            )),
+            format!("{:.2} {:.2} {:.2} {:.2}", ph[0], ph[1], ph[2], ph[3]),
+            r.fluid_seconds.map_or("-".into(), |f| format!(
+                "{:.2} {:.2} {:.2}",
+                f[0], f[1], f[2]
+            )),
+        );
+    }
+    t
 }
 
 /// An analytic mill of the reference's proportions scaled to hold about `beads` beads of 2 mm

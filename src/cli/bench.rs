@@ -102,6 +102,16 @@ pub enum BenchKind {
         /// `--scale` without a value = none.
         #[arg(long, alias = "scaling", value_delimiter = ',', num_args = 0.., default_values_t = vec![16745usize, 100000])]
         scale: Vec<usize>,
+        /// Fluid models timed on `--fluid-scene`, in turn (dry, swirl, lattice); `--fluids`
+        /// without a value = none.
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = vec!["dry".to_string(), "swirl".to_string(), "lattice".to_string()])]
+        fluids: Vec<String>,
+        /// Mill scene of the fluid models' runs (its `[fluid]` table with each model).
+        #[arg(long, default_value = "data/scenes/default_mill.toml")]
+        fluid_scene: std::path::PathBuf,
+        /// Repeats of the fluid models' runs (the fastest of each is compared).
+        #[arg(long, default_value_t = 3)]
+        fluid_repeats: usize,
     },
     /// Resolved drag: sphere-array error vs resolution, single sphere + Hasimoto, doublets,
     /// and MLUPS against the measured memory bandwidth (roofline).
@@ -141,8 +151,16 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
             steps,
             threads,
             scale,
+            fluids,
+            fluid_scene,
+            fluid_repeats,
         } => {
             let sc = crate::mill::MillScene::from_toml_file(&scene)?;
+            let fluid_sc = if fluids.is_empty() {
+                None
+            } else {
+                Some(crate::mill::MillScene::from_toml_file(&fluid_scene)?)
+            };
             let mut rows = Vec::new();
             for &v in &speeds {
                 rows.push(crate::bench::mill::run_speed(&sc, v, &dir, !out.quiet)?);
@@ -185,9 +203,25 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
                 );
             }
             out.say(t);
-            out.summary(
-                &json!({ "bench": "mill", "speeds": rows, "throughput": tp, "scaling": sr }),
-            )
+            let mut fc = Vec::new();
+            if let Some(fs) = &fluid_sc {
+                let t = threads.iter().copied().max().unwrap_or(1);
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| crate::Error::Internal(format!("thread pool: {e}")))?;
+                fc = pool.install(|| {
+                    crate::bench::mill::fluid_cost(fs, &fluids, fluid_repeats, &dir.join("fluids"))
+                })?;
+                out.say(format!(
+                    "fluid models on {} ({t} threads, fastest of {fluid_repeats}):\n{}",
+                    fluid_scene.display(),
+                    crate::bench::mill::fluid_table(&fc)
+                ));
+            }
+            out.summary(&json!({
+                "bench": "mill", "speeds": rows, "throughput": tp, "scaling": sr, "fluids": fc
+            }))
         }
         BenchKind::Dem {
             case,
