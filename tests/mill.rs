@@ -687,6 +687,34 @@ fn bad_input_exits_2_with_the_field() {
 }
 
 #[test]
+fn bench_mill_refuses_bad_fluid_models_before_any_run() {
+    // An unknown model and a fluid scene without [fluid]: exit 2 naming the value or the file,
+    // before the reference runs and the throughput rows (which take minutes).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let bench = |extra: &[&str]| {
+        let mut args = vec!["bench", "mill", "--speeds", "--scale", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let t = std::time::Instant::now();
+        let r = exit_code_of(&args);
+        (r, t.elapsed().as_secs_f64())
+    };
+    let ((code, err), secs) = bench(&["--fluids", "dry,foam"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--fluids") && err.contains("foam"), "{err}");
+    assert!(secs < 30.0, "refused after {secs} s");
+    let p = dir.path().join("dry.toml");
+    let bed = "filling_ratio = 0.5\ndiameter_m = 0.001\ndensity_kg_m3 = 6000.0";
+    std::fs::write(&p, small_analytic("", bed)).unwrap();
+    let ((code, err), secs) = bench(&["--fluid-scene", p.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("dry.toml") && err.contains("[fluid]"), "{err}");
+    assert!(secs < 30.0, "refused after {secs} s");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
 fn a_contact_that_starts_from_a_kept_history_is_an_onset() {
     // A bead dropped on a frozen bead in a viscous fluid bounces on it several times within one
     // neighbour build (a skin of 10 radii). With `keep_ended_history` (as LIGGGHTS 3.8) each

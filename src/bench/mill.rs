@@ -137,6 +137,25 @@ pub struct FluidCostRow {
     pub collisions_per_s: f64,
 }
 
+/// Checks what [`fluid_cost`] needs before any run: every model one of [`FLUID_MODELS`], and a
+/// `[fluid]` table in `scene` (read from `path`) for the wet ones. Errors name the flag and the
+/// value, or the file.
+pub fn check_fluid_models(scene: &MillScene, path: &Path, models: &[String]) -> Result<()> {
+    if let Some(m) = models.iter().find(|m| !FLUID_MODELS.contains(&m.as_str())) {
+        return Err(Error::input(format!(
+            "bench mill --fluids: unknown model {m:?} (one of {})",
+            FLUID_MODELS.join(", ")
+        )));
+    }
+    if scene.fluid.is_none() && models.iter().any(|m| m != "dry") {
+        return Err(Error::input(format!(
+            "bench mill --fluid-scene {}: no [fluid] table to run the wet models with",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
 /// Runs `scene` with each model of `models` ([`FLUID_MODELS`]; the scene's `[fluid]` table with
 /// its `model` set, or without the table for `dry`), `repeats` times in turn, on the current
 /// thread pool, outputs under `out`.
@@ -146,32 +165,22 @@ pub fn fluid_cost(
     repeats: usize,
     out: &Path,
 ) -> Result<Vec<FluidCostRow>> {
-    let fluid = scene.fluid.clone().ok_or_else(|| {
-        Error::input(format!(
-            "bench mill --fluids: the scene {} has no [fluid] table",
-            scene.origin.display()
-        ))
-    })?;
+    check_fluid_models(scene, &scene.origin, models)?;
+    let fluid = scene.fluid.clone();
     let mut rows = Vec::new();
     for repeat in 0..repeats {
         for m in models {
             let mut s = scene.clone();
             s.fluid = match m.as_str() {
                 "dry" => None,
-                "swirl" | "lattice" => {
-                    let mut f = fluid.clone();
-                    f.model = if m == "swirl" {
+                wet => fluid.clone().map(|mut f| {
+                    f.model = if wet == "swirl" {
                         crate::mill::scene::FluidModel::Swirl
                     } else {
                         crate::mill::scene::FluidModel::Lattice
                     };
-                    Some(f)
-                }
-                other => {
-                    return Err(Error::input(format!(
-                        "bench mill --fluids: unknown model {other:?} (dry, swirl, lattice)"
-                    )))
-                }
+                    f
+                }),
             };
             let summary = mill::run(&s, &out.join(m), &MillOptions::default())?;
             let simulated = summary.steps as f64 * summary.dt_s;

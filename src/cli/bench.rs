@@ -159,7 +159,9 @@ pub fn run(args: BenchArgs, out: Output) -> Result<()> {
             let fluid_sc = if fluids.is_empty() {
                 None
             } else {
-                Some(crate::mill::MillScene::from_toml_file(&fluid_scene)?)
+                let fs = crate::mill::MillScene::from_toml_file(&fluid_scene)?;
+                crate::bench::mill::check_fluid_models(&fs, &fluid_scene, &fluids)?;
+                Some(fs)
             };
             let mut rows = Vec::new();
             for &v in &speeds {
