@@ -68,19 +68,7 @@ pub(super) fn collide(
         mxz - rho * u[0] * u[2],
         myz - rho * u[1] * u[2],
     ];
-    // The strain rate reads the second moment with the forcing's part removed (Guo).
-    let ps = [
-        p[0] + fl[0] * u[0],
-        p[1] + fl[1] * u[1],
-        p[2] + fl[2] * u[2],
-        p[3] + 0.5 * (fl[0] * u[1] + fl[1] * u[0]),
-        p[4] + 0.5 * (fl[0] * u[2] + fl[2] * u[0]),
-        p[5] + 0.5 * (fl[1] * u[2] + fl[2] * u[1]),
-    ];
-    let pp = ps[0] * ps[0]
-        + ps[1] * ps[1]
-        + ps[2] * ps[2]
-        + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5]);
+    let pp = strain_stress_squared(&p, fl, u);
     // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
     let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() * inv_rho;
     let tau = match law {
@@ -125,6 +113,24 @@ pub(super) fn collide(
         shear_rate: a * inv_tau,
         dissipation: 2.0 * rho * (tau - 0.5) / 3.0 * ss,
     }
+}
+
+/// `Pi_S : Pi_S` of the non-equilibrium second moment `p` (xx, yy, zz, xy, xz, yz) with the
+/// forcing's part `(F u + u F)/2` removed (Guo): what the strain rate reads.
+#[inline]
+fn strain_stress_squared(p: &[f64; 6], fl: [f64; 3], u: [f64; 3]) -> f64 {
+    let ps = [
+        p[0] + fl[0] * u[0],
+        p[1] + fl[1] * u[1],
+        p[2] + fl[2] * u[2],
+        p[3] + 0.5 * (fl[0] * u[1] + fl[1] * u[0]),
+        p[4] + 0.5 * (fl[0] * u[2] + fl[2] * u[0]),
+        p[5] + 0.5 * (fl[1] * u[2] + fl[2] * u[1]),
+    ];
+    ps[0] * ps[0]
+        + ps[1] * ps[1]
+        + ps[2] * ps[2]
+        + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5])
 }
 
 /// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
@@ -230,20 +236,13 @@ pub(super) struct CellMoments {
 mod tests {
     use super::*;
 
-    /// The collision of [`collide`] written over the directions, as its equations read: the
-    /// reference the moment form is checked against.
-    /// Collides the streamed populations `g` of one cell in place under the lattice force density
-    /// `fl`: regularised BGK (the non-equilibrium part projected on its second moment) with the
-    /// relaxation time `tau0` raised by the Smagorinsky eddy viscosity (`cs2` = the constant squared,
-    /// cell size 1; the strain rate read from the non-equilibrium stress, Hou et al. 1996) and Guo's
-    /// forcing; with a power law and the cell's strain rate of the step before, `law`, the molecular
-    /// part follows the cell's strain rate too ([`relaxation_time`]). Returns the cell's moments,
-    /// strain rate and dissipation `2 rho nu S:S` (lattice units).
+    /// [`collide`] written over the 19 directions, as its equations read (equilibrium, projected
+    /// non-equilibrium of first and second order, Guo's source term, each summed direction by
+    /// direction): the reference the moment form is checked against.
     fn collide_by_directions(
         g: &mut [f64; Q],
         fl: [f64; 3],
-        tau0: f64,
-        cs2: f64,
+        (tau0, cs2): (f64, f64),
         law: Option<&(LatticePowerLaw, f64)>,
     ) -> CellMoments {
         let rho: f64 = g.iter().sum();
@@ -271,19 +270,7 @@ mod tests {
             p[4] += c[0] * c[2] * ne;
             p[5] += c[1] * c[2] * ne;
         }
-        // The strain rate reads the second moment with the forcing's part removed (Guo).
-        let ps = [
-            p[0] + fl[0] * u[0],
-            p[1] + fl[1] * u[1],
-            p[2] + fl[2] * u[2],
-            p[3] + 0.5 * (fl[0] * u[1] + fl[1] * u[0]),
-            p[4] + 0.5 * (fl[0] * u[2] + fl[2] * u[0]),
-            p[5] + 0.5 * (fl[1] * u[2] + fl[2] * u[1]),
-        ];
-        let pp = ps[0] * ps[0]
-            + ps[1] * ps[1]
-            + ps[2] * ps[2]
-            + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5]);
+        let pp = strain_stress_squared(&p, fl, u);
         // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
         let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() / rho;
         let tau = match law {
@@ -353,7 +340,7 @@ mod tests {
             let with_law = (case % 3 == 0).then_some((law, 1e-3));
             let (mut a, mut b) = (g, g);
             let ma = collide(&mut a, fl, tau0, cs2, with_law.as_ref());
-            let mb = collide_by_directions(&mut b, fl, tau0, cs2, with_law.as_ref());
+            let mb = collide_by_directions(&mut b, fl, (tau0, cs2), with_law.as_ref());
             let mut d = (ma.rho - mb.rho).abs();
             for i in 0..Q {
                 d = d.max((a[i] - b[i]).abs() / W[i]);
