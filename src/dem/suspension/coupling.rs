@@ -104,9 +104,6 @@ struct BeadExchange {
     u: V3,
     /// Voidage at the bead (-).
     eps: f64,
-    /// The flow's strain rate at the bead (1/s; read for a power-law suspension only).
-    #[serde(default)]
-    shear_rate_1_s: f64,
     /// Pressure-gradient force `-V grad p` on the bead (N).
     f_pressure: V3,
     /// Drag coefficient `beta` (N s/m) of the translational drag `beta (u - v)`: Di Felice's at
@@ -269,8 +266,9 @@ impl LatticeSuspension {
     }
 
     /// Reads the flow at every bead of `p` (the interpolation's stencil, fluid velocity,
-    /// voidage, pressure-gradient force), kept until the next lattice step: a bead moves a small
-    /// part of a cell between two (the lattice's tip speed is below 0.1 cell per step).
+    /// voidage, pressure-gradient force, and the drag coefficients at the bead's slip and spin),
+    /// kept until the next lattice step: a bead moves a small part of a cell between two (the
+    /// lattice's tip speed is below 0.1 cell per step).
     pub fn read_flow(&mut self, p: &Particles) {
         self.locate(p);
         self.read_located(p);
@@ -343,7 +341,6 @@ impl LatticeSuspension {
                             shear += wc * this.lattice.shear_rate_1_s[cell];
                         }
                     }
-                    e.shear_rate_1_s = shear;
                     if power_law {
                         e.spin_drag_n_m_s = 8.0 * PI * visc.at(spin.max(shear)) * r * r * r;
                     }
