@@ -181,15 +181,14 @@ fn a_power_law_of_index_one_is_the_newtonian_fluid() {
     }
 }
 
+/// The walls of the default mill (`data/scenes/default_mill.toml`) as the lattice sees them.
 fn default_mill_shape() -> DiscMill {
-    DiscMill {
-        chamber_radius_m: 0.025,
-        length_m: 0.03,
-        shaft_radius_m: 0.006,
-        disc_radius_m: 0.02,
-        disc_half_thickness_m: 0.002,
-        disc_z_m: vec![0.015],
-    }
+    MillScene::from_toml_file(Path::new("data/scenes/default_mill.toml"))
+        .unwrap()
+        .geometry
+        .analytic
+        .expect("the default mill is analytic")
+        .flow_shape()
 }
 
 #[test]

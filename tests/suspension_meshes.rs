@@ -4,9 +4,7 @@
 //! stirrer that is not a body of revolution.
 
 use comminute::dem::mesh::Triangle;
-use comminute::dem::suspension::{
-    Annulus, DiscMill, FlowLattice, FlowShape, Profile, RevolvedMill,
-};
+use comminute::dem::suspension::{Annulus, FlowLattice, FlowShape, Profile, RevolvedMill};
 use comminute::mill::geometry::AnalyticGeometry;
 use nalgebra::Vector3;
 use std::fmt::Write as _;
@@ -27,17 +25,6 @@ fn default_geometry(n_theta: usize) -> AnalyticGeometry {
     }
 }
 
-fn disc_mill(a: &AnalyticGeometry) -> DiscMill {
-    DiscMill {
-        chamber_radius_m: 0.5 * a.chamber_diameter_m,
-        length_m: a.chamber_length_m,
-        shaft_radius_m: 0.5 * a.shaft_diameter_m,
-        disc_radius_m: 0.5 * a.disc_diameter_m,
-        disc_half_thickness_m: 0.5 * a.disc_thickness_m,
-        disc_z_m: a.disc_z_m.clone(),
-    }
-}
-
 fn revolved(chamber: &[Triangle], stirrer: &[Triangle]) -> RevolvedMill {
     RevolvedMill {
         chamber: Profile::of_mesh(chamber, "chamber").unwrap(),
@@ -51,7 +38,7 @@ fn the_profile_of_the_meshed_disc_mill_is_the_analytic_mill() {
     // profile (the largest radius of each section) is the circle: on a 0.37 mm grid of points
     // (off the lattice's), the walls agree wherever a point lies more than 1e-9 m from one.
     let a = default_geometry(64);
-    let (exact, mesh) = (disc_mill(&a), revolved(&a.chamber(), &a.stirrer()));
+    let (exact, mesh) = (a.flow_shape(), revolved(&a.chamber(), &a.stirrer()));
     let near = |x: &V3| {
         let r = (x.x * x.x + x.y * x.y).sqrt();
         let radii = [0.025, 0.006, 0.02];
@@ -106,7 +93,7 @@ fn the_disc_flow_between_meshes_is_the_analytic_disc_flow() {
         (lat.fluid_cells(), s.torque_z_nm)
     };
     let (exact, mesh) = (
-        run(&disc_mill(&a)),
+        run(&a.flow_shape()),
         run(&revolved(&a.chamber(), &a.stirrer())),
     );
     assert_eq!(exact.0, mesh.0, "fluid cells");

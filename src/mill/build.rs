@@ -21,14 +21,7 @@ impl LatticeWalls {
         let half = 0.5 * (2.0 * rc / dx).ceil() * dx;
         let top = (a.chamber_length_m / dx).ceil() * dx;
         Self {
-            shape: Box::new(crate::dem::suspension::DiscMill {
-                chamber_radius_m: rc,
-                length_m: a.chamber_length_m,
-                shaft_radius_m: 0.5 * a.shaft_diameter_m,
-                disc_radius_m: 0.5 * a.disc_diameter_m,
-                disc_half_thickness_m: 0.5 * a.disc_thickness_m,
-                disc_z_m: a.disc_z_m.clone(),
-            }),
+            shape: Box::new(a.flow_shape()),
             lo: Vector3::new(-half, -half, 0.0),
             hi: Vector3::new(half, half, top),
         }

@@ -85,6 +85,19 @@ fn annulus(out: &mut Vec<Triangle>, radii: &[f64], z: f64, n: usize) {
 }
 
 impl AnalyticGeometry {
+    /// The mill's walls as the suspension lattice sees them: the chamber at rest, shaft and discs
+    /// turning with the stirrer.
+    pub fn flow_shape(&self) -> crate::dem::suspension::DiscMill {
+        crate::dem::suspension::DiscMill {
+            chamber_radius_m: 0.5 * self.chamber_diameter_m,
+            length_m: self.chamber_length_m,
+            shaft_radius_m: 0.5 * self.shaft_diameter_m,
+            disc_radius_m: 0.5 * self.disc_diameter_m,
+            disc_half_thickness_m: 0.5 * self.disc_thickness_m,
+            disc_z_m: self.disc_z_m.clone(),
+        }
+    }
+
     /// Checks the dimensions; errors name the field.
     pub fn validate(&self) -> Result<()> {
         let pos = |name: &str, v: f64| {

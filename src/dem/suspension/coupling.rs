@@ -578,21 +578,17 @@ impl LatticeSuspension {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dem::suspension::DiscMill;
 
     /// The box sums of the solid fraction's average and the reaction's spread equal the sums
     /// over the fluid cells of the 27 around each cell, on the default mill's lattice (cells
     /// against walls, the shaft and the disc, and the lattice's faces).
     #[test]
     fn box_sums_are_the_sums_over_the_27_cells_around() {
-        let shape = DiscMill {
-            chamber_radius_m: 0.025,
-            length_m: 0.03,
-            shaft_radius_m: 0.006,
-            disc_radius_m: 0.02,
-            disc_half_thickness_m: 0.002,
-            disc_z_m: vec![0.015],
-        };
+        let scene = crate::mill::MillScene::from_toml_file(std::path::Path::new(
+            "data/scenes/default_mill.toml",
+        ))
+        .unwrap();
+        let shape = scene.geometry.analytic.unwrap().flow_shape();
         let lat = FlowLattice::new(
             &shape,
             V3::new(-0.026, -0.026, 0.0),
