@@ -140,6 +140,58 @@ impl LaneMath for F {
     }
 }
 
+/// One lane: the one-item code of a kernel written for any pack.
+impl Lanes for f64 {
+    #[inline(always)]
+    fn neg(self) -> f64 {
+        -self
+    }
+}
+
+impl LaneMath for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: f64) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn gt(self, o: f64) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn eq(self, o: f64) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn both(a: bool, b: bool) -> bool {
+        a && b
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn select(m: bool, t: f64, f: f64) -> f64 {
+        if m {
+            t
+        } else {
+            f
+        }
+    }
+}
+
 /// `t` where the mask is set, `f` elsewhere, per component.
 #[inline(always)]
 pub fn select_v<L: LaneMath>(m: L::Mask, t: &V<L>, f: &V<L>) -> V<L> {

@@ -31,7 +31,7 @@ use std::time::{Duration, Instant};
 pub const FILE_NAME: &str = "checkpoint.bin";
 
 /// Version of the checkpoint layout and of the state structs it holds.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 const MAGIC: &[u8; 16] = b"comminute-ckpt\0\0";
 

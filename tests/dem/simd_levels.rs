@@ -1,7 +1,8 @@
 //! The contact and bond kernels give the same numbers, to the last bit, on every SIMD level the
 //! CPU has (`comminute::dem::simd`: AVX-512, AVX2, the build's baseline): a bonded block whose
-//! bonds break and whose fragments collide (bond, bonded-contact and sphere-pair kernels), and a
-//! wet analytic mill (the mill's pair kernel). Each case runs once per level on this machine;
+//! bonds break and whose fragments collide (bond, bonded-contact and sphere-pair kernels), a
+//! wet analytic mill (the mill's pair kernel), and the default mill with its lattice flow (the
+//! lattice's collision on the lanes of each level). Each case runs once per level on this machine;
 //! the levels above what the CPU has are skipped and named.
 
 use crate::common;
@@ -123,6 +124,44 @@ fn wet_mill_is_bitwise_the_same_on_every_level() {
             l.name(),
             l0.name()
         );
+    }
+}
+
+/// The default mill with the lattice flow (wall model, Smagorinsky), 300 bead steps (60 lattice
+/// steps): bead positions, the fluid's velocity field and its torque on the stirrer.
+fn lattice_mill() -> (Vec<Vector3<f64>>, Vec<[f64; 3]>, [f64; 2]) {
+    let text = include_str!("../../data/scenes/default_mill.toml")
+        .replace("[fluid]\n", "[fluid]\nmodel = \"lattice\"\n");
+    let scene =
+        MillScene::from_toml_str(&text, Path::new("data/scenes/default_mill.toml")).unwrap();
+    let mut sim = mill::build(&scene, &MillOptions::default()).unwrap().sim;
+    sim.run(300);
+    let fl = sim.suspension.as_ref().unwrap();
+    (
+        sim.particles.pos.clone(),
+        fl.lattice.velocity_m_s.clone(),
+        fl.last.torque_z_nm,
+    )
+}
+
+#[test]
+fn lattice_mill_is_bitwise_the_same_on_every_level() {
+    let _g = LEVEL_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let runs: Vec<(Level, _)> = levels()
+        .into_iter()
+        .map(|l| (simd::set_level(l), lattice_mill()))
+        .collect();
+    simd::set_level(Level::Avx512);
+    let (l0, first) = &runs[0];
+    assert!(
+        first.1.iter().any(|u| u[0] != 0.0),
+        "the fluid moves: the lattice stepped"
+    );
+    for (l, r) in &runs[1..] {
+        let (a, b) = (l.name(), l0.name());
+        assert_eq!(r.0, first.0, "positions differ: {a} vs {b}");
+        assert_eq!(r.1, first.1, "fluid velocities differ: {a} vs {b}");
+        assert_eq!(r.2, first.2, "fluid torques differ: {a} vs {b}");
     }
 }
 

@@ -5,6 +5,7 @@
 //! forcing's second-order term) and differs by the sign of its odd part (momentum, forcing's
 //! first-order term), so a cell costs 12 such pairs instead of three passes over 19 directions.
 
+use crate::dem::lanes::LaneMath;
 use crate::drag::lattice::{C, Q, W};
 
 /// Collides the streamed populations `g` of one cell in place under the lattice force density
@@ -31,106 +32,200 @@ pub(super) fn collide(
     cs2: f64,
     law: Option<&(LatticePowerLaw, f64)>,
 ) -> CellMoments {
-    // Directions (crate::drag::lattice::C): 0 rest; 1-6 +-x, +-y, +-z; 7-10 xy; 11-14 xz;
-    // 15-18 yz, in pairs (c, -c) with the second pair of each plane of opposite cross sign.
-    let rho: f64 = g.iter().sum();
-    let (xp, xm) = (
-        g[1] + g[7] + g[9] + g[11] + g[13],
-        g[2] + g[8] + g[10] + g[12] + g[14],
-    );
-    let (yp, ym) = (
-        g[3] + g[7] + g[10] + g[15] + g[17],
-        g[4] + g[8] + g[9] + g[16] + g[18],
-    );
-    let (zp, zm) = (
-        g[5] + g[11] + g[14] + g[15] + g[18],
-        g[6] + g[12] + g[13] + g[16] + g[17],
-    );
-    let inv_rho = 1.0 / rho;
-    let u = [
-        (xp - xm + 0.5 * fl[0]) * inv_rho,
-        (yp - ym + 0.5 * fl[1]) * inv_rho,
-        (zp - zm + 0.5 * fl[2]) * inv_rho,
-    ];
-    // Second moments of the populations, less the equilibrium's (rho/3 I + rho u u).
-    let mxx = xp + xm;
-    let myy = yp + ym;
-    let mzz = zp + zm;
-    let mxy = g[7] + g[8] - g[9] - g[10];
-    let mxz = g[11] + g[12] - g[13] - g[14];
-    let myz = g[15] + g[16] - g[17] - g[18];
-    let r3 = rho / 3.0;
-    let p = [
-        mxx - r3 - rho * u[0] * u[0],
-        myy - r3 - rho * u[1] * u[1],
-        mzz - r3 - rho * u[2] * u[2],
-        mxy - rho * u[0] * u[1],
-        mxz - rho * u[0] * u[2],
-        myz - rho * u[1] * u[2],
-    ];
-    let pp = strain_stress_squared(&p, fl, u);
-    // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
-    let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() * inv_rho;
+    let m = CellStress::of(g, fl);
     let tau = match law {
         // tau^2 - tau0 tau - 3 C^2 a = 0 ([`newtonian_relaxation_time`] with |Pi| from `a`).
-        None if cs2 > 0.0 => 0.5 * (tau0 + (tau0 * tau0 + 12.0 * cs2 * a).sqrt()),
-        None => tau0,
-        Some((l, before)) => relaxation_time(tau0, cs2, a, pp, rho, l, *before),
+        None => smagorinsky_relaxation_time(tau0, 12.0 * cs2, m.a),
+        Some((l, before)) => relaxation_time(tau0, cs2, m.a, m.pp, m.rho, l, *before),
     };
-    let inv_tau = 1.0 / tau;
-    // S = -3 Pi / (2 rho tau); dissipation 2 rho nu S:S with nu = (tau - 1/2)/3.
-    let ss = 2.25 * pp * (inv_rho * inv_tau) * (inv_rho * inv_tau);
-    let relax = 1.0 - inv_tau;
-    let forcing = 1.0 - 0.5 * inv_tau;
-    let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    let uf = u[0] * fl[0] + u[1] * fl[1] + u[2] * fl[2];
-    let shared = rho * (1.0 - 1.5 * usq) - 1.5 * relax * (p[0] + p[1] + p[2]) - 3.0 * forcing * uf;
-    let (rr, fr) = (4.5 * relax, 3.0 * forcing);
-    // The odd part: equilibrium `3 rho c.u`, forcing `3 (1 - 1/(2 tau)) c.F` and the relaxed
-    // first-order non-equilibrium `3 (1 - 1/tau) c.(sum c g - rho u) = -3/2 (1 - 1/tau) c.F`,
-    // together `3 c.(rho u + F/2)`: the cell's momentum gains exactly `F` in a step.
-    // One pair (c, -c) of weight `w`: c.u = cu, c c : Pi = cp, c.F = cf.
-    let pair = |w: f64, cu: f64, cp: f64, cf: f64| {
-        let even = shared + 4.5 * rho * cu * cu + rr * cp + 3.0 * fr * cu * cf;
-        let odd = 3.0 * rho * cu + 1.5 * cf;
-        (w * (even + odd), w * (even - odd))
-    };
-    let (wa, wd) = (W[1], W[7]);
-    g[0] = W[0] * shared;
-    (g[1], g[2]) = pair(wa, u[0], p[0], fl[0]);
-    (g[3], g[4]) = pair(wa, u[1], p[1], fl[1]);
-    (g[5], g[6]) = pair(wa, u[2], p[2], fl[2]);
-    let (dxx, dyy, dzz) = (p[0] + p[1], p[0] + p[2], p[1] + p[2]);
-    (g[7], g[8]) = pair(wd, u[0] + u[1], dxx + 2.0 * p[3], fl[0] + fl[1]);
-    (g[9], g[10]) = pair(wd, u[0] - u[1], dxx - 2.0 * p[3], fl[0] - fl[1]);
-    (g[11], g[12]) = pair(wd, u[0] + u[2], dyy + 2.0 * p[4], fl[0] + fl[2]);
-    (g[13], g[14]) = pair(wd, u[0] - u[2], dyy - 2.0 * p[4], fl[0] - fl[2]);
-    (g[15], g[16]) = pair(wd, u[1] + u[2], dzz + 2.0 * p[5], fl[1] + fl[2]);
-    (g[17], g[18]) = pair(wd, u[1] - u[2], dzz - 2.0 * p[5], fl[1] - fl[2]);
-    CellMoments {
-        rho,
-        u,
-        shear_rate: a * inv_tau,
-        dissipation: 2.0 * rho * (tau - 0.5) / 3.0 * ss,
+    m.relax(g, fl, tau)
+}
+
+/// The Newtonian relaxation time of [`collide`] from `a = |S| tau` (any lane pack): `tau0` without
+/// eddy viscosity (`k12 = 12 C^2 = 0`), else the positive root of `tau^2 - tau0 tau - k12 a / 4`.
+#[inline(always)]
+pub(super) fn smagorinsky_relaxation_time<L: LaneMath>(tau0: f64, k12: f64, a: L) -> L {
+    if k12 > 0.0 {
+        let t = L::splat(tau0);
+        L::splat(0.5) * (t + (L::splat(tau0 * tau0) + L::splat(k12) * a).sqrt())
+    } else {
+        L::splat(tau0)
+    }
+}
+
+/// The moments of a cell's streamed populations that [`collide`] relaxes, on any pack of lanes
+/// (one cell per lane; `f64` is one cell): [`CellStress::of`], then the caller's relaxation
+/// time from `a`, then [`CellStress::relax`]. Every lane does the same IEEE operations in the
+/// same order, so a pack gives each cell the numbers of the one-cell call to the last bit.
+/// (Plain functions, no closures: a closure would not take the instruction set of the
+/// `#[target_feature]` kernel that calls it.)
+#[derive(Clone, Copy)]
+pub(super) struct CellStress<L> {
+    /// Density.
+    pub(super) rho: L,
+    /// Velocity with half the force (Guo).
+    u: [L; 3],
+    /// Non-equilibrium second moment (xx, yy, zz, xy, xz, yz).
+    p: [L; 6],
+    /// `Pi_S : Pi_S` ([`strain_stress_squared`]).
+    pub(super) pp: L,
+    /// `|S| tau = 3 sqrt(2 Pi:Pi) / (2 rho)`.
+    pub(super) a: L,
+    /// `1 / rho`.
+    inv_rho: L,
+}
+
+impl<L: LaneMath> CellStress<L> {
+    /// The moments of the streamed populations `g` under the force density `fl`.
+    #[inline(always)]
+    pub(super) fn of(g: &[L; Q], fl: [L; 3]) -> Self {
+        // Directions (crate::drag::lattice::C): 0 rest; 1-6 +-x, +-y, +-z; 7-10 xy; 11-14 xz;
+        // 15-18 yz, in pairs (c, -c) with the second pair of each plane of opposite cross sign.
+        let s = L::splat;
+        let mut rho = g[0];
+        for &gi in &g[1..] {
+            rho = rho + gi;
+        }
+        let (xp, xm) = (
+            g[1] + g[7] + g[9] + g[11] + g[13],
+            g[2] + g[8] + g[10] + g[12] + g[14],
+        );
+        let (yp, ym) = (
+            g[3] + g[7] + g[10] + g[15] + g[17],
+            g[4] + g[8] + g[9] + g[16] + g[18],
+        );
+        let (zp, zm) = (
+            g[5] + g[11] + g[14] + g[15] + g[18],
+            g[6] + g[12] + g[13] + g[16] + g[17],
+        );
+        let inv_rho = s(1.0) / rho;
+        let half = s(0.5);
+        let u = [
+            (xp - xm + half * fl[0]) * inv_rho,
+            (yp - ym + half * fl[1]) * inv_rho,
+            (zp - zm + half * fl[2]) * inv_rho,
+        ];
+        // Second moments of the populations, less the equilibrium's (rho/3 I + rho u u).
+        let mxx = xp + xm;
+        let myy = yp + ym;
+        let mzz = zp + zm;
+        let mxy = g[7] + g[8] - g[9] - g[10];
+        let mxz = g[11] + g[12] - g[13] - g[14];
+        let myz = g[15] + g[16] - g[17] - g[18];
+        let r3 = rho / s(3.0);
+        let p = [
+            mxx - r3 - rho * u[0] * u[0],
+            myy - r3 - rho * u[1] * u[1],
+            mzz - r3 - rho * u[2] * u[2],
+            mxy - rho * u[0] * u[1],
+            mxz - rho * u[0] * u[2],
+            myz - rho * u[1] * u[2],
+        ];
+        let pp = strain_stress_squared(&p, fl, u);
+        // |S| = a / tau with a = 3 sqrt(2 Pi:Pi) / (2 rho).
+        let a = s(1.5 * std::f64::consts::SQRT_2) * pp.sqrt() * inv_rho;
+        Self {
+            rho,
+            u,
+            p,
+            pp,
+            a,
+            inv_rho,
+        }
+    }
+
+    /// Relaxes the cell at relaxation time `tau`: writes the outgoing populations into `g`.
+    #[inline(always)]
+    pub(super) fn relax(self, g: &mut [L; Q], fl: [L; 3], tau: L) -> CellMoments<L> {
+        let s = L::splat;
+        let Self {
+            rho,
+            u,
+            p,
+            pp,
+            a,
+            inv_rho,
+        } = self;
+        let half = s(0.5);
+        let inv_tau = s(1.0) / tau;
+        // S = -3 Pi / (2 rho tau); dissipation 2 rho nu S:S with nu = (tau - 1/2)/3.
+        let ss = s(2.25) * pp * (inv_rho * inv_tau) * (inv_rho * inv_tau);
+        let relax = s(1.0) - inv_tau;
+        let forcing = s(1.0) - half * inv_tau;
+        let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        let uf = u[0] * fl[0] + u[1] * fl[1] + u[2] * fl[2];
+        let shared = rho * (s(1.0) - s(1.5) * usq)
+            - s(1.5) * relax * (p[0] + p[1] + p[2])
+            - s(3.0) * forcing * uf;
+        let e = PairTerms {
+            shared,
+            rho,
+            rr: s(4.5) * relax,
+            fr: s(3.0) * forcing,
+        };
+        let (wa, wd) = (W[1], W[7]);
+        let two = s(2.0);
+        g[0] = s(W[0]) * shared;
+        (g[1], g[2]) = e.pair(wa, u[0], p[0], fl[0]);
+        (g[3], g[4]) = e.pair(wa, u[1], p[1], fl[1]);
+        (g[5], g[6]) = e.pair(wa, u[2], p[2], fl[2]);
+        let (dxx, dyy, dzz) = (p[0] + p[1], p[0] + p[2], p[1] + p[2]);
+        (g[7], g[8]) = e.pair(wd, u[0] + u[1], dxx + two * p[3], fl[0] + fl[1]);
+        (g[9], g[10]) = e.pair(wd, u[0] - u[1], dxx - two * p[3], fl[0] - fl[1]);
+        (g[11], g[12]) = e.pair(wd, u[0] + u[2], dyy + two * p[4], fl[0] + fl[2]);
+        (g[13], g[14]) = e.pair(wd, u[0] - u[2], dyy - two * p[4], fl[0] - fl[2]);
+        (g[15], g[16]) = e.pair(wd, u[1] + u[2], dzz + two * p[5], fl[1] + fl[2]);
+        (g[17], g[18]) = e.pair(wd, u[1] - u[2], dzz - two * p[5], fl[1] - fl[2]);
+        CellMoments {
+            rho,
+            u,
+            shear_rate: a * inv_tau,
+            dissipation: two * rho * (tau - half) / s(3.0) * ss,
+        }
+    }
+}
+
+/// What the outgoing pairs of a relaxed cell share: the common part `A`, the density, `9/2 (1 -
+/// 1/tau)` and `3 (1 - 1/(2 tau))`.
+struct PairTerms<L> {
+    shared: L,
+    rho: L,
+    rr: L,
+    fr: L,
+}
+
+impl<L: LaneMath> PairTerms<L> {
+    /// One outgoing pair (c, -c) of weight `w` with c.u = `cu`, c c : Pi = `cp`, c.F = `cf`.
+    /// The odd part: equilibrium `3 rho c.u`, forcing `3 (1 - 1/(2 tau)) c.F` and the relaxed
+    /// first-order non-equilibrium `3 (1 - 1/tau) c.(sum c g - rho u) = -3/2 (1 - 1/tau) c.F`,
+    /// together `3 c.(rho u + F/2)`: the cell's momentum gains exactly `F` in a step.
+    #[inline(always)]
+    fn pair(&self, w: f64, cu: L, cp: L, cf: L) -> (L, L) {
+        let s = L::splat;
+        let even =
+            self.shared + s(4.5) * self.rho * cu * cu + self.rr * cp + s(3.0) * self.fr * cu * cf;
+        let odd = s(3.0) * self.rho * cu + s(1.5) * cf;
+        (s(w) * (even + odd), s(w) * (even - odd))
     }
 }
 
 /// `Pi_S : Pi_S` of the non-equilibrium second moment `p` (xx, yy, zz, xy, xz, yz) with the
 /// forcing's part `(F u + u F)/2` removed (Guo): what the strain rate reads.
-#[inline]
-fn strain_stress_squared(p: &[f64; 6], fl: [f64; 3], u: [f64; 3]) -> f64 {
+#[inline(always)]
+fn strain_stress_squared<L: LaneMath>(p: &[L; 6], fl: [L; 3], u: [L; 3]) -> L {
+    let half = L::splat(0.5);
     let ps = [
         p[0] + fl[0] * u[0],
         p[1] + fl[1] * u[1],
         p[2] + fl[2] * u[2],
-        p[3] + 0.5 * (fl[0] * u[1] + fl[1] * u[0]),
-        p[4] + 0.5 * (fl[0] * u[2] + fl[2] * u[0]),
-        p[5] + 0.5 * (fl[1] * u[2] + fl[2] * u[1]),
+        p[3] + half * (fl[0] * u[1] + fl[1] * u[0]),
+        p[4] + half * (fl[0] * u[2] + fl[2] * u[0]),
+        p[5] + half * (fl[1] * u[2] + fl[2] * u[1]),
     ];
     ps[0] * ps[0]
         + ps[1] * ps[1]
         + ps[2] * ps[2]
-        + 2.0 * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5])
+        + L::splat(2.0) * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5])
 }
 
 /// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
@@ -221,15 +316,15 @@ pub(super) fn feq_i(i: usize, rho: f64, u: [f64; 3]) -> f64 {
 
 /// What a collision leaves of a cell (lattice units).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct CellMoments {
+pub(super) struct CellMoments<L = f64> {
     /// Density.
-    pub(super) rho: f64,
+    pub(super) rho: L,
     /// Velocity (with half the force, Guo).
-    pub(super) u: [f64; 3],
+    pub(super) u: [L; 3],
     /// Strain rate `sqrt(2 S:S)` per step.
-    pub(super) shear_rate: f64,
+    pub(super) shear_rate: L,
     /// Viscous dissipation per cell and step.
-    pub(super) dissipation: f64,
+    pub(super) dissipation: L,
 }
 
 #[cfg(test)]

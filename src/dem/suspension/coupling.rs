@@ -33,33 +33,77 @@ fn corner_cell(n: [usize; 3], base: [usize; 3], c: usize) -> usize {
     m[0] + n[0] * (m[1] + n[1] * m[2])
 }
 
+/// `to = (from + from shifted back by one stride) + from shifted ahead by one stride`, within
+/// each block of `block` values (a row or a plane: the shifts stop at its faces), in one sweep.
+fn box_pass(block: usize, stride: usize, from: &[f64], to: &mut [f64]) {
+    for (f, t) in from.chunks(block).zip(to.chunks_mut(block)) {
+        let len = f.len();
+        let edge = |i: usize| {
+            let mut v = f[i];
+            if i >= stride {
+                v += f[i - stride];
+            }
+            if i + stride < len {
+                v += f[i + stride];
+            }
+            v
+        };
+        if len <= 2 * stride {
+            for (i, ti) in t.iter_mut().enumerate() {
+                *ti = edge(i);
+            }
+            continue;
+        }
+        for i in (0..stride).chain(len - stride..len) {
+            t[i] = edge(i);
+        }
+        let mid = len - 2 * stride;
+        for (((ti, &c), &b), &a) in t[stride..len - stride]
+            .iter_mut()
+            .zip(&f[stride..len - stride])
+            .zip(&f[..mid])
+            .zip(&f[2 * stride..])
+        {
+            *ti = (c + b) + a;
+        }
+    }
+}
+
 /// Sums of `m`-component values over the 27 cells around each cell (itself included, clipped
 /// at the lattice's faces): three passes of three cells, along x, y and z, each adding whole
-/// rows or planes shifted by one cell. `src` and `dst` hold `m` values per cell; `tmp` is
-/// scratch of the same length.
+/// rows or planes shifted by one cell, every value as `(v + v_before) + v_after`. `src` and `dst`
+/// hold `m` values per cell; `tmp` is scratch of the same length. The x and y passes run plane
+/// by plane, the z pass output plane by output plane, on the rayon pool.
 fn box_sum(n: [usize; 3], m: usize, src: &[f64], dst: &mut [f64], tmp: &mut [f64]) {
     let row = m * n[0];
     let plane = row * n[1];
-    // `to = from`, then `to += from` shifted by one stride either way, within each block of
-    // `block` values (a row or a plane: the shift stops at its faces).
-    let pass = |block: usize, stride: usize, from: &[f64], to: &mut [f64]| {
-        for (f, t) in from.chunks(block).zip(to.chunks_mut(block)) {
-            t.copy_from_slice(f);
-            let len = f.len();
-            if len > stride {
-                for (a, b) in t[stride..].iter_mut().zip(&f[..len - stride]) {
-                    *a += b;
-                }
-                for (a, b) in t[..len - stride].iter_mut().zip(&f[stride..]) {
-                    *a += b;
+    src.par_chunks(plane)
+        .zip(dst.par_chunks_mut(plane))
+        .zip(tmp.par_chunks_mut(plane))
+        .for_each(|((s, d), t)| {
+            box_pass(row, m, s, d);
+            box_pass(plane, row, d, t);
+        });
+    let t = &*tmp;
+    let planes = n[2];
+    dst.par_chunks_mut(plane).enumerate().for_each(|(z, d)| {
+        let here = &t[z * plane..(z + 1) * plane];
+        let below = (z > 0).then(|| &t[(z - 1) * plane..z * plane]);
+        let above = (z + 1 < planes).then(|| &t[(z + 1) * plane..(z + 2) * plane]);
+        match (below, above) {
+            (Some(b), Some(a)) => {
+                for (((di, &c), &bi), &ai) in d.iter_mut().zip(here).zip(b).zip(a) {
+                    *di = (c + bi) + ai;
                 }
             }
+            (Some(o), None) | (None, Some(o)) => {
+                for ((di, &c), &oi) in d.iter_mut().zip(here).zip(o) {
+                    *di = c + oi;
+                }
+            }
+            (None, None) => d.copy_from_slice(here),
         }
-    };
-    pass(row, m, src, tmp);
-    pass(plane, row, tmp, dst);
-    tmp.copy_from_slice(dst);
-    pass(src.len(), plane, tmp, dst);
+    });
 }
 
 /// The number of fluid cells among the 27 around each cell of `lat` (itself included).
@@ -98,6 +142,8 @@ pub fn di_felice_coefficient(d: f64, rho: f64, mu: f64, eps: f64, speed: f64) ->
 struct BeadExchange {
     /// First corner cell of the trilinear stencil.
     base: [usize; 3],
+    /// The stencil's 8 corner cells (lattice indices; corner `c` has bits x, y, z).
+    cells: [u32; 8],
     /// Weights of the 8 corners (0 for solid cells; all 0 outside the fluid).
     weights: [f64; 8],
     /// Fluid velocity at the bead (m/s).
@@ -136,15 +182,17 @@ pub struct LatticeSuspension {
     count: u32,
     /// Solid fraction per cell (-).
     pub solid_fraction: Vec<f64>,
+    /// The beads' reaction (three values) and volume (the fourth) on the cells before they are
+    /// spread (scratch).
     #[serde(skip)]
-    scratch: Vec<f64>,
-    /// The beads' reaction on the cells before it is spread (scratch).
+    deposit: Vec<[f64; 4]>,
+    /// Their sums over the 27 cells around each cell (scratch).
     #[serde(skip)]
-    deposit: Vec<[f64; 3]>,
-    /// Per cell: the fluid cells among the 27 around it (made when first needed).
+    spread: Vec<[f64; 4]>,
+    /// Per cell: one over the fluid cells among the 27 around it (made when first needed).
     #[serde(skip)]
-    fluid_around: Vec<f64>,
-    /// Scratch of the box sums, three values per cell.
+    inv_fluid_around: Vec<f64>,
+    /// Scratch of the box sums, four values per cell.
     #[serde(skip)]
     box_tmp: Vec<f64>,
     exchange: Vec<BeadExchange>,
@@ -201,9 +249,9 @@ impl LatticeSuspension {
             substeps,
             count: 0,
             solid_fraction: vec![0.0; n],
-            scratch: vec![0.0; n],
             deposit: Vec::new(),
-            fluid_around: Vec::new(),
+            spread: Vec::new(),
+            inv_fluid_around: Vec::new(),
             box_tmp: Vec::new(),
             exchange: Vec::new(),
             last: StepSums::default(),
@@ -216,16 +264,9 @@ impl LatticeSuspension {
         })
     }
 
-    /// Lattice index of cell `(i, j, k)`.
-    #[inline]
-    fn index(&self, c: [usize; 3]) -> usize {
-        let n = self.lattice.n;
-        c[0] + n[0] * (c[1] + n[1] * c[2])
-    }
-
-    /// Corner cell and trilinear weights (fluid corners only, renormalised) of a point `x` (m);
-    /// `None` if no corner is fluid.
-    fn stencil(&self, x: &V3) -> Option<([usize; 3], [f64; 8])> {
+    /// First corner cell, the 8 corner cells and their trilinear weights (fluid corners only,
+    /// renormalised) of a point `x` (m); `None` if no corner is fluid.
+    fn stencil(&self, x: &V3) -> Option<([usize; 3], [u32; 8], [f64; 8])> {
         let l = &self.lattice;
         let s = (x - l.origin_m) / l.dx_m;
         let mut base = [0usize; 3];
@@ -238,11 +279,13 @@ impl LatticeSuspension {
             frac[a] = if l.n[a] > 1 { v - b as f64 } else { 0.0 };
         }
         let mut w = [0.0; 8];
+        let mut cells = [0u32; 8];
         let mut total = 0.0;
-        for (c, wc) in w.iter_mut().enumerate() {
+        for (c, (wc, cell)) in w.iter_mut().zip(&mut cells).enumerate() {
             let o = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-            let cell = [0, 1, 2].map(|a| (base[a] + o[a]).min(l.n[a] - 1));
-            if !l.is_fluid(self.index(cell)) {
+            let k = corner_cell(l.n, base, c);
+            *cell = k as u32;
+            if !l.is_fluid(k) {
                 continue;
             }
             let mut wt = 1.0;
@@ -258,11 +301,7 @@ impl LatticeSuspension {
         for wc in &mut w {
             *wc /= total;
         }
-        Some((base, w))
-    }
-
-    fn corner(&self, base: [usize; 3], c: usize) -> usize {
-        corner_cell(self.lattice.n, base, c)
+        Some((base, cells, w))
     }
 
     /// Reads the flow at every bead of `p` (the interpolation's stencil, fluid velocity,
@@ -285,9 +324,9 @@ impl LatticeSuspension {
             .enumerate()
             .for_each(|(c, ex)| {
                 for (j, e) in ex.iter_mut().enumerate() {
-                    (e.base, e.weights) = this
+                    (e.base, e.cells, e.weights) = this
                         .stencil(&p.pos[c * CHUNK + j])
-                        .unwrap_or(([0; 3], [0.0; 8]));
+                        .unwrap_or(([0; 3], [0; 8], [0.0; 8]));
                 }
             });
         self.exchange = exchange;
@@ -311,10 +350,11 @@ impl LatticeSuspension {
                 for (j, e) in ex.iter_mut().enumerate() {
                     let k = c * CHUNK + j;
                     let keep = (e.reaction, e.dissipation_w, e.to_fluid_w);
-                    let (base, w) = (e.base, e.weights);
+                    let (base, cells, w) = (e.base, e.cells, e.weights);
                     *e = BeadExchange {
                         eps: 1.0,
                         base,
+                        cells,
                         weights: w,
                         ..Default::default()
                     };
@@ -331,7 +371,7 @@ impl LatticeSuspension {
                     let mut p_mean = 0.0;
                     let mut shear = 0.0;
                     for (cn, &wc) in w.iter().enumerate() {
-                        let cell = this.corner(base, cn);
+                        let cell = cells[cn] as usize;
                         let uc = this.lattice.velocity_m_s[cell];
                         u += wc * V3::new(uc[0], uc[1], uc[2]);
                         phi += wc * this.solid_fraction[cell];
@@ -449,20 +489,21 @@ impl LatticeSuspension {
             return false;
         }
         self.count = 0;
+        let t0 = std::time::Instant::now();
         let dx3 = self.lattice.dx_m.powi(3);
         let n_sub = self.substeps as f64;
         let inv = 1.0 / (n_sub * dx3);
         let dt_bead = self.lattice.dt_s / n_sub;
         let mut dep = std::mem::take(&mut self.deposit);
         dep.clear();
-        dep.resize(self.lattice.cells(), [0.0; 3]);
+        dep.resize(self.lattice.cells(), [0.0; 4]);
         let (mut diss, mut to_fluid) = (0.0, 0.0);
         for e in &mut self.exchange {
             diss += e.dissipation_w;
             to_fluid += e.to_fluid_w;
             for (cn, &wc) in e.weights.iter().enumerate() {
                 if wc != 0.0 {
-                    let cell = corner_cell(self.lattice.n, e.base, cn);
+                    let cell = e.cells[cn] as usize;
                     for (d, r) in dep[cell].iter_mut().zip(e.reaction.iter()) {
                         *d += wc * r * inv;
                     }
@@ -474,85 +515,89 @@ impl LatticeSuspension {
         }
         self.exchange_dissipated_j += diss * dt_bead;
         self.beads_to_fluid_j += to_fluid * dt_bead;
-        // Each cell's deposit evenly over the fluid cells around it: the box sum of deposit /
-        // count, kept in the fluid cells (the deposits lie in fluid cells only).
-        self.prepare_box();
-        for (d, &c) in dep.iter_mut().zip(&self.fluid_around) {
-            if c > 0.0 {
-                d.iter_mut().for_each(|v| *v /= c);
-            }
-        }
-        let mut out = std::mem::take(&mut self.lattice.force_n_m3);
-        box_sum(
-            self.lattice.n,
-            3,
-            dep.as_flattened(),
-            out.as_flattened_mut(),
-            &mut self.box_tmp,
-        );
-        for (k, o) in out.iter_mut().enumerate() {
-            if !self.lattice.is_fluid(k) {
-                *o = [0.0; 3];
-            }
-        }
-        self.lattice.force_n_m3 = out;
-        self.deposit = dep;
-        let t0 = std::time::Instant::now();
-        self.last = self.lattice.step(omega_rad_s);
+        // The beads do not move in a lattice step: their new stencils and solid fraction are
+        // found now, spread with the reaction in one box sum.
+        self.locate(p);
+        self.spread(p, dep, true);
         let t1 = std::time::Instant::now();
-        self.timing_s[1] += (t1 - t0).as_secs_f64();
+        self.last = self.lattice.step(omega_rad_s);
+        let t2 = std::time::Instant::now();
+        self.timing_s[1] += (t2 - t1).as_secs_f64();
         let dt = self.lattice.dt_s;
         self.body_force_work_j += self.last.body_force_power_w * dt;
         self.viscous_dissipated_j += self.last.dissipation_w * dt;
         self.stirrer_work_j += self.last.torque_z_nm[1] * omega_rad_s * dt;
-        self.update_solid_fraction(p);
         self.read_located(p);
-        self.timing_s[2] += t1.elapsed().as_secs_f64();
+        self.timing_s[2] += (t1 - t0).as_secs_f64() + t2.elapsed().as_secs_f64();
         true
     }
 
-    /// Makes the counts of fluid cells around each cell and the box sums' scratch when missing.
-    fn prepare_box(&mut self) {
+    /// Spreads what `dep` holds per cell, the beads' reaction (three values, with `with_reaction`)
+    /// and the volume of the beads of `p` (the fourth, added here at the stencils of the last
+    /// [`Self::locate`]), evenly over the fluid cells of the 27 around each: the reaction as the
+    /// box sum of deposit / count into the flow's force density, the volume as the box sum /
+    /// count into the solid fraction; both zero in solid cells. Keeps `dep` as scratch.
+    fn spread(&mut self, p: &Particles, mut dep: Vec<[f64; 4]>, with_reaction: bool) {
         let cells = self.lattice.cells();
-        if self.fluid_around.len() != cells {
-            self.fluid_around = fluid_counts(&self.lattice);
+        if self.inv_fluid_around.len() != cells {
+            self.inv_fluid_around = fluid_counts(&self.lattice)
+                .iter()
+                .map(|&c| if c > 0.0 { 1.0 / c } else { 0.0 })
+                .collect();
         }
-        self.box_tmp.resize(3 * cells, 0.0);
+        self.box_tmp.resize(4 * cells, 0.0);
+        self.spread.resize(cells, [0.0; 4]);
+        dep.resize(cells, [0.0; 4]);
+        let dx3 = self.lattice.dx_m.powi(3);
+        for (e, &r) in self.exchange.iter().zip(&p.radius) {
+            let v = 4.0 / 3.0 * PI * r.powi(3) / dx3;
+            for (cn, &wc) in e.weights.iter().enumerate() {
+                if wc != 0.0 {
+                    let cell = e.cells[cn] as usize;
+                    dep[cell][3] += wc * v;
+                }
+            }
+        }
+        // The deposits lie in fluid cells only.
+        for (d, &ic) in dep.iter_mut().zip(&self.inv_fluid_around) {
+            d[..3].iter_mut().for_each(|v| *v *= ic);
+        }
+        box_sum(
+            self.lattice.n,
+            4,
+            dep.as_flattened(),
+            self.spread.as_flattened_mut(),
+            &mut self.box_tmp,
+        );
+        let lat = &self.lattice;
+        for (k, (sp, sf)) in self.spread.iter().zip(&mut self.solid_fraction).enumerate() {
+            *sf = if lat.is_fluid(k) {
+                sp[3] * self.inv_fluid_around[k]
+            } else {
+                0.0
+            };
+        }
+        if with_reaction {
+            let mut force = std::mem::take(&mut self.lattice.force_n_m3);
+            for (k, (sp, f)) in self.spread.iter().zip(&mut force).enumerate() {
+                *f = if self.lattice.is_fluid(k) {
+                    [sp[0], sp[1], sp[2]]
+                } else {
+                    [0.0; 3]
+                };
+            }
+            self.lattice.force_n_m3 = force;
+        }
+        self.deposit = dep;
     }
 
     /// Spreads the beads' volume on the cells and averages it over the fluid cells of the 27
     /// around each.
     pub fn update_solid_fraction(&mut self, p: &Particles) {
         self.locate(p);
-        self.scratch.clear();
-        self.scratch.resize(self.lattice.cells(), 0.0);
-        let dx3 = self.lattice.dx_m.powi(3);
-        for (e, &r) in self.exchange.iter().zip(&p.radius) {
-            let v = 4.0 / 3.0 * PI * r.powi(3) / dx3;
-            for (cn, &wc) in e.weights.iter().enumerate() {
-                if wc != 0.0 {
-                    let cell = corner_cell(self.lattice.n, e.base, cn);
-                    self.scratch[cell] += wc * v;
-                }
-            }
-        }
-        self.prepare_box();
-        let cells = self.lattice.cells();
-        box_sum(
-            self.lattice.n,
-            1,
-            &self.scratch,
-            &mut self.solid_fraction,
-            &mut self.box_tmp[..cells],
-        );
-        for (k, out) in self.solid_fraction.iter_mut().enumerate() {
-            let c = self.fluid_around[k];
-            *out = if self.lattice.is_fluid(k) {
-                *out / c
-            } else {
-                0.0
-            };
-        }
+        let mut dep = std::mem::take(&mut self.deposit);
+        dep.clear();
+        self.spread(p, dep, false);
     }
 
     /// The energy tallies since the start (J): viscous dissipation, exchange dissipation, work of

@@ -12,17 +12,20 @@
 //! uncovered). Force and torque on each wall by momentum exchange. Lattice units inside (spacing,
 //! step and reference density 1); every public quantity is in SI units.
 //!
-//! The populations are stored cell by cell (19 per cell), post-collision; one step pulls each
-//! cell's 19 incoming populations, completes those that come from a wall, and collides. Cells are
-//! processed in chunks on the rayon pool; the sums of a step (torques, dissipation) are added in
-//! chunk order, so the numbers do not depend on the thread count.
+//! The populations are stored direction by direction (19 arrays of one value per cell),
+//! post-collision; one step ([`super::stream`]) pulls each cell's 19 incoming populations,
+//! completes those that come from a wall, and collides. Cells are processed in chunks on the
+//! rayon pool; the sums of a step (torques, dissipation) are added in chunk order, so the numbers
+//! do not depend on the thread count.
 
-use super::collision::{collide, feq_i, LatticePowerLaw};
+use super::collision::LatticePowerLaw;
 use super::shape::{FlowShape, Wall};
+use super::stream::{step_chunk, ChunkFields, StepInputs};
 use super::wall_model::{Patch, WallModel};
 use crate::dem::rheology::PowerLaw;
-use crate::drag::lattice::{C, OPP, Q, W};
+use crate::drag::lattice::{C, Q, W};
 use crate::error::{Error, Result};
+use crate::par::SyncPtr;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -43,26 +46,26 @@ pub const DEFAULT_SMAGORINSKY: f64 = 0.25;
 pub const DEFAULT_TIP_SPEED: f64 = 0.08;
 
 /// Marks a neighbour that is not a fluid cell.
-const SOLID: u32 = u32::MAX;
+pub(super) const SOLID: u32 = u32::MAX;
 
 /// Cells per rayon task.
-const CHUNK: usize = 512;
+const CHUNK: usize = 256;
 
 /// A wall link of a fluid cell: the population of direction `i` streams into the cell from a wall.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-struct Link {
+pub(super) struct Link {
     /// Direction of the incoming population.
-    i: u8,
+    pub(super) i: u8,
     /// The wall it comes from.
-    wall: Wall,
+    pub(super) wall: Wall,
     /// Distance from the cell centre to the wall along `-c_i`, in units of `|c_i|` (0, 1].
-    q: f64,
+    pub(super) q: f64,
     /// The fluid cell at `x + c_i` (`SOLID` if none).
-    far: u32,
+    pub(super) far: u32,
     /// The wall point relative to the z axis (lattice units).
-    rx: f64,
+    pub(super) rx: f64,
     /// The wall point relative to the z axis (lattice units).
-    ry: f64,
+    pub(super) ry: f64,
 }
 
 /// The sums of one lattice step (SI units).
@@ -124,6 +127,7 @@ pub struct FlowLattice {
     src: Vec<u32>,
     link_start: Vec<u32>,
     links: Vec<Link>,
+    /// Post-collision populations, direction by direction: `f[i * cells + k]`.
     f: Vec<f64>,
     #[serde(skip)]
     f_next: Vec<f64>,
@@ -154,6 +158,10 @@ pub struct FlowLattice {
     patch_start: Vec<u32>,
     #[serde(skip)]
     patches: Vec<Patch>,
+    /// Per cell, true when a bulk cell (fluid, no link, every upstream neighbour at its plain
+    /// offset): derived from the links, made when first needed.
+    #[serde(skip)]
+    bulk: Vec<bool>,
     /// Steps taken.
     pub steps: u64,
 }
@@ -290,7 +298,9 @@ impl FlowLattice {
         let (patch_start, patches) = patches_of(&link_start, &links);
         let mut f = vec![0.0; cells * Q];
         for k in (0..cells).filter(|&k| is_fluid[k]) {
-            f[k * Q..(k + 1) * Q].copy_from_slice(&W);
+            for (i, w) in W.iter().enumerate() {
+                f[i * cells + k] = *w;
+            }
         }
         Ok(Self {
             n,
@@ -318,6 +328,7 @@ impl FlowLattice {
             wall_model: WallModel::NoSlip,
             patch_start,
             patches,
+            bulk: Vec::new(),
             steps: 0,
         })
     }
@@ -410,198 +421,113 @@ impl FlowLattice {
         self.origin_m + self.dx_m * V3::new(x as f64, y as f64, z as f64)
     }
 
+    /// Per direction, the offset `k - src` of a bulk cell's upstream neighbour (as
+    /// [`StepInputs::offset`]).
+    fn offsets(&self) -> [usize; Q] {
+        let n = self.n;
+        std::array::from_fn(|i| {
+            let c = C[i].map(|x| x as isize);
+            (c[0] + n[0] as isize * (c[1] + n[1] as isize * c[2])) as usize
+        })
+    }
+
+    /// The bulk cells: fluid, without links, each upstream neighbour at its plain offset.
+    fn bulk_cells(&self) -> Vec<bool> {
+        let off = self.offsets();
+        (0..self.cells())
+            .map(|k| {
+                self.is_fluid[k]
+                    && self.link_start[k] == self.link_start[k + 1]
+                    && (1..Q).all(|i| self.src[k * Q + i] as usize == k.wrapping_sub(off[i]))
+            })
+            .collect()
+    }
+
     /// Advances one step with the stirrer turning at `omega_rad_s` about +z; returns the step's
     /// wall forces, torques, dissipation and kinetic energy.
     pub fn step(&mut self, omega_rad_s: f64) -> StepSums {
+        let cells = self.cells();
         if self.f_next.len() != self.f.len() {
             self.f_next = vec![0.0; self.f.len()];
         }
-        let dx = self.dx_m;
-        let dt = self.dt_s;
-        let rho = self.density_kg_m3;
-        let omega = omega_rad_s * dt;
-        let force_scale = dt * dt / (rho * dx); // N/m3 -> lattice
-        let tau0 = self.tau0;
-        let cs2_smag = self.smagorinsky * self.smagorinsky;
-        let u_unit = dx / dt;
-        let p_unit = rho * u_unit * u_unit / 3.0; // density deviation -> Pa (c_s^2 = 1/3)
-        let f_unit = rho * dx.powi(4) / (dt * dt);
-        let (f, src, ls, links, is_fluid, force) = (
-            &self.f,
-            &self.src,
-            &self.link_start,
-            &self.links,
-            &self.is_fluid,
-            &self.force_n_m3,
-        );
-        let extrapolate = tau0 < INTERPOLATED_MOVING_TAU;
-        let law = self.lattice_power_law();
         if self.patch_start.len() != self.link_start.len() {
             (self.patch_start, self.patches) = patches_of(&self.link_start, &self.links);
         }
+        if self.bulk.len() != cells {
+            self.bulk = self.bulk_cells();
+        }
         let modelled = self.wall_model == WallModel::WernerWengle;
-        let nu_lat = (tau0 - 0.5) / 3.0;
+        let nu_lat = (self.tau0 - 0.5) / 3.0;
         if modelled && self.patches.first().is_some_and(|p| p.law_nu != nu_lat) {
             self.patches
                 .iter_mut()
                 .for_each(|p| p.set_viscosity(nu_lat));
         }
-        let (ps, patches) = (&self.patch_start, &self.patches);
-        if self.shear_rate_1_s.len() != self.cells() {
-            self.shear_rate_1_s = vec![0.0; self.cells()];
+        if self.shear_rate_1_s.len() != cells {
+            self.shear_rate_1_s = vec![0.0; cells];
         }
-        if self.moments.len() != self.cells() {
-            self.moments = vec![[1.0, 0.0, 0.0, 0.0]; self.cells()];
+        if self.moments.len() != cells {
+            self.moments = vec![[1.0, 0.0, 0.0, 0.0]; cells];
         }
+        let dx = self.dx_m;
+        let dt = self.dt_s;
+        let rho = self.density_kg_m3;
+        let u_unit = dx / dt;
+        let law = self.lattice_power_law();
+        let inp = StepInputs {
+            f: &self.f,
+            cells,
+            src: &self.src,
+            link_start: &self.link_start,
+            links: &self.links,
+            is_fluid: &self.is_fluid,
+            bulk: &self.bulk,
+            offset: self.offsets(),
+            force_n_m3: &self.force_n_m3,
+            force_scale: dt * dt / (rho * dx),
+            moments: &self.moments,
+            patch_start: &self.patch_start,
+            patches: &self.patches,
+            modelled,
+            extrapolate: self.tau0 < INTERPOLATED_MOVING_TAU,
+            omega: omega_rad_s * dt,
+            tau0: self.tau0,
+            cs2: self.smagorinsky * self.smagorinsky,
+            law,
+            dt_s: dt,
+            u_unit,
+            // c_s^2 = 1/3
+            p_unit: rho * u_unit * u_unit / 3.0,
+            f_next: SyncPtr(self.f_next.as_mut_ptr()),
+        };
         let mut next = std::mem::take(&mut self.moments_next);
-        next.resize(self.cells(), [1.0, 0.0, 0.0, 0.0]);
-        let prev = &self.moments;
+        next.resize(cells, [1.0, 0.0, 0.0, 0.0]);
         let mut parts = std::mem::take(&mut self.parts);
-        self.f_next
-            .par_chunks_mut(CHUNK * Q)
-            .zip(self.velocity_m_s.par_chunks_mut(CHUNK))
+        let f_unit = rho * dx.powi(4) / (dt * dt);
+        let power_unit = rho * dx.powi(5) / dt.powi(3);
+        self.velocity_m_s
+            .par_chunks_mut(CHUNK)
             .zip(self.pressure_pa.par_chunks_mut(CHUNK))
             .zip(next.par_chunks_mut(CHUNK))
             .zip(self.shear_rate_1_s.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((((out, vel), pres), mom), shear))| {
-                let mut shear = law.is_some().then_some(shear);
-                let mut s = StepSums::default();
-                let (mut diss, mut fu, mut ke, mut umax2) = (0.0, 0.0, 0.0, 0.0_f64);
-                for j in 0..vel.len() {
-                    let k = c * CHUNK + j;
-                    if !is_fluid[k] {
-                        vel[j] = [0.0; 3];
-                        pres[j] = 0.0;
-                        if let Some(sr) = shear.as_deref_mut() {
-                            sr[j] = 0.0;
-                        }
-                        continue;
-                    }
-                    let mut g = [0.0; Q];
-                    for (i, gi) in g.iter_mut().enumerate() {
-                        let s = src[k * Q + i];
-                        if s != SOLID {
-                            *gi = f[s as usize * Q + i];
-                        }
-                    }
-                    g[0] = f[k * Q];
-                    // A modelled wall: per patch, the velocity its links give the fluid (the
-                    // fluid's own tangential velocity) and the wall stress as a force on the cell,
-                    // whose reaction acts on the wall body.
-                    let mut slip = [(Wall::Chamber, [0.0; 3]); 2];
-                    let mut wall_force = [0.0; 3];
-                    if modelled {
-                        let mf = prev[k];
-                        let cell_patches = &patches[ps[k] as usize..ps[k + 1] as usize];
-                        for (p, sl) in cell_patches.iter().zip(slip.iter_mut()) {
-                            let uw = match p.wall {
-                                Wall::Chamber => [0.0; 3],
-                                Wall::Stirrer => [-omega * p.ry, omega * p.rx, 0.0],
-                            };
-                            let (ut, fw, d) = p.wall_stress(mf[0], [mf[1], mf[2], mf[3]], uw);
-                            *sl = (p.wall, ut);
-                            diss += d;
-                            let w = (p.wall == Wall::Stirrer) as usize;
-                            for a in 0..3 {
-                                wall_force[a] += fw[a];
-                                s.force_n[w][a] -= fw[a];
-                            }
-                            s.torque_z_nm[w] -= p.rx * fw[1] - p.ry * fw[0];
-                        }
-                    }
-                    for l in &links[ls[k] as usize..ls[k + 1] as usize] {
-                        let i = l.i as usize;
-                        let ib = OPP[i];
-                        let cu = if modelled {
-                            let ut = if slip[0].0 == l.wall {
-                                slip[0].1
-                            } else {
-                                slip[1].1
-                            };
-                            C[i][0] as f64 * ut[0] + C[i][1] as f64 * ut[1] + C[i][2] as f64 * ut[2]
-                        } else {
-                            match l.wall {
-                                Wall::Chamber => 0.0,
-                                Wall::Stirrer => {
-                                    omega * (-l.ry * C[i][0] as f64 + l.rx * C[i][1] as f64)
-                                }
-                            }
-                        };
-                        let mv = 6.0 * W[i] * cu;
-                        let a = f[k * Q + ib];
-                        let q = l.q;
-                        // Guo-Zheng-Shi: the ghost node's equilibrium at the velocity extrapolated
-                        // from the wall and the fluid, and the fluid's non-equilibrium part.
-                        let v = if modelled {
-                            a + mv
-                        } else if extrapolate && l.wall == Wall::Stirrer {
-                            let uw = [-omega * l.ry, omega * l.rx, 0.0];
-                            let mf = prev[k];
-                            let uf = [mf[1], mf[2], mf[3]];
-                            let neq_f = f[k * Q + i] - feq_i(i, mf[0], uf);
-                            let (ub, neq) = if q >= 0.75 || l.far == SOLID {
-                                let qq = q.max(0.5);
-                                ([0, 1, 2].map(|d| (uw[d] + (qq - 1.0) * uf[d]) / qq), neq_f)
-                            } else {
-                                let mff = prev[l.far as usize];
-                                let uff = [mff[1], mff[2], mff[3]];
-                                let neq_ff = f[l.far as usize * Q + i] - feq_i(i, mff[0], uff);
-                                let ub = [0, 1, 2].map(|d| {
-                                    (uw[d] + (q - 1.0) * uf[d])
-                                        + (1.0 - q) * (2.0 * uw[d] + (q - 1.0) * uff[d]) / (1.0 + q)
-                                });
-                                (ub, q * neq_f + (1.0 - q) * neq_ff)
-                            };
-                            feq_i(i, mf[0], ub) + neq
-                        } else if q == 0.5 || (q < 0.5 && l.far == SOLID) {
-                            a + mv
-                        } else if q < 0.5 {
-                            2.0 * q * a + (1.0 - 2.0 * q) * f[l.far as usize * Q + ib] + mv
-                        } else {
-                            (a + (2.0 * q - 1.0) * f[k * Q + i] + mv) / (2.0 * q)
-                        };
-                        g[i] = v;
-                        let w = (l.wall == Wall::Stirrer) as usize;
-                        let mx = a + v;
-                        let fx = -(C[i][0] as f64) * mx;
-                        let fy = -(C[i][1] as f64) * mx;
-                        s.force_n[w][0] += fx;
-                        s.force_n[w][1] += fy;
-                        s.force_n[w][2] -= C[i][2] as f64 * mx;
-                        s.torque_z_nm[w] += l.rx * fy - l.ry * fx;
-                    }
-                    let fl_body = force[k].map(|x| x * force_scale);
-                    let fl = [0, 1, 2].map(|a| fl_body[a] + wall_force[a]);
-                    let cell = match shear.as_deref_mut() {
-                        None => collide(&mut g, fl, tau0, cs2_smag, None),
-                        Some(sr) => {
-                            let law = law.map(|l| (l, sr[j] * dt));
-                            let cell = collide(&mut g, fl, tau0, cs2_smag, law.as_ref());
-                            sr[j] = cell.shear_rate / dt;
-                            cell
-                        }
-                    };
-                    let u = cell.u;
-                    let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-                    diss += cell.dissipation;
-                    fu += fl_body[0] * u[0] + fl_body[1] * u[1] + fl_body[2] * u[2];
-                    ke += 0.5 * cell.rho * u2;
-                    umax2 = umax2.max(u2);
-                    out[j * Q..(j + 1) * Q].copy_from_slice(&g);
-                    vel[j] = u.map(|x| x * u_unit);
-                    mom[j] = [cell.rho, u[0], u[1], u[2]];
-                    pres[j] = (cell.rho - 1.0) * p_unit;
-                }
+            .map(|(c, (((vel, pres), mom), shear))| {
+                let fields = ChunkFields {
+                    vel,
+                    pres,
+                    mom,
+                    shear: law.is_some().then_some(shear),
+                };
+                let (mut s, umax2) = step_chunk(&inp, c, CHUNK, fields);
                 for w in 0..2 {
                     for a in 0..3 {
                         s.force_n[w][a] *= f_unit;
                     }
                     s.torque_z_nm[w] *= f_unit * dx;
                 }
-                s.dissipation_w = diss * rho * dx.powi(5) / dt.powi(3);
-                s.body_force_power_w = fu * rho * dx.powi(5) / dt.powi(3);
-                s.kinetic_energy_j = ke * rho * dx.powi(5) / (dt * dt);
+                s.dissipation_w *= power_unit;
+                s.body_force_power_w *= power_unit;
+                s.kinetic_energy_j *= rho * dx.powi(5) / (dt * dt);
                 s.max_speed_m_s = umax2.sqrt() * u_unit;
                 s
             })

@@ -10,6 +10,7 @@ pub mod enclosed_disc;
 pub mod lattice;
 pub mod revolved;
 pub mod shape;
+mod stream;
 pub mod wall_model;
 
 pub use coupling::{di_felice, LatticeSuspension};

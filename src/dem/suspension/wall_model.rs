@@ -36,6 +36,7 @@ pub enum WallModel {
 /// Werner & Wengle's constants: `u+ = A y+^B` above `y+ = A^(1 / (1 - B))`.
 const WW_A: f64 = 8.3;
 const WW_B: f64 = 1.0 / 7.0;
+const _: () = assert!(2.0 / (1.0 + WW_B) == 1.75, "the stress's exponent is 7/4");
 
 /// The wall shear stress over density (m2/s2, or lattice units) of Werner & Wengle's law for a
 /// tangential speed `u` at the centre of a first cell of height `2 y` (distance `y` from the
@@ -76,7 +77,11 @@ impl WernerWengle {
         if u <= self.switch {
             self.linear * u
         } else {
-            (self.a + self.b * u).powf(2.0 / (1.0 + WW_B))
+            // x^(2 / (1 + B)) = x^(7/4) = x sqrt(x) sqrt(sqrt(x)), within 2 ulp of `powf` and
+            // without its cost (the wall cells' largest term).
+            let x = self.a + self.b * u;
+            let r = x.sqrt();
+            x * r * r.sqrt()
         }
     }
 }
@@ -169,7 +174,8 @@ impl Patch {
             return (ut, [0.0; 3], 0.0);
         }
         let stress = rho * self.law.stress(s) * self.area;
-        (ut, rt.map(|x| -stress * x / s), stress * s)
+        let per_slip = -stress / s;
+        (ut, rt.map(|x| per_slip * x), stress * s)
     }
 }
 
