@@ -9,7 +9,9 @@
 //! ([`CellStress`]), so a cell's numbers do not depend on which path took it, nor on the
 //! instruction set.
 
-use super::collision::{collide, feq_i, smagorinsky_relaxation_time, CellStress, LatticePowerLaw};
+use super::collision::{
+    collide, feq_i, smagorinsky_relaxation_time, CellMoments, CellStress, LatticePowerLaw,
+};
 use super::lattice::{Link, StepSums, SOLID};
 use super::shape::Wall;
 use super::wall_model::Patch;
@@ -205,6 +207,21 @@ impl Pending {
     }
 }
 
+/// A collided pack's density, velocity and dissipation, lane by lane.
+#[inline(always)]
+fn lanes_of<P: Pack4>(cell: &CellMoments<P>) -> ([f64; 4], [[f64; 3]; 4], [f64; 4]) {
+    let u = [
+        cell.u[0].to_array(),
+        cell.u[1].to_array(),
+        cell.u[2].to_array(),
+    ];
+    (
+        cell.rho.to_array(),
+        std::array::from_fn(|l| [u[0][l], u[1][l], u[2][l]]),
+        cell.dissipation.to_array(),
+    )
+}
+
 /// The four values of `f` from `from` as a pack.
 #[inline(always)]
 fn load4<P: Pack4>(f: &[f64], from: usize) -> P {
@@ -240,19 +257,9 @@ impl ChunkKernel<'_, '_> {
             // `i * cells + k + 3` lies inside `f_next` (of `Q * cells` values).
             unsafe { std::ptr::copy_nonoverlapping(v.as_ptr(), out.add(i * cells + k), 4) };
         }
-        let rho = cell.rho.to_array();
-        let u = [
-            cell.u[0].to_array(),
-            cell.u[1].to_array(),
-            cell.u[2].to_array(),
-        ];
-        let diss = cell.dissipation.to_array();
+        let (rho, u, diss) = lanes_of(&cell);
         for l in 0..4 {
-            let ul = [u[0][l], u[1][l], u[2][l]];
-            self.sums.cell(rho[l], ul, diss[l], fl_body[l]);
-            self.fields.vel[j + l] = ul.map(|x| x * inp.u_unit);
-            self.fields.mom[j + l] = [rho[l], ul[0], ul[1], ul[2]];
-            self.fields.pres[j + l] = (rho[l] - 1.0) * inp.p_unit;
+            self.record(j + l, rho[l], u[l], diss[l], fl_body[l]);
         }
     }
 
@@ -421,17 +428,10 @@ impl ChunkKernel<'_, '_> {
         for (o, gi) in out.iter_mut().zip(&g) {
             *o = gi.to_array();
         }
-        let rho = cell.rho.to_array();
-        let u = [
-            cell.u[0].to_array(),
-            cell.u[1].to_array(),
-            cell.u[2].to_array(),
-        ];
-        let diss = cell.dissipation.to_array();
+        let (rho, u, diss) = lanes_of(&cell);
         for l in 0..used {
             let gl: [f64; Q] = std::array::from_fn(|i| out[i][l]);
-            let ul = [u[0][l], u[1][l], u[2][l]];
-            self.finish(pending.j[l], &gl, rho[l], ul, diss[l], pending.fl_body[l]);
+            self.finish(pending.j[l], &gl, rho[l], u[l], diss[l], pending.fl_body[l]);
         }
         pending.count = 0;
     }
@@ -455,6 +455,13 @@ impl ChunkKernel<'_, '_> {
             // lies inside `f_next` (of `Q * cells` values).
             unsafe { out.add(i * cells + k).write(gi) };
         }
+        self.record(j, rho, u, dissipation, fl_body);
+    }
+
+    /// Adds the collided cell `j` to the sums and writes its fields.
+    #[inline(always)]
+    fn record(&mut self, j: usize, rho: f64, u: [f64; 3], dissipation: f64, fl_body: [f64; 3]) {
+        let inp = self.inp;
         self.sums.cell(rho, u, dissipation, fl_body);
         self.fields.vel[j] = u.map(|x| x * inp.u_unit);
         self.fields.mom[j] = [rho, u[0], u[1], u[2]];
