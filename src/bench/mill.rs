@@ -131,7 +131,8 @@ pub struct FluidCostRow {
     pub wall_seconds_per_simulated_s: f64,
     /// Seconds in the phases: neighbours, bead-bead, walls, integration + fluid (wall clock).
     pub phase_seconds: [f64; 4],
-    /// Of the lattice's: bead forces, lattice steps, solid fraction and reading the flow (s).
+    /// Of the lattice's: bead forces, lattice steps, spreading the beads' reaction and volume
+    /// and reading the flow (s).
     pub fluid_seconds: Option<[f64; 3]>,
     /// Bead-bead collisions per second.
     pub collisions_per_s: f64,

@@ -236,6 +236,7 @@ pub struct FluidSummary {
     pub kinetic_energy_j: f64,
     /// Largest fluid speed at the end (m/s).
     pub max_speed_m_s: f64,
-    /// Seconds spent: bead forces, lattice steps, solid fraction and reading the flow.
+    /// Seconds spent: bead forces, lattice steps, spreading the beads' reaction and volume on
+    /// the cells and reading the flow.
     pub timing_s: [f64; 3],
 }

@@ -209,7 +209,8 @@ pub struct LatticeSuspension {
     pub beads_to_fluid_j: f64,
     /// Work of the beads' reaction on the fluid since the start, at the cells (J).
     pub body_force_work_j: f64,
-    /// Seconds spent: bead forces, lattice steps, solid fraction and reading the flow.
+    /// Seconds spent: bead forces, lattice steps, spreading the beads' reaction and volume on
+    /// the cells and reading the flow.
     #[serde(default)]
     pub timing_s: [f64; 3],
 }
