@@ -34,9 +34,8 @@ pub(super) fn collide(
 ) -> CellMoments {
     let m = CellStress::of(g, fl);
     let tau = match law {
-        // tau^2 - tau0 tau - 3 C^2 a = 0 ([`newtonian_relaxation_time`] with |Pi| from `a`).
         None => smagorinsky_relaxation_time(tau0, 12.0 * cs2, m.a),
-        Some((l, before)) => relaxation_time(tau0, cs2, m.a, m.pp, m.rho, l, *before),
+        Some((l, before)) => relaxation_time(tau0, cs2, m.a, l, *before),
     };
     m.relax(g, fl, tau)
 }
@@ -228,20 +227,6 @@ fn strain_stress_squared<L: LaneMath>(p: &[L; 6], fl: [L; 3], u: [L; 3]) -> L {
         + L::splat(2.0) * (ps[3] * ps[3] + ps[4] * ps[4] + ps[5] * ps[5])
 }
 
-/// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
-/// stress has `Pi:Pi = pp`: `tau = tau0 + 3 C^2 |S|` with `|S| = 3 sqrt(2 pp) / (2 rho tau)`,
-/// the positive root of `tau^2 - tau0 tau - 9 sqrt(2) C^2 sqrt(pp) / (2 rho) = 0`
-/// (`cs2 = C^2`).
-#[inline]
-pub(super) fn newtonian_relaxation_time(tau0: f64, cs2: f64, pp: f64, rho: f64) -> f64 {
-    if cs2 > 0.0 {
-        let q = 18.0 * std::f64::consts::SQRT_2 * cs2 * pp.sqrt() / rho;
-        0.5 * (tau0 + (tau0 * tau0 + q).sqrt())
-    } else {
-        tau0
-    }
-}
-
 /// A power law in lattice units: kinematic viscosity `k gamma^(n - 1)` above the strain rate
 /// `gamma_c` (per step), the low-shear relaxation time below it.
 #[derive(Debug, Clone, Copy)]
@@ -267,12 +252,10 @@ pub(super) fn relaxation_time(
     tau0: f64,
     cs2: f64,
     a: f64,
-    pp: f64,
-    rho: f64,
     l: &LatticePowerLaw,
     before: f64,
 ) -> f64 {
-    let tau_plateau = newtonian_relaxation_time(tau0, cs2, pp, rho);
+    let tau_plateau = smagorinsky_relaxation_time(tau0, 12.0 * cs2, a);
     let g_plateau = a / tau_plateau;
     if g_plateau <= l.gamma_c || a <= 0.0 {
         return tau_plateau;
@@ -331,6 +314,20 @@ pub(super) struct CellMoments<L = f64> {
 mod tests {
     use super::*;
 
+    /// Relaxation time of a Newtonian cell (lattice units) of density `rho` whose non-equilibrium
+    /// stress has `Pi:Pi = pp`: `tau = tau0 + 3 C^2 |S|` with `|S| = 3 sqrt(2 pp) / (2 rho tau)`,
+    /// the positive root of `tau^2 - tau0 tau - 9 sqrt(2) C^2 sqrt(pp) / (2 rho) = 0`
+    /// (`cs2 = C^2`): the root from `Pi:Pi` itself, as the equations read (the collision takes
+    /// it from `a`, [`smagorinsky_relaxation_time`]).
+    fn newtonian_relaxation_time(tau0: f64, cs2: f64, pp: f64, rho: f64) -> f64 {
+        if cs2 > 0.0 {
+            let q = 18.0 * std::f64::consts::SQRT_2 * cs2 * pp.sqrt() / rho;
+            0.5 * (tau0 + (tau0 * tau0 + q).sqrt())
+        } else {
+            tau0
+        }
+    }
+
     /// [`collide`] written over the 19 directions, as its equations read (equilibrium, projected
     /// non-equilibrium of first and second order, Guo's source term, each summed direction by
     /// direction): the reference the moment form is checked against.
@@ -370,7 +367,7 @@ mod tests {
         let a = 1.5 * std::f64::consts::SQRT_2 * pp.sqrt() / rho;
         let tau = match law {
             None => newtonian_relaxation_time(tau0, cs2, pp, rho),
-            Some((l, before)) => relaxation_time(tau0, cs2, a, pp, rho, l, *before),
+            Some((l, before)) => relaxation_time(tau0, cs2, a, l, *before),
         };
         // S = -3 Pi / (2 rho tau); dissipation 2 rho nu S:S with nu = (tau - 1/2)/3.
         let ss = 9.0 * pp / (4.0 * rho * rho * tau * tau);

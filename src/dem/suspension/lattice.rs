@@ -493,6 +493,7 @@ impl FlowLattice {
             omega: omega_rad_s * dt,
             tau0: self.tau0,
             cs2: self.smagorinsky * self.smagorinsky,
+            k12: 12.0 * (self.smagorinsky * self.smagorinsky),
             law,
             dt_s: dt,
             u_unit,

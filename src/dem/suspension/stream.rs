@@ -58,6 +58,8 @@ pub(super) struct StepInputs<'a> {
     pub tau0: f64,
     /// Smagorinsky constant squared.
     pub cs2: f64,
+    /// Twelve times it ([`smagorinsky_relaxation_time`]).
+    pub k12: f64,
     /// The power law, if any.
     pub law: Option<LatticePowerLaw>,
     /// The lattice step (s), to convert the strain rate.
@@ -248,7 +250,7 @@ impl ChunkKernel<'_, '_> {
             *fa = P::new(fl_body.map(|f| f[a] + 0.0));
         }
         let m = CellStress::of(&g, fl);
-        let tau = smagorinsky_relaxation_time(inp.tau0, 12.0 * inp.cs2, m.a);
+        let tau = smagorinsky_relaxation_time(inp.tau0, inp.k12, m.a);
         let cell = m.relax(&mut g, fl, tau);
         let out = inp.f_next.get();
         for (i, gi) in g.iter().enumerate() {
@@ -422,7 +424,7 @@ impl ChunkKernel<'_, '_> {
             P::new(pending.fl[2]),
         ];
         let m = CellStress::of(&g, fl);
-        let tau = smagorinsky_relaxation_time(inp.tau0, 12.0 * inp.cs2, m.a);
+        let tau = smagorinsky_relaxation_time(inp.tau0, inp.k12, m.a);
         let cell = m.relax(&mut g, fl, tau);
         let mut out = [[0.0; 4]; Q];
         for (o, gi) in out.iter_mut().zip(&g) {
