@@ -1,10 +1,13 @@
 //! Every shell example of README.md runs as written: each `comminute ...` line is run with the
 //! built binary in an empty folder whose `data` points at the repository's, and must succeed.
+//! The lines of one code block run in order; the blocks run two at a time (a block's commands
+//! may need the one before, no block needs another block).
 //! The few other lines are named here with where they run; a new kind of line fails this test
 //! until it is. The README's Python example runs in python/tests/test_readme.py.
 
 use std::path::Path;
 use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// README lines that are not `comminute` commands, and what runs them.
 const RUN_ELSEWHERE: &[(&str, &str)] = &[
@@ -25,59 +28,83 @@ const RUN_ELSEWHERE: &[(&str, &str)] = &[
     ),
 ];
 
-fn shell_lines(readme: &str) -> Vec<String> {
-    let mut lines = Vec::new();
+/// The README's shell code blocks, each as its non-empty lines.
+fn shell_blocks(readme: &str) -> Vec<Vec<String>> {
+    let mut blocks = Vec::new();
     let mut inside = false;
     for l in readme.lines() {
         if l.starts_with("```") {
             inside = !inside && l.trim() == "```sh";
+            if inside {
+                blocks.push(Vec::new());
+            }
             continue;
         }
         if inside && !l.trim().is_empty() {
-            lines.push(l.trim().to_string());
+            blocks.last_mut().unwrap().push(l.trim().to_string());
         }
     }
-    lines
+    blocks
+}
+
+/// Runs one README line in `work` (or names where it runs instead); true when it ran here.
+fn run_line(work: &Path, line: &str) -> bool {
+    if let Some(&(_, where_)) = RUN_ELSEWHERE.iter().find(|(l, _)| *l == line) {
+        eprintln!("elsewhere ({where_}): {line}");
+        return false;
+    }
+    let words: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(
+        words[0], "comminute",
+        "README line neither a comminute command nor listed in RUN_ELSEWHERE: {line}"
+    );
+    let t = std::time::Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_comminute"))
+        .args(&words[1..])
+        .arg("--quiet")
+        .current_dir(work)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "README example failed: {line}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    if let Some(k) = words.iter().position(|w| *w == "--out") {
+        let dir = work.join(words[k + 1]);
+        assert!(dir.exists(), "{line}: no {}", dir.display());
+    }
+    eprintln!("{:.1} s: {line}", t.elapsed().as_secs_f64());
+    true
 }
 
 #[test]
 fn every_readme_shell_example_runs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let lines = shell_lines(&readme);
-    assert!(lines.len() >= 10, "README shell examples not found");
+    let blocks = shell_blocks(&readme);
+    assert!(
+        blocks.iter().map(Vec::len).sum::<usize>() >= 10,
+        "README shell examples not found"
+    );
     let work = tempfile::tempdir().unwrap();
     std::os::unix::fs::symlink(root.join("data"), work.path().join("data")).unwrap();
-    let mut ran = 0;
-    for line in &lines {
-        if let Some(&(_, where_)) = RUN_ELSEWHERE.iter().find(|(l, _)| l == line) {
-            eprintln!("elsewhere ({where_}): {line}");
-            continue;
+    let next = AtomicUsize::new(0);
+    let ran = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                while let Some(block) = blocks.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    for line in block {
+                        if run_line(work.path(), line) {
+                            ran.fetch_add(1, Ordering::Relaxed);
+                        }
+                    }
+                }
+            });
         }
-        let words: Vec<&str> = line.split_whitespace().collect();
-        assert_eq!(
-            words[0], "comminute",
-            "README line neither a comminute command nor listed in RUN_ELSEWHERE: {line}"
-        );
-        let t = std::time::Instant::now();
-        let out = Command::new(env!("CARGO_BIN_EXE_comminute"))
-            .args(&words[1..])
-            .arg("--quiet")
-            .current_dir(work.path())
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "README example failed: {line}\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        if let Some(k) = words.iter().position(|w| *w == "--out") {
-            let dir = work.path().join(words[k + 1]);
-            assert!(dir.exists(), "{line}: no {}", dir.display());
-        }
-        eprintln!("{:.1} s: {line}", t.elapsed().as_secs_f64());
-        ran += 1;
-    }
+    });
+    let ran = ran.into_inner();
     assert!(ran >= 9, "only {ran} examples ran");
     // What the examples promise: ParaView frames from the mill and the fracture runs.
     assert!(work.path().join("out/mill/vtk/mill.pvd").is_file());

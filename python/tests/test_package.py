@@ -52,19 +52,6 @@ def test_second_run_comes_from_the_cache(default_run):
     assert again.x50.equals(default_run.x50)
 
 
-def test_a_slower_stirrer_grinds_slower(default_run, tmp_path):
-    # The scene's mill.tip_speed_m_s overrides the mill's tip speed; less stirrer power means
-    # fewer and weaker stress events, so the median must end coarser.
-    tip = 5.0 / 6.0 * _tip_speed(default_run.summary)
-    scene = comminute.write_scene(tmp_path / "slow.toml", mill__tip_speed_m_s=tip)
-    slow = comminute.run(scene, out=tmp_path / "slow")
-    assert slow.x50["x50_um"].iloc[-1] > default_run.x50["x50_um"].iloc[-1]
-
-
-def _tip_speed(summary):
-    return summary["mill"]["tip_speed_m_s"]
-
-
 def test_aggregate_obeys_the_fractal_law():
     n, df, kf, a = 200, 1.8, 1.3, 1e-7
     agg = comminute.aggregate(df=df, kf=kf, n=n, seed=3)

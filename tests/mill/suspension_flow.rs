@@ -144,11 +144,13 @@ fn couette_power_law(r1_cells: f64, r2_cells: f64, n: f64, steps: usize) -> ([f6
 fn power_law_taylor_couette_torque_within_two_percent() {
     // The exact torque of a power-law fluid between cylinders (the shear stress T / (2 pi r^2 L)
     // = K gamma^n integrated across the gap); flow indices 0.5 and 0.75, 11.4 cells across the
-    // gap, each cell relaxing at its own strain rate. 2 %: the Newtonian test's target on the
-    // same lattice. The apparent viscosity must stay below the low-shear plateau at the outer
-    // wall (the slowest shear), so that the whole gap follows the power law.
+    // gap, each cell relaxing at its own strain rate, 4 000 steps (the two walls' torques agree
+    // to the printed digits from 3 000 on). Measured: inner +0.62 % and +0.17 %, drifting to
+    // +0.79 % and +0.23 % over 12 000 steps. 2 %: the Newtonian test's target on the same
+    // lattice. The apparent viscosity must stay below the low-shear plateau at the outer wall
+    // (the slowest shear), so that the whole gap follows the power law.
     for n in [0.5, 0.75] {
-        let (e, plateau) = couette_power_law(10.3, 21.7, n, 12000);
+        let (e, plateau) = couette_power_law(10.3, 21.7, n, 4000);
         println!(
             "n {n}: inner {:+.3} %, outer {:+.3} %, dissipation {:+.3} %, mu(R2)/mu0 {plateau:.3}",
             100.0 * e[0],
@@ -196,22 +198,23 @@ fn default_mill_shape() -> DiscMill {
 
 #[test]
 fn enclosed_disc_with_the_wall_model_has_daily_and_neces_torque() {
-    // Daily & Nece's enclosed disc (gap G = 0.2 on each side), a disc of 24 cells, 12 000 steps
-    // (4 turns), in the regime their measurements follow at each Reynolds number (II and IV
-    // cross at Re 1.6e5). Re 1e3, laminar with separate layers (II, C_M = 3.70 G^0.1 Re^-1/2 =
-    // 0.0996): measured -2.7 % (the same after 40 000 steps); tolerance 15 %, the issue's.
-    // Re 3e5, turbulent (IV, 0.102 G^0.1 Re^-1/5 = 0.00697): measured -12 % after these 4 turns
-    // and -18.5 % after 13, when the core has spun up, so the 15 % is not met there; the
-    // bound of 25 % guards the measured figure with the spin-up's 6 % on top (no slip is 3.0x
-    // at Re 1e3 and 23x at Re 3e4).
+    // Daily & Nece's enclosed disc (gap G = 0.2 on each side), a disc of 24 cells, in the
+    // regime their measurements follow at each Reynolds number (II and IV cross at Re 1.6e5).
+    // Re 1e3, laminar with separate layers (II, C_M = 3.70 G^0.1 Re^-1/2 = 0.0996), 6 000 steps
+    // (2 turns, two Ekman spin-up times of the core): measured -2.0 %, and -2.7 % after 12 000
+    // and 40 000 steps; tolerance 15 %, the issue's. Re 3e5, turbulent (IV, 0.102 G^0.1
+    // Re^-1/5 = 0.00697), 12 000 steps (4 turns): measured -12 %, and -18.5 % after 13 turns,
+    // when the core has spun up, so the 15 % is not met there; the bound of 25 % guards
+    // the measured figure with the spin-up's 6 % on top (no slip is 3.0x at Re 1e3 and 23x at
+    // Re 3e4).
     use comminute::dem::suspension::enclosed_disc::{daily_nece, moment_coefficient};
-    for (re, regime, tolerance) in [(1e3, 1, 0.15), (3e5, 3, 0.25)] {
+    for (re, regime, steps, tolerance) in [(1e3, 1, 6_000, 0.15), (3e5, 3, 12_000, 0.25)] {
         let cm = moment_coefficient(
             24.0,
             0.2,
             re,
             DEFAULT_SMAGORINSKY,
-            12_000,
+            steps,
             WallModel::WernerWengle,
         );
         let dn = daily_nece(0.2, re)[regime];
