@@ -24,15 +24,6 @@ const CHUNK: usize = 256;
 /// Largest solid fraction the drag law sees (-): about random close packing.
 pub const MAX_SOLID_FRACTION: f64 = 0.64;
 
-/// Index of corner `c` (bits x, y, z) of the trilinear stencil based at cell `base` on a lattice
-/// of `n` cells (clamped to the last cell).
-#[inline]
-fn corner_cell(n: [usize; 3], base: [usize; 3], c: usize) -> usize {
-    let o = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-    let m = [0, 1, 2].map(|a| (base[a] + o[a]).min(n[a] - 1));
-    m[0] + n[0] * (m[1] + n[1] * m[2])
-}
-
 /// `to = (from + from shifted back by one stride) + from shifted ahead by one stride`, within
 /// each block of `block` values (a row or a plane: the shifts stop at its faces), in one sweep.
 fn box_pass(block: usize, stride: usize, from: &[f64], to: &mut [f64]) {
@@ -271,30 +262,31 @@ impl LatticeSuspension {
         let l = &self.lattice;
         let s = (x - l.origin_m) / l.dx_m;
         let mut base = [0usize; 3];
-        let mut frac = [0.0; 3];
+        // Per axis: the weights of the lower and upper corner, and the index step to the upper.
+        let mut wa = [[1.0, 0.0]; 3];
+        let mut step = [0usize; 3];
+        let stride = [1, l.n[0], l.n[0] * l.n[1]];
         for a in 0..3 {
             let m = l.n[a] as f64 - 1.0;
             let v = s[a].clamp(0.0, m.max(0.0));
             let b = (v.floor() as usize).min(l.n[a].saturating_sub(2));
             base[a] = b;
-            frac[a] = if l.n[a] > 1 { v - b as f64 } else { 0.0 };
+            let frac = if l.n[a] > 1 { v - b as f64 } else { 0.0 };
+            wa[a] = [1.0 - frac, frac];
+            step[a] = if b + 1 < l.n[a] { stride[a] } else { 0 };
         }
+        let k0 = base[0] + l.n[0] * (base[1] + l.n[1] * base[2]);
         let mut w = [0.0; 8];
         let mut cells = [0u32; 8];
         let mut total = 0.0;
         for (c, (wc, cell)) in w.iter_mut().zip(&mut cells).enumerate() {
             let o = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-            let k = corner_cell(l.n, base, c);
+            let k = k0 + o[0] * step[0] + o[1] * step[1] + o[2] * step[2];
             *cell = k as u32;
-            if !l.is_fluid(k) {
-                continue;
+            if l.is_fluid(k) {
+                *wc = wa[0][o[0]] * wa[1][o[1]] * wa[2][o[2]];
+                total += *wc;
             }
-            let mut wt = 1.0;
-            for a in 0..3 {
-                wt *= if o[a] == 1 { frac[a] } else { 1.0 - frac[a] };
-            }
-            *wc = wt;
-            total += wt;
         }
         if total <= 0.0 {
             return None;
@@ -570,25 +562,27 @@ impl LatticeSuspension {
             self.spread.as_flattened_mut(),
             &mut self.box_tmp,
         );
-        let lat = &self.lattice;
+        // One sweep over the cells: the solid fraction, and the force density when asked.
+        let lat = &mut self.lattice;
+        let mut force = std::mem::take(&mut lat.force_n_m3);
+        let cells_force: &mut [[f64; 3]] = if with_reaction { &mut force } else { &mut [] };
+        let mut force_of = cells_force.iter_mut();
         for (k, (sp, sf)) in self.spread.iter().zip(&mut self.solid_fraction).enumerate() {
-            *sf = if lat.is_fluid(k) {
+            let fluid = lat.is_fluid(k);
+            *sf = if fluid {
                 sp[3] * self.inv_fluid_around[k]
             } else {
                 0.0
             };
-        }
-        if with_reaction {
-            let mut force = std::mem::take(&mut self.lattice.force_n_m3);
-            for (k, (sp, f)) in self.spread.iter().zip(&mut force).enumerate() {
-                *f = if self.lattice.is_fluid(k) {
+            if let Some(f) = force_of.next() {
+                *f = if fluid {
                     [sp[0], sp[1], sp[2]]
                 } else {
                     [0.0; 3]
                 };
             }
-            self.lattice.force_n_m3 = force;
         }
+        lat.force_n_m3 = force;
         self.deposit = dep;
     }
 
