@@ -565,8 +565,6 @@ impl LatticeSuspension {
         // One sweep over the cells: the solid fraction, and the force density when asked.
         let lat = &mut self.lattice;
         let mut force = std::mem::take(&mut lat.force_n_m3);
-        let cells_force: &mut [[f64; 3]] = if with_reaction { &mut force } else { &mut [] };
-        let mut force_of = cells_force.iter_mut();
         for (k, (sp, sf)) in self.spread.iter().zip(&mut self.solid_fraction).enumerate() {
             let fluid = lat.is_fluid(k);
             *sf = if fluid {
@@ -574,8 +572,8 @@ impl LatticeSuspension {
             } else {
                 0.0
             };
-            if let Some(f) = force_of.next() {
-                *f = if fluid {
+            if with_reaction {
+                force[k] = if fluid {
                     [sp[0], sp[1], sp[2]]
                 } else {
                     [0.0; 3]
