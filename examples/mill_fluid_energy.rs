@@ -1,7 +1,8 @@
 //! The energy balance of the default mill's suspension flow alone (no beads): the power the
-//! stirrer's walls give the fluid against the viscous dissipation the lattice reports (`2 rho
-//! nu S:S` from each cell's non-equilibrium stress, molecular and eddy) and the change of the
-//! fluid's kinetic energy, at several viscosities. The flow spins up for 0.1 s from rest and is
+//! stirrer's walls give the fluid (from its torque, and as the walls' work at the velocities
+//! their forces act with) against the viscous dissipation the lattice reports (`2 rho nu S:S`
+//! from each cell's non-equilibrium stress, molecular and eddy, plus the wall model's layers)
+//! and the change of the fluid's kinetic energy, at several viscosities. The flow spins up for 0.1 s from rest and is
 //! measured over the next 0.1 s. The lattice is the one `comminute mill` builds for
 //! `data/scenes/default_mill.toml` with `model = "lattice"`.
 //!
@@ -45,8 +46,9 @@ fn main() {
     let scene = MillScene::from_toml_file(Path::new("data/scenes/default_mill.toml"))
         .expect("data/scenes/default_mill.toml (run from the repository root)");
     println!(
-        "viscosity_pa_s,lattice_tip_speed,substeps,tau,stirrer_torque_nm,stirrer_to_fluid_w,\
-         dissipation_w,kinetic_energy_change_w,residual"
+        "viscosity_pa_s,lattice_tip_speed,substeps,tau,stirrer_torque_nm,stirrer_link_torque_nm,\
+         stirrer_to_fluid_w,walls_work_w,dissipation_w,layer_dissipation_w,\
+         kinetic_energy_change_w,residual,residual_walls_work"
     );
     for (mu, tip) in mus
         .iter()
@@ -75,22 +77,30 @@ fn main() {
             ke0 = lat.step(omega).kinetic_energy_j;
         }
         let (mut input, mut diss, mut ke1, mut torque) = (0.0, 0.0, 0.0, 0.0);
+        let (mut link_torque, mut walls, mut layers) = (0.0, 0.0, 0.0);
         for _ in 0..steps {
             let st = lat.step(omega);
             torque += st.torque_z_nm[1] / steps as f64;
+            link_torque += st.link_torque_z_nm[1] / steps as f64;
             input += -st.torque_z_nm[1] * omega * dt;
+            walls += st.walls_work_w * dt;
             diss += st.dissipation_w * dt;
+            layers += st.layer_dissipation_w * dt;
             ke1 = st.kinetic_energy_j;
         }
         let t = steps as f64 * dt;
+        let dke = ke1 - ke0;
         println!(
-            "{mu},{tip},{},{:.6},{torque:.5},{:.4},{:.4},{:.4},{:.4}",
+            "{mu},{tip},{},{:.6},{torque:.5},{link_torque:.5},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
             (dt / built.sim.dt).round(),
             lat.tau(),
             input / t,
+            walls / t,
             diss / t,
-            (ke1 - ke0) / t,
-            (input - diss - (ke1 - ke0)) / input
+            layers / t,
+            dke / t,
+            (input - diss - dke) / input,
+            (walls - diss - dke) / walls
         );
     }
 }

@@ -448,8 +448,10 @@ fn run_built(
             if let Some(fl) = &sim.suspension {
                 tot.m_fluid_tq[0] += fl.last.torque_z_nm[0];
                 tot.m_fluid_tq[1] += fl.last.torque_z_nm[1];
+                tot.m_fluid_link_tq += fl.last.link_torque_z_nm[1];
                 if tot.fluid_at_start.is_none() {
                     tot.fluid_at_start = Some(fl.tallies_j());
+                    tot.fluid_walls_work_at_start = Some(fl.walls_work_j);
                 }
             }
         }
@@ -592,6 +594,7 @@ fn run_built(
         let now = fl.tallies_j();
         let start = tot.fluid_at_start.unwrap_or(now);
         let t = (n_meas as f64 * dt).max(f64::MIN_POSITIVE);
+        let walls_work = fl.walls_work_j - tot.fluid_walls_work_at_start.unwrap_or(fl.walls_work_j);
         let l = &fl.lattice;
         FluidSummary {
             cells: l.n,
@@ -612,6 +615,12 @@ fn run_built(
             fluid_kinetic_energy_change_w: (now[3] - start[3]) / t,
             fluid_energy_residual: {
                 let input = -(now[2] - start[2]) + (now[5] - start[5]);
+                (input - (now[0] - start[0]) - (now[3] - start[3])) / input
+            },
+            stirrer_link_torque_nm: tot.m_fluid_link_tq / m,
+            walls_work_w: walls_work / t,
+            fluid_energy_residual_walls_work: {
+                let input = walls_work + (now[5] - start[5]);
                 (input - (now[0] - start[0]) - (now[3] - start[3])) / input
             },
             kinetic_energy_j: now[3],

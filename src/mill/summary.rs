@@ -232,6 +232,17 @@ pub struct FluidSummary {
     /// The fluid's energy balance: (stirrer to fluid + body force power - viscous dissipation -
     /// change of kinetic energy) / (stirrer to fluid + body force power) (-).
     pub fluid_energy_residual: f64,
+    /// Of `stirrer_fluid_torque_nm`, the part the lattice's wall links carry (N m): all of it
+    /// with no-slip walls; with the wall model the rest is the modelled wall stress, and the
+    /// links reflect with the fluid's own tangential velocity, so their torque's power on the
+    /// stirrer is not work done on the fluid.
+    pub stirrer_link_torque_nm: f64,
+    /// Mean power of the walls' forces on the fluid at the velocities they act with (W): the
+    /// wall model's stress at the wall's velocity, each link at the velocity it reflects with.
+    pub walls_work_w: f64,
+    /// The fluid's energy balance against the walls' work: (walls' work + body force power -
+    /// viscous dissipation - change of kinetic energy) / (walls' work + body force power) (-).
+    pub fluid_energy_residual_walls_work: f64,
     /// Kinetic energy of the fluid at the end (J).
     pub kinetic_energy_j: f64,
     /// Largest fluid speed at the end (m/s).

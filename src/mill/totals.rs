@@ -77,6 +77,13 @@ pub(super) struct RunTotals {
     /// stirrer (N m; zero without a lattice flow).
     #[serde(default)]
     pub m_fluid_tq: [f64; 2],
+    /// Of `m_fluid_tq[1]`, the sum of the part the lattice's wall links carry (N m).
+    #[serde(default)]
+    pub m_fluid_link_tq: f64,
+    /// The walls' work on the lattice flow at the start of the measurement (J;
+    /// `LatticeSuspension::walls_work_j`).
+    #[serde(default)]
+    pub fluid_walls_work_at_start: Option<f64>,
     /// The lattice flow's energy tallies at the start of the measurement (J): viscous
     /// dissipation, bead-fluid exchange dissipation, work of the fluid on the stirrer, fluid
     /// kinetic energy, work of the beads on the fluid (at the beads, at the cells).
@@ -125,6 +132,8 @@ impl RunTotals {
             prof_samples: 0,
             snap_id: 10,
             m_fluid_tq: [0.0; 2],
+            m_fluid_link_tq: 0.0,
+            fluid_walls_work_at_start: None,
             fluid_at_start: None,
             events: Default::default(),
         }

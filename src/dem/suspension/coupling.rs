@@ -196,6 +196,10 @@ pub struct LatticeSuspension {
     /// Work of the fluid on the stirrer's walls since the start (J; negative when the stirrer
     /// drives the fluid).
     pub stirrer_work_j: f64,
+    /// Work of the walls' forces on the fluid since the start, at the velocities they act with
+    /// (J; [`StepSums::walls_work_w`]).
+    #[serde(default)]
+    pub walls_work_j: f64,
     /// Work of the beads on the fluid since the start, at the beads' positions (J).
     pub beads_to_fluid_j: f64,
     /// Work of the beads' reaction on the fluid since the start, at the cells (J).
@@ -250,6 +254,7 @@ impl LatticeSuspension {
             exchange_dissipated_j: 0.0,
             viscous_dissipated_j: 0.0,
             stirrer_work_j: 0.0,
+            walls_work_j: 0.0,
             beads_to_fluid_j: 0.0,
             body_force_work_j: 0.0,
             timing_s: [0.0; 3],
@@ -520,6 +525,7 @@ impl LatticeSuspension {
         self.body_force_work_j += self.last.body_force_power_w * dt;
         self.viscous_dissipated_j += self.last.dissipation_w * dt;
         self.stirrer_work_j += self.last.torque_z_nm[1] * omega_rad_s * dt;
+        self.walls_work_j += self.last.walls_work_w * dt;
         self.read_located(p);
         self.timing_s[2] += (t1 - t0).as_secs_f64() + t2.elapsed().as_secs_f64();
         true

@@ -75,6 +75,19 @@ pub struct StepSums {
     pub force_n: [[f64; 3]; 2],
     /// Torque about z of the fluid on the chamber and on the stirrer (N m).
     pub torque_z_nm: [f64; 2],
+    /// The part of `torque_z_nm` that the wall links carry (N m): all of it with no-slip walls;
+    /// with the wall model the rest is the modelled wall stress.
+    #[serde(default)]
+    pub link_torque_z_nm: [f64; 2],
+    /// Power of the walls' forces on the fluid at the velocities they act with (W): the wall
+    /// model's stress at the wall's velocity, each link's momentum at the velocity it reflects
+    /// with (the wall's with no slip; with the wall model the fluid's own tangential velocity,
+    /// so a link's torque does work on the stirrer that the fluid does not receive).
+    #[serde(default)]
+    pub walls_work_w: f64,
+    /// The part of `dissipation_w` in the wall model's unresolved layers, `tau_w A |u_t|` (W).
+    #[serde(default)]
+    pub layer_dissipation_w: f64,
     /// Viscous dissipation, molecular and eddy (W).
     pub dissipation_w: f64,
     /// Power of the body force density on the fluid, `sum F . u dV` (W).
@@ -92,7 +105,10 @@ impl StepSums {
                 self.force_n[w][a] += o.force_n[w][a];
             }
             self.torque_z_nm[w] += o.torque_z_nm[w];
+            self.link_torque_z_nm[w] += o.link_torque_z_nm[w];
         }
+        self.walls_work_w += o.walls_work_w;
+        self.layer_dissipation_w += o.layer_dissipation_w;
         self.dissipation_w += o.dissipation_w;
         self.body_force_power_w += o.body_force_power_w;
         self.kinetic_energy_j += o.kinetic_energy_j;
@@ -525,7 +541,10 @@ impl FlowLattice {
                         s.force_n[w][a] *= f_unit;
                     }
                     s.torque_z_nm[w] *= f_unit * dx;
+                    s.link_torque_z_nm[w] *= f_unit * dx;
                 }
+                s.walls_work_w *= power_unit;
+                s.layer_dissipation_w *= power_unit;
                 s.dissipation_w *= power_unit;
                 s.body_force_power_w *= power_unit;
                 s.kinetic_energy_j *= rho * dx.powi(5) / (dt * dt);

@@ -89,6 +89,9 @@ pub(super) struct ChunkFields<'b> {
 struct Sums {
     force: [[f64; 3]; 2],
     torque: [f64; 2],
+    patch_torque: [f64; 2],
+    walls_work: f64,
+    layer_diss: f64,
     diss: f64,
     fu: f64,
     ke: f64,
@@ -128,6 +131,9 @@ pub(super) fn step_chunk(
         StepSums {
             force_n: s.force,
             torque_z_nm: s.torque,
+            link_torque_z_nm: [0, 1].map(|w| s.torque[w] - s.patch_torque[w]),
+            walls_work_w: s.walls_work,
+            layer_dissipation_w: s.layer_diss,
             dissipation_w: s.diss,
             body_force_power_w: s.fu,
             kinetic_energy_j: s.ke,
@@ -309,12 +315,15 @@ impl ChunkKernel<'_, '_> {
                 let (ut, fw, d) = p.wall_stress(mf[0], [mf[1], mf[2], mf[3]], uw);
                 *sl = (p.wall, ut);
                 s.diss += d;
+                s.layer_diss += d;
+                s.walls_work += fw[0] * uw[0] + fw[1] * uw[1];
                 let w = (p.wall == Wall::Stirrer) as usize;
                 for a in 0..3 {
                     wall_force[a] += fw[a];
                     s.force[w][a] -= fw[a];
                 }
                 s.torque[w] -= p.rx * fw[1] - p.ry * fw[0];
+                s.patch_torque[w] -= p.rx * fw[1] - p.ry * fw[0];
             }
         }
         let ls = inp.link_start;
@@ -377,6 +386,8 @@ impl ChunkKernel<'_, '_> {
             s.force[w][1] += fy;
             s.force[w][2] -= C[i][2] as f64 * mx;
             s.torque[w] += l.rx * fy - l.ry * fx;
+            // The link gives the fluid the momentum `c_i mx` at the velocity it reflects with.
+            s.walls_work += cu * mx;
         }
         let fl_body = inp.force_n_m3[k].map(|x| x * inp.force_scale);
         let fl = [0, 1, 2].map(|a| fl_body[a] + wall_force[a]);

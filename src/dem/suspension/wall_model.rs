@@ -13,10 +13,13 @@
 //! t` (`A` the patch's area, `t` the direction of the slip), through the collision's Guo forcing,
 //! so it enters the momentum in full; its reaction acts on the wall body. The patch's links are
 //! half-way bounce-back links of a wall moving with the fluid's own tangential velocity and not
-//! along the normal: they keep the fluid out of the wall and carry no friction of their own. The
-//! wall's motion then reaches the fluid only through `tau_w`, and a turning staircase of cells
-//! pushes no fluid along the links. The power `tau_w A |u_t|` goes into the dissipation: it is
-//! what the unresolved layer turns into heat.
+//! along the normal: they keep the fluid out of the wall, the wall's velocity reaches the fluid
+//! only through `tau_w`, and a turning staircase of cells pushes no fluid along the links. They
+//! still exchange tangential momentum with the wall (the reflected populations carry the cell's
+//! own shear stress), at the fluid's velocity, not the wall's: their torque's power on the
+//! stirrer is not work done on the fluid (`StepSums::link_torque_z_nm`, `walls_work_w`). The
+//! power `tau_w A |u_t|` goes into the dissipation: it is what the unresolved layer turns into
+//! heat.
 
 use super::shape::Wall;
 use crate::drag::lattice::{C, W};
@@ -155,7 +158,7 @@ impl Patch {
 
     /// For a cell of density `rho` and velocity `u` next to a wall moving at `u_wall` (lattice
     /// units; the viscosity is the one of [`Self::set_viscosity`]): the fluid's tangential
-    /// velocity (what the links give the fluid: no friction of their own), the wall stress's
+    /// velocity (the velocity the links reflect with), the wall stress's
     /// force on the cell, and the power the unresolved layer dissipates.
     pub fn wall_stress(
         &self,
