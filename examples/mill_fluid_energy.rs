@@ -2,8 +2,8 @@
 //! stirrer's walls give the fluid (from its torque, and as the walls' work at the velocities
 //! their forces act with) against the viscous dissipation the lattice reports (`2 rho nu S:S`
 //! from each cell's non-equilibrium stress, molecular and eddy, plus the wall model's layers)
-//! and the change of the fluid's kinetic energy, at several viscosities. The flow spins up for 0.1 s from rest and is
-//! measured over the next 0.1 s. The lattice is the one `comminute mill` builds for
+//! and the change of the fluid's kinetic energy, at several viscosities. The flow spins up for
+//! 0.1 s from rest and is measured over the next 0.1 s. The lattice is the one `comminute mill` builds for
 //! `data/scenes/default_mill.toml` with `model = "lattice"`.
 //!
 //! `cargo run --release --example mill_fluid_energy -- [mu,mu,...] [C_s] [u,u,...] [WALLS]`

@@ -595,6 +595,12 @@ fn run_built(
         let start = tot.fluid_at_start.unwrap_or(now);
         let t = (n_meas as f64 * dt).max(f64::MIN_POSITIVE);
         let walls_work = fl.walls_work_j - tot.fluid_walls_work_at_start.unwrap_or(fl.walls_work_j);
+        // The fluid's energy balance with the walls' input `walls` (J) and the beads' reaction:
+        // (input - viscous dissipation - change of kinetic energy) / input.
+        let balance = |walls: f64| {
+            let input = walls + (now[5] - start[5]);
+            (input - (now[0] - start[0]) - (now[3] - start[3])) / input
+        };
         let l = &fl.lattice;
         FluidSummary {
             cells: l.n,
@@ -613,16 +619,10 @@ fn run_built(
             beads_to_fluid_w: (now[4] - start[4]) / t,
             body_force_power_w: (now[5] - start[5]) / t,
             fluid_kinetic_energy_change_w: (now[3] - start[3]) / t,
-            fluid_energy_residual: {
-                let input = -(now[2] - start[2]) + (now[5] - start[5]);
-                (input - (now[0] - start[0]) - (now[3] - start[3])) / input
-            },
+            fluid_energy_residual: balance(-(now[2] - start[2])),
             stirrer_link_torque_nm: tot.m_fluid_link_tq / m,
             walls_work_w: walls_work / t,
-            fluid_energy_residual_walls_work: {
-                let input = walls_work + (now[5] - start[5]);
-                (input - (now[0] - start[0]) - (now[3] - start[3])) / input
-            },
+            fluid_energy_residual_walls_work: balance(walls_work),
             kinetic_energy_j: now[3],
             max_speed_m_s: fl.last.max_speed_m_s,
             timing_s: fl.timing_s,
