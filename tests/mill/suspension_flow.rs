@@ -263,8 +263,9 @@ fn disc_flow_of_the_default_mill(wall: WallModel) {
     let (mut first, mut second) = (0.0_f64, 0.0_f64);
     let mut torque = [0.0; 2];
     // Over the second half (J): the stirrer's work from its torque, the walls' work at the
-    // velocities their forces act with, the dissipation; the kinetic energy at its start.
-    let (mut from_torque, mut walls, mut diss, mut ke_start) = (0.0, 0.0, 0.0, 0.0);
+    // velocities their forces act with, the dissipation; the kinetic energy at its start and end.
+    let (mut from_torque, mut walls, mut diss) = (0.0, 0.0, 0.0);
+    let (mut ke_start, mut ke_end) = (0.0, 0.0);
     let omega = 300.0;
     for k in 0..4000 {
         let s = lat.step(omega);
@@ -279,36 +280,35 @@ fn disc_flow_of_the_default_mill(wall: WallModel) {
             from_torque -= s.torque_z_nm[1] * omega * dt;
             walls += s.walls_work_w * dt;
             diss += s.dissipation_w * dt;
+            ke_end = s.kinetic_energy_j;
         }
-        if k == 3999 {
-            let dke = s.kinetic_energy_j - ke_start;
-            let residual = (walls - diss - dke) / walls;
-            println!(
-                "{wall:?}: stirrer's work from its torque {from_torque:.4e} J, walls' work \
-                 {walls:.4e} J, dissipation {diss:.4e} J, kinetic energy {dke:+.4e} J: residual \
-                 against the walls' work {:+.1} %",
-                100.0 * residual
-            );
-            match wall {
-                // No-slip links move with the wall: the walls' work is the stirrer's torque
-                // times its speed (the chamber at rest does none), to the round-off of sums
-                // over 2000 steps taken in another order.
-                WallModel::NoSlip => assert!(
-                    (walls / from_torque - 1.0).abs() < 1e-9,
-                    "{walls} against {from_torque}"
-                ),
-                // The modelled wall stress at the wall's velocity is what the fluid receives;
-                // its layers' `tau_w A |u_t|` and the cells' `2 rho nu S:S` dissipate it, less
-                // the lattice's own numerical dissipation in this under-resolved flow, which the
-                // estimate misses (+6 to +19 % of the walls' work at 1 to 50 mPa s over
-                // 0.1-0.2 s, `examples/mill_fluid_energy`; measured here +7.4 %). The
-                // tolerance bounds that with the spin-up's part still in this window.
-                WallModel::WernerWengle => assert!(
-                    residual > 0.0 && residual < 0.15,
-                    "residual against the walls' work {residual}"
-                ),
-            }
-        }
+    }
+    let dke = ke_end - ke_start;
+    let residual = (walls - diss - dke) / walls;
+    println!(
+        "{wall:?}: stirrer's work from its torque {from_torque:.4e} J, walls' work {walls:.4e} J, \
+         dissipation {diss:.4e} J, kinetic energy {dke:+.4e} J: residual against the walls' \
+         work {:+.1} %",
+        100.0 * residual
+    );
+    match wall {
+        // No-slip links move with the wall: the walls' work is the stirrer's torque times its
+        // speed (the chamber at rest does none), to the round-off of sums over 2000 steps taken
+        // in another order.
+        WallModel::NoSlip => assert!(
+            (walls / from_torque - 1.0).abs() < 1e-9,
+            "{walls} against {from_torque}"
+        ),
+        // The modelled wall stress at the wall's velocity is what the fluid receives; its
+        // layers' `tau_w A |u_t|` and the cells' `2 rho nu S:S` dissipate it, less the
+        // lattice's own numerical dissipation in this under-resolved flow, which the estimate
+        // misses (+6 to +19 % of the walls' work at 1 to 50 mPa s over 0.1-0.2 s,
+        // `examples/mill_fluid_energy`; measured here +7.4 %). The tolerance bounds that with
+        // the spin-up's part still in this window.
+        WallModel::WernerWengle => assert!(
+            residual > 0.0 && residual < 0.15,
+            "residual against the walls' work {residual}"
+        ),
     }
     println!(
         "{wall:?}: largest speed {first:.3} m/s in the first half, {second:.3} m/s in the second"
